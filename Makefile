@@ -1,0 +1,68 @@
+# spintol: make | make test | make test-asan | make examples | make bench | make install
+CC      ?= cc
+PREFIX  ?= /usr/local
+BUILD   ?= build
+OPT     ?= -O2 -g
+WARN     = -Wall -Wextra -Wpedantic -Wvla -Werror
+CFLAGS  += -std=c11 $(OPT) $(WARN) -fPIC -Iinclude -I. -D_POSIX_C_SOURCE=200809L
+LIBS     = -llapacke -llapack -lblas -lyaml -lm
+CHECK_LIBS := $(shell pkg-config --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lpthread -lm)
+
+LIB_SRC  = $(wildcard src/core/*.c) $(wildcard src/io/*.c)
+CLI_SRC  = $(wildcard src/cli/*.c)
+TEST_SRC = $(wildcard tests/*.c)
+EX_SRC   = $(wildcard examples/*.c)
+BENCH_SRC = $(wildcard bench/*.c)
+
+LIB_OBJ  = $(LIB_SRC:%.c=$(BUILD)/%.o)
+CLI_OBJ  = $(CLI_SRC:%.c=$(BUILD)/%.o)
+TEST_OBJ = $(TEST_SRC:%.c=$(BUILD)/%.o)
+HEADERS  = $(wildcard include/*.h ad/*.h src/*/*.h)
+
+.PHONY: all test test-asan examples bench install clean figures
+all: $(BUILD)/libspintol.a $(BUILD)/libspintol.so $(BUILD)/spintol
+
+$(BUILD)/%.o: %.c $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/libspintol.a: $(LIB_OBJ)
+	rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/libspintol.so: $(LIB_OBJ)
+	$(CC) -shared -o $@ $^ $(LIBS)
+
+$(BUILD)/spintol: $(CLI_OBJ) $(BUILD)/libspintol.a
+	$(CC) $(CFLAGS) -o $@ $(CLI_OBJ) $(BUILD)/libspintol.a $(LIBS)
+
+$(BUILD)/check_spintol: $(TEST_OBJ) $(BUILD)/libspintol.a
+	$(CC) $(CFLAGS) -o $@ $(TEST_OBJ) $(BUILD)/libspintol.a $(LIBS) $(CHECK_LIBS)
+
+# The tests run from the project root (they read examples/ and tests/data/).
+test: $(BUILD)/check_spintol $(BUILD)/spintol
+	SPINTOL=$(BUILD)/spintol $(BUILD)/check_spintol
+
+# The same suite under AddressSanitizer and UndefinedBehaviorSanitizer.
+test-asan:
+	$(MAKE) BUILD=build/asan OPT="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
+	LDFLAGS="-fsanitize=address,undefined" test
+
+examples: $(EX_SRC:examples/%.c=$(BUILD)/examples/%)
+$(BUILD)/examples/%: examples/%.c $(BUILD)/libspintol.a $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -o $@ $< $(BUILD)/libspintol.a $(LIBS)
+
+bench: $(BUILD)/bench_spintol
+	bench/run $(BUILD)
+$(BUILD)/bench_spintol: $(BENCH_SRC) $(BUILD)/libspintol.a $(HEADERS)
+	$(CC) $(CFLAGS) -Isrc -o $@ $(BENCH_SRC) $(BUILD)/libspintol.a $(LIBS)
+
+install: all
+	install -d $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
+	install -m 644 include/spintol.h $(DESTDIR)$(PREFIX)/include/
+	install -m 644 $(BUILD)/libspintol.a $(BUILD)/libspintol.so $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(BUILD)/spintol $(DESTDIR)$(PREFIX)/bin/
+	sed -e 's|@PREFIX@|$(PREFIX)|' spintol.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/spintol.pc
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,94 @@
+/* The workspace's layout and the evaluation layer shared by the solver stages. */
+#ifndef SPT_DATA_INTERNAL_H
+#define SPT_DATA_INTERNAL_H
+
+#include "src/core/mechanics.h"
+
+struct spt_data {
+    const spt_model *m;
+    int n;        /* free coordinates */
+    int nc;       /* all coordinates */
+    double *param;    /* nparam; 0 = Omega */
+    double *q;        /* n: q_R */
+
+    /* parameter-dependent values: in double, and promoted with zero tangents */
+    params_real pr;
+    params_dual pd;   /* constant (no seed) */
+    params_hdual ph;  /* constant (no seed) */
+    params_dual pd_seed;  /* one parameter seeded (scratch) */
+    params_hdual ph_seed;
+    ad_dual *param_d;     /* nparam, scratch for seeding */
+    ad_hdual *param_h;
+
+    /* one evaluation's per-body frames and full-coordinate vectors, per type */
+    frame_real *fr_r;
+    frame_dual *fr_d;
+    frame_hdual *fr_h;
+    double *q_r, *qd_r, *qdd_r, *tau_r;     /* nc each */
+    ad_dual *q_d, *qd_d, *qdd_d, *tau_d;
+    ad_hdual *q_h, *qd_h, *qdd_h, *tau_h;
+
+    /* results of the last linearization, n x n column-major */
+    double *F, *K, *M, *C;
+    double *lambda, *omega, *phi;
+    int n_unstable;
+    double gyro_norm, gyro_ratio;
+    int iterations;
+    int linearized;   /* K, M, C, modes valid for the current q and parameters */
+
+    /* LAPACK and solver scratch */
+    double *A, *B, *work, *vec1, *vec2, *vec3, *small;
+    int lwork;
+    int *ipiv;
+
+    char err[SPT_MSG_LEN];
+};
+
+/* Record an error in the workspace (printf-style); returns status. */
+int data_fail(spt_data *d, int status, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/* Evaluate the parameter-dependent values (tape, geometry) for d->param, in double and
+ * as constant dual and hyper-dual numbers.  SPT_EDOMAIN if an expression is not finite. */
+int data_prepare(spt_data *d);
+
+/* Evaluate the parameter-dependent values with parameter p seeded: as a dual (tangent
+ * 1) into d->pd_seed, or as a hyper-dual along ε2 into d->ph_seed. */
+void data_seed_dual(spt_data *d, int p);
+void data_seed_hdual(spt_data *d, int p);
+
+/* Fill the full coordinate vectors from free values: q (n) and optional tangents.
+ * Prescribed coordinates are 0 with speed from the geometry. */
+void data_load_real(spt_data *d, const params_real *p, const double *q);
+void data_load_dual(spt_data *d, const params_dual *p, const double *q);
+void data_load_hdual(spt_data *d, const params_hdual *p, const double *q);
+
+/* F (n) at the free coordinates q, double. */
+void eval_residual(spt_data *d, const double *q, double *F);
+/* Effective potential V - T at q (the merit of the line search). */
+double eval_potential(spt_data *d, const double *q);
+/* K̂ (n x n) and F at q; n dual passes. */
+void eval_stiffness(spt_data *d, const double *q, double *F, double *K);
+/* M̂ at q; n passes of the inertial-only inverse dynamics. */
+void eval_mass(spt_data *d, const double *q, double *M);
+/* Ĉ = ∂F/∂q̇_R at q. */
+void eval_gyro(spt_data *d, const double *q, double *C);
+/* max |∂F/∂q_p| over the prescribed coordinates, at q. */
+double eval_steady_defect(spt_data *d, const double *q);
+/* A force scale for relative tolerances on F: max |K̂_ii| + the largest weight torque. */
+double force_scale(const spt_data *d);
+
+/* Generalized symmetric eigenproblem K φ = λ M φ into d->lambda, d->phi (and omega,
+ * n_unstable) from the given K, M.  SPT_EMASS or SPT_ELAPACK. */
+int modes_solve(spt_data *d, const double *K, const double *M, double stability_tol);
+
+/* K̂, M̂, Ĉ and the modes at d->q (after data_prepare). */
+int linearize_prepared(spt_data *d, double stability_tol);
+
+/* K̂, M̂, Ĉ and the modes at d->q (after data_prepare). */
+int linearize_prepared(spt_data *d, double stability_tol);
+
+#endif

@@ -1,0 +1,201 @@
+/* The dynamic equilibrium F(q_R*) = 0 (paper Eq. 10, DESIGN Sec. 2).
+ *
+ * F is the gradient of the effective potential V - T (weights, springs, loads, minus
+ * the kinetic energy of the prescribed motion), so a stable equilibrium is a local
+ * minimum of it.  Newton with the exact AD Jacobian K̂ converges fast near one; where
+ * K̂ is not positive definite (past a pitchfork, the straight-down pendulum is a saddle)
+ * the step is taken along |λ| instead of λ in the mode basis, with at least
+ * escape_step along each unstable mode, and the line search asks the potential to
+ * fall: the iteration cannot settle back on the unstable branch. */
+#include <math.h>
+#include <string.h>
+
+#include <lapacke.h>
+
+#include "src/core/data_internal.h"
+
+void spt_solve_default_options(spt_solve_options *o)
+{
+    o->max_iter = 100;
+    o->step_tol = 1e-12;
+    o->residual_tol = 1e-9;
+    o->stable_branch = 1;
+    o->escape_step = 0.5;
+    o->stability_tol = 1e-9;
+    o->steady_tol = 1e-9;
+}
+
+static double max_abs(const double *v, int n)
+{
+    double m = 0;
+    for (int i = 0; i < n; i++)
+        m = fmax(m, fabs(v[i]));
+    return m;
+}
+
+static double dot(const double *a, const double *b, int n)
+{
+    double s = 0;
+    for (int i = 0; i < n; i++)
+        s += a[i] * b[i];
+    return s;
+}
+
+/* Newton step dq = -K⁻¹F by Cholesky; 0 if K is positive definite, else nonzero. */
+static int newton_step_spd(spt_data *d, const double *K, const double *F, double *dq)
+{
+    int n = d->n;
+    memcpy(d->A, K, (size_t)n * n * sizeof *K);
+    if (LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', n, d->A, n) != 0)
+        return 1;
+    for (int i = 0; i < n; i++)
+        dq[i] = -F[i];
+    return LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, 'U', n, 1, d->A, n, dq, n);
+}
+
+/* Newton step by LU, for any nonsingular K (plain Newton: branch continuation). */
+static int newton_step_lu(spt_data *d, const double *K, const double *F, double *dq)
+{
+    int n = d->n;
+    memcpy(d->A, K, (size_t)n * n * sizeof *K);
+    for (int i = 0; i < n; i++)
+        dq[i] = -F[i];
+    return LAPACKE_dgesv_work(LAPACK_COL_MAJOR, n, 1, d->A, n, d->ipiv, dq, n);
+}
+
+/* The modified step in the mode basis: dq = -Σ φ_j (φ_jᵀF)/|λ_j|, and along each
+ * unstable mode at least escape_step (in its largest component), downhill. */
+static int newton_step_modal(spt_data *d, const double *F, double escape, double *dq)
+{
+    int n = d->n;
+    int status = modes_solve(d, d->K, d->M, 0.0);
+    if (status)
+        return status;
+    double lmax = 0;
+    for (int j = 0; j < n; j++)
+        lmax = fmax(lmax, fabs(d->lambda[j]));
+    memset(dq, 0, (size_t)n * sizeof *dq);
+    for (int j = 0; j < n; j++) {
+        const double *p = &d->phi[(size_t)n * j];
+        double g = dot(p, F, n), l = d->lambda[j];
+        double c = fabs(l) > 1e-14 * lmax ? -g / fabs(l) : 0;
+        if (l < 0) {
+            double big = escape / max_abs(p, n);
+            if (fabs(c) < big)
+                c = g > 0 ? -big : big; /* on the saddle itself (g = 0): +φ_j */
+        }
+        for (int i = 0; i < n; i++)
+            dq[i] += c * p[i];
+    }
+    return SPT_OK;
+}
+
+int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
+{
+    if (!d)
+        return SPT_EINVAL;
+    spt_solve_options o;
+    if (opts)
+        o = *opts;
+    else
+        spt_solve_default_options(&o);
+    int status = data_prepare(d);
+    if (status)
+        return status;
+    int n = d->n;
+    double *q = d->q, *F = d->F, *dq = d->vec1, *qt = d->vec2, *Ft = d->vec3;
+    d->linearized = 0;
+    d->iterations = 0;
+
+    eval_stiffness(d, q, F, d->K);
+    eval_mass(d, q, d->M);
+    if (!isfinite(max_abs(F, n)) || !isfinite(max_abs(d->K, n * n)))
+        return data_fail(d, SPT_EDOMAIN, "the residual is not finite at the starting point");
+    double scale = force_scale(d);
+    double defect = eval_steady_defect(d, q);
+    if (defect > o.steady_tol * scale)
+        return data_fail(d, SPT_ENOSTEADY,
+                         "no steady state: the residual depends on the prescribed "
+                         "coordinates (max |dF/dq_p| = %g); is the spin axis parallel to "
+                         "gravity?",
+                         defect);
+
+    for (int it = 0; it < o.max_iter; it++) {
+        d->iterations = it + 1;
+        if (it > 0)
+            eval_stiffness(d, q, F, d->K);
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < j; i++)
+                d->K[i + n * j] = d->K[j + n * i] =
+                    0.5 * (d->K[i + n * j] + d->K[j + n * i]);
+        int definite = newton_step_spd(d, d->K, F, dq) == 0;
+        if (!definite) {
+            if (o.stable_branch) {
+                eval_mass(d, q, d->M);
+                status = newton_step_modal(d, F, o.escape_step, dq);
+                if (status)
+                    return status;
+            } else if (newton_step_lu(d, d->K, F, dq) != 0) {
+                return data_fail(d, SPT_ENOCONV,
+                                 "Newton: the stiffness matrix is singular at Omega = %g",
+                                 d->param[0]);
+            }
+        }
+        /* Line search: the potential must fall (always, off the definite region, so
+         * that no saddle can attract), or, near a minimum where V is flat to round-off,
+         * the residual must. */
+        double V = o.stable_branch ? eval_potential(d, q) : 0;
+        double slope = dot(F, dq, n), fnorm = sqrt(dot(F, F, n));
+        double t = 1;
+        int accepted = 0;
+        for (int ls = 0; ls < 60 && !accepted; ls++, t *= 0.5) {
+            for (int i = 0; i < n; i++)
+                qt[i] = q[i] + t * dq[i];
+            if (o.stable_branch) {
+                double Vt = eval_potential(d, qt);
+                if (isfinite(Vt) && Vt <= V + 1e-4 * t * fmin(slope, 0)) {
+                    accepted = 1;
+                    break;
+                }
+                if (!definite)
+                    continue;
+            }
+            eval_residual(d, qt, Ft);
+            if (sqrt(dot(Ft, Ft, n)) <= (1 - 1e-4 * t) * fnorm) {
+                accepted = 1;
+                break;
+            }
+        }
+        if (!accepted)
+            t = fnorm == 0 ? 1 : 0x1p-60;
+        for (int i = 0; i < n; i++)
+            q[i] += t * dq[i];
+        if (!isfinite(max_abs(q, n)))
+            return data_fail(d, SPT_ENOCONV, "Newton diverged at Omega = %g", d->param[0]);
+        if (t * max_abs(dq, n) > o.step_tol * (1 + max_abs(q, n)))
+            continue;
+
+        /* Converged in q: is the residual small, and is the equilibrium stable? */
+        status = linearize_prepared(d, o.stability_tol);
+        if (status)
+            return status;
+        if (o.stable_branch && d->n_unstable > 0)
+            continue; /* a saddle: the next step leaves it along the unstable modes */
+        scale = force_scale(d);
+        if (max_abs(F, n) > o.residual_tol * scale)
+            continue;
+        defect = eval_steady_defect(d, q);
+        if (defect > o.steady_tol * scale)
+            return data_fail(d, SPT_ENOSTEADY,
+                             "no steady state at the equilibrium: max |dF/dq_p| = %g", defect);
+        return SPT_OK;
+    }
+    d->linearized = 0;
+    if (o.stable_branch && d->n_unstable > 0)
+        return data_fail(d, SPT_ENOCONV,
+                         "no stable equilibrium reached in %d iterations at Omega = %g",
+                         o.max_iter, d->param[0]);
+    return data_fail(d, SPT_ENOCONV,
+                     "Newton did not converge in %d iterations at Omega = %g (max |F| = %g)",
+                     o.max_iter, d->param[0], max_abs(F, n));
+}

@@ -1,0 +1,429 @@
+/* The model's mechanics, written once for every number type (include-template).
+ *
+ * The includer defines
+ *   NUM        the number type: double, ad_dual or ad_hdual
+ *   SUFFIX     its name suffix: real, dual or hdual
+ *   NUM_CONST  the constructor of a constant NUM from a double
+ * and, once, MECH_IMPL to get the function bodies (src/core/mechanics.c); without it
+ * the file declares the types and prototypes (src/core/mechanics.h).
+ *
+ * Arithmetic goes through the _Generic ad_* macros of ad/ad.h, so the same text is the
+ * plain evaluation, the first derivative and the exact second derivative.
+ *
+ * What is here (paper Sec. 2-3, DESIGN Sec. 2):
+ *   tape       evaluate every expression node from the parameter values
+ *   geometry   per body: joint placement, axis, mass properties about the body origin
+ *   forward    world-frame kinematics of the tree from q, q̇, q̈
+ *   inverse    recursive Newton-Euler: the joint forces τ(q, q̇, q̈) - Q, all joints
+ *   potential  the effective potential V - T(q̇ = prescribed speeds), whose gradient
+ *              in q_R is the equilibrium residual F (used as the line-search merit)
+ */
+#define MECH_CAT_(a, b) a##_##b
+#define MECH_CAT(a, b) MECH_CAT_(a, b)
+#define FN(name) MECH_CAT(name, SUFFIX)
+
+/* Per-body constants that depend only on the parameters (not on q). */
+typedef struct {
+    NUM at[3];     /* joint position in the parent frame */
+    NUM place[9];  /* joint-frame orientation in the parent frame, column-major */
+    NUM axis[3];   /* unit joint axis in the joint frame */
+    NUM mass;      /* total mass */
+    NUM moment[3]; /* first moment of mass about the body origin, body frame */
+    NUM inertia[9];/* inertia about the body origin, body frame */
+    NUM stiffness, rest, damping, force, speed;
+} FN(geom);
+
+/* Per-body kinematic and force state of one evaluation, world frame. */
+typedef struct {
+    NUM R[9];   /* body orientation, column-major */
+    NUM o[3];   /* body origin */
+    NUM s[3];   /* joint axis */
+    NUM w[3];   /* angular velocity */
+    NUM dw[3];  /* angular acceleration */
+    NUM v[3];   /* origin velocity */
+    NUM a[3];   /* origin acceleration (minus gravity when gravity is on) */
+    NUM f[3];   /* force transmitted by the inboard joint */
+    NUM n[3];   /* moment transmitted by the inboard joint, about o */
+} FN(frame);
+
+/* Parameter-dependent values of one evaluation. */
+typedef struct {
+    NUM *tape;      /* nnodes */
+    FN(geom) *geom; /* nbody + 1 (index 0 unused) */
+    NUM gravity[3];
+} FN(params);
+
+void FN(mech_tape)(const spt_model *m, const NUM *param, NUM *tape);
+void FN(mech_geometry)(const spt_model *m, FN(params) *p);
+void FN(mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, const NUM *qd,
+                      const NUM *qdd, int inertial_only, FN(frame) *fr, NUM *tau);
+NUM FN(mech_potential)(const spt_model *m, const FN(params) *p, const NUM *q,
+                       const NUM *qd, FN(frame) *fr);
+
+#ifdef MECH_IMPL
+
+static void FN(cross)(const NUM *a, const NUM *b, NUM *c)
+{
+    NUM x = ad_sub(ad_mul(a[1], b[2]), ad_mul(a[2], b[1]));
+    NUM y = ad_sub(ad_mul(a[2], b[0]), ad_mul(a[0], b[2]));
+    NUM z = ad_sub(ad_mul(a[0], b[1]), ad_mul(a[1], b[0]));
+    c[0] = x;
+    c[1] = y;
+    c[2] = z;
+}
+
+static NUM FN(dot)(const NUM *a, const NUM *b)
+{
+    return ad_add(ad_add(ad_mul(a[0], b[0]), ad_mul(a[1], b[1])), ad_mul(a[2], b[2]));
+}
+
+/* c = A b (A column-major 3x3). */
+static void FN(matvec)(const NUM *A, const NUM *b, NUM *c)
+{
+    for (int i = 0; i < 3; i++)
+        c[i] = ad_add(ad_add(ad_mul(A[i], b[0]), ad_mul(A[i + 3], b[1])), ad_mul(A[i + 6], b[2]));
+}
+
+/* C = A B. */
+static void FN(matmul)(const NUM *A, const NUM *B, NUM *C)
+{
+    for (int j = 0; j < 3; j++)
+        FN(matvec)(A, &B[3 * j], &C[3 * j]);
+}
+
+static void FN(axpy3)(NUM alpha, const NUM *x, NUM *y)
+{
+    for (int i = 0; i < 3; i++)
+        y[i] = ad_add(y[i], ad_mul(alpha, x[i]));
+}
+
+static void FN(normalize)(NUM *v)
+{
+    NUM len = ad_sqrt(FN(dot)(v, v));
+    for (int i = 0; i < 3; i++)
+        v[i] = ad_div(v[i], len);
+}
+
+/* Rotation by angle about the unit axis u: cos I + sin [u]x + (1 - cos) u uᵀ. */
+static void FN(rotation)(const NUM *u, NUM c, NUM s, NUM *R)
+{
+    NUM one_c = ad_real_sub(1.0, c);
+    for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 3; i++)
+            R[i + 3 * j] = ad_mul(one_c, ad_mul(u[i], u[j]));
+    for (int i = 0; i < 3; i++)
+        R[i + 3 * i] = ad_add(R[i + 3 * i], c);
+    NUM su[3] = {ad_mul(s, u[0]), ad_mul(s, u[1]), ad_mul(s, u[2])};
+    R[1 + 3 * 0] = ad_add(R[1 + 3 * 0], su[2]);
+    R[2 + 3 * 0] = ad_sub(R[2 + 3 * 0], su[1]);
+    R[0 + 3 * 1] = ad_sub(R[0 + 3 * 1], su[2]);
+    R[2 + 3 * 1] = ad_add(R[2 + 3 * 1], su[0]);
+    R[0 + 3 * 2] = ad_add(R[0 + 3 * 2], su[1]);
+    R[1 + 3 * 2] = ad_sub(R[1 + 3 * 2], su[0]);
+}
+
+void FN(mech_tape)(const spt_model *m, const NUM *param, NUM *tape)
+{
+    for (int i = 0; i < m->nnodes; i++) {
+        const expr_node *nd = &m->nodes[i];
+        NUM a, b;
+        switch (nd->kind) {
+        case NODE_CONST:
+            tape[i] = NUM_CONST(nd->value);
+            break;
+        case NODE_PARAM:
+            tape[i] = param[nd->a];
+            break;
+        case NODE_UNARY:
+            a = tape[nd->a];
+            switch (nd->op) {
+            case SPT_OP_SIN: tape[i] = ad_sin(a); break;
+            case SPT_OP_COS: tape[i] = ad_cos(a); break;
+            case SPT_OP_TAN: tape[i] = ad_tan(a); break;
+            case SPT_OP_SQRT: tape[i] = ad_sqrt(a); break;
+            case SPT_OP_EXP: tape[i] = ad_exp(a); break;
+            case SPT_OP_LOG: tape[i] = ad_log(a); break;
+            case SPT_OP_ABS: tape[i] = ad_abs(a); break;
+            default: tape[i] = ad_neg(a); break;
+            }
+            break;
+        case NODE_BINARY:
+            a = tape[nd->a];
+            b = tape[nd->b];
+            switch (nd->op) {
+            case SPT_OP_ADD: tape[i] = ad_add(a, b); break;
+            case SPT_OP_SUB: tape[i] = ad_sub(a, b); break;
+            case SPT_OP_MUL: tape[i] = ad_mul(a, b); break;
+            case SPT_OP_DIV: tape[i] = ad_div(a, b); break;
+            case SPT_OP_POW: tape[i] = ad_pow(a, b); break;
+            default: tape[i] = ad_atan2(a, b); break;
+            }
+            break;
+        }
+    }
+}
+
+/* Add a mass element's mass, first moment and inertia about the body origin:
+ * J_o = J_c + m (|c|² E - c cᵀ) for the centre of mass c. */
+static void FN(add_mass)(FN(geom) *g, NUM mass, const NUM *c, const NUM *Jc)
+{
+    g->mass = ad_add(g->mass, mass);
+    NUM cc = FN(dot)(c, c);
+    for (int i = 0; i < 3; i++) {
+        g->moment[i] = ad_add(g->moment[i], ad_mul(mass, c[i]));
+        for (int j = 0; j < 3; j++) {
+            NUM shift = ad_neg(ad_mul(c[i], c[j]));
+            if (i == j)
+                shift = ad_add(shift, cc);
+            NUM J = ad_mul(mass, shift);
+            if (Jc)
+                J = ad_add(J, Jc[i + 3 * j]);
+            g->inertia[i + 3 * j] = ad_add(g->inertia[i + 3 * j], J);
+        }
+    }
+}
+
+void FN(mech_geometry)(const spt_model *m, FN(params) *p)
+{
+    const NUM *t = p->tape;
+    for (int k = 0; k < 3; k++)
+        p->gravity[k] = t[m->gravity[k]];
+    for (int b = 1; b <= m->nbody; b++) {
+        const spt_joint *j = &m->bodies[b].joint;
+        FN(geom) *g = &p->geom[b];
+        for (int k = 0; k < 3; k++) {
+            g->at[k] = t[j->at[k]];
+            g->axis[k] = t[j->axis[k]];
+            g->moment[k] = NUM_CONST(0);
+        }
+        if (j->type != SPT_FIXED)
+            FN(normalize)(g->axis);
+        NUM angle = t[j->rotation_angle];
+        if (ad_value(angle) != 0) {
+            NUM u[3] = {t[j->rotation_axis[0]], t[j->rotation_axis[1]], t[j->rotation_axis[2]]};
+            FN(normalize)(u);
+            FN(rotation)(u, ad_cos(angle), ad_sin(angle), g->place);
+        } else {
+            for (int k = 0; k < 9; k++)
+                g->place[k] = NUM_CONST(k % 4 == 0 ? 1 : 0);
+        }
+        g->mass = NUM_CONST(0);
+        for (int k = 0; k < 9; k++)
+            g->inertia[k] = NUM_CONST(0);
+        g->stiffness = t[j->stiffness];
+        g->rest = t[j->rest];
+        g->damping = t[j->damping];
+        g->force = t[j->force];
+        g->speed = j->prescribed ? t[j->speed] : NUM_CONST(0);
+    }
+    for (int e = 0; e < m->nmass; e++) {
+        const mass_element *me = &m->masses[e];
+        FN(geom) *g = &p->geom[me->body];
+        NUM mass = t[me->mass];
+        NUM v[3] = {t[me->vec[0]], t[me->vec[1]], t[me->vec[2]]};
+        if (me->kind == MASS_POINT) {
+            FN(add_mass)(g, mass, v, NULL);
+        } else if (me->kind == MASS_ROD) {
+            /* Uniform slender rod: centre at at + d L/2, J_c = m L²/12 (E - d dᵀ). */
+            NUM L = t[me->length];
+            FN(normalize)(v);
+            NUM c[3], Jc[9];
+            NUM half = ad_mul_real(L, 0.5);
+            for (int k = 0; k < 3; k++)
+                c[k] = ad_add(t[me->at[k]], ad_mul(v[k], half));
+            NUM I0 = ad_div_real(ad_mul(mass, ad_mul(L, L)), 12.0);
+            for (int i = 0; i < 3; i++)
+                for (int k = 0; k < 3; k++) {
+                    NUM dd = ad_neg(ad_mul(v[i], v[k]));
+                    if (i == k)
+                        dd = ad_add_real(dd, 1.0);
+                    Jc[i + 3 * k] = ad_mul(I0, dd);
+                }
+            FN(add_mass)(g, mass, c, Jc);
+        } else {
+            const spt_expr *I = me->inertia;
+            NUM Jc[9] = {t[I[0]], t[I[3]], t[I[4]], t[I[3]], t[I[1]],
+                         t[I[5]], t[I[4]], t[I[5]], t[I[2]]};
+            FN(add_mass)(g, mass, v, Jc);
+        }
+    }
+}
+
+/* World-frame kinematics, root to leaves (qd, qdd NULL: zero).  a0 is the base
+ * acceleration: -gravity makes the inertial forces include the weights. */
+static void FN(forward)(const spt_model *m, const FN(params) *p, const NUM *q, const NUM *qd,
+                        const NUM *qdd, const NUM *a0, FN(frame) *fr)
+{
+    FN(frame) *g0 = &fr[0];
+    for (int k = 0; k < 9; k++)
+        g0->R[k] = NUM_CONST(k % 4 == 0 ? 1 : 0);
+    for (int k = 0; k < 3; k++) {
+        g0->o[k] = g0->w[k] = g0->dw[k] = g0->v[k] = NUM_CONST(0);
+        g0->a[k] = a0[k];
+    }
+    for (int b = 1; b <= m->nbody; b++) {
+        const body_info *bi = &m->bodies[b];
+        const FN(geom) *g = &p->geom[b];
+        const FN(frame) *pf = &fr[bi->joint.parent];
+        FN(frame) *f = &fr[b];
+        NUM Rj[9], rho[3], wxr[3];
+        FN(matmul)(pf->R, g->place, Rj);
+        FN(matvec)(pf->R, g->at, rho);
+        FN(matvec)(Rj, g->axis, f->s);
+        int c = bi->coord;
+        NUM qc = c >= 0 ? q[c] : NUM_CONST(0);
+        NUM qdc = c >= 0 && qd ? qd[c] : NUM_CONST(0);
+        NUM qddc = c >= 0 && qdd ? qdd[c] : NUM_CONST(0);
+        if (bi->joint.type == SPT_PRISMATIC)
+            FN(axpy3)(qc, f->s, rho);
+        for (int k = 0; k < 3; k++) {
+            f->o[k] = ad_add(pf->o[k], rho[k]);
+            f->w[k] = pf->w[k];
+            f->dw[k] = pf->dw[k];
+            f->v[k] = pf->v[k];
+            f->a[k] = pf->a[k];
+        }
+        /* v = v_p + w_p x rho, a = a_p + dw_p x rho + w_p x (w_p x rho) */
+        FN(cross)(pf->w, rho, wxr);
+        NUM t1[3], t2[3];
+        FN(cross)(pf->dw, rho, t1);
+        FN(cross)(pf->w, wxr, t2);
+        for (int k = 0; k < 3; k++) {
+            f->v[k] = ad_add(f->v[k], wxr[k]);
+            f->a[k] = ad_add(f->a[k], ad_add(t1[k], t2[k]));
+        }
+        if (bi->joint.type == SPT_REVOLUTE) {
+            NUM Rq[9];
+            FN(rotation)(g->axis, ad_cos(qc), ad_sin(qc), Rq);
+            FN(matmul)(Rj, Rq, f->R);
+            /* w = w_p + s q̇, dw = dw_p + s q̈ + w_p x s q̇ */
+            NUM wxs[3];
+            FN(cross)(pf->w, f->s, wxs);
+            FN(axpy3)(qdc, f->s, f->w);
+            FN(axpy3)(qddc, f->s, f->dw);
+            FN(axpy3)(qdc, wxs, f->dw);
+        } else {
+            for (int k = 0; k < 9; k++)
+                f->R[k] = Rj[k];
+            if (bi->joint.type == SPT_PRISMATIC) {
+                /* v += s q̇, a += s q̈ + 2 w_p x s q̇ */
+                NUM wxs[3];
+                FN(cross)(pf->w, f->s, wxs);
+                FN(axpy3)(qdc, f->s, f->v);
+                FN(axpy3)(qddc, f->s, f->a);
+                FN(axpy3)(ad_mul_real(qdc, 2.0), wxs, f->a);
+            }
+        }
+    }
+}
+
+/* Mass properties of body b in the world frame: first moment h = R h_b, inertia about
+ * the origin J = R J_b Rᵀ. */
+static void FN(world_mass)(const FN(geom) *g, const FN(frame) *f, NUM *h, NUM *J)
+{
+    NUM RJ[9], Rt[9];
+    FN(matvec)(f->R, g->moment, h);
+    FN(matmul)(f->R, g->inertia, RJ);
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            Rt[i + 3 * k] = f->R[k + 3 * i];
+    FN(matmul)(RJ, Rt, J);
+}
+
+void FN(mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, const NUM *qd,
+                      const NUM *qdd, int inertial_only, FN(frame) *fr, NUM *tau)
+{
+    NUM a0[3];
+    for (int k = 0; k < 3; k++)
+        a0[k] = inertial_only ? NUM_CONST(0) : ad_neg(p->gravity[k]);
+    FN(forward)(m, p, q, qd, qdd, a0, fr);
+
+    /* Newton-Euler of each body about its origin:
+     *   f = m a + dw x h + w x (w x h),   n = J dw + w x (J w) + h x a. */
+    for (int b = 1; b <= m->nbody; b++) {
+        FN(frame) *f = &fr[b];
+        const FN(geom) *g = &p->geom[b];
+        NUM h[3], J[9], dwxh[3], wxh[3], wxwxh[3], Jw[3], wxJw[3], hxa[3];
+        FN(world_mass)(g, f, h, J);
+        FN(cross)(f->dw, h, dwxh);
+        FN(cross)(f->w, h, wxh);
+        FN(cross)(f->w, wxh, wxwxh);
+        FN(matvec)(J, f->w, Jw);
+        FN(cross)(f->w, Jw, wxJw);
+        FN(cross)(h, f->a, hxa);
+        FN(matvec)(J, f->dw, f->n);
+        for (int k = 0; k < 3; k++) {
+            f->f[k] = ad_add(ad_mul(g->mass, f->a[k]), ad_add(dwxh[k], wxwxh[k]));
+            f->n[k] = ad_add(f->n[k], ad_add(wxJw[k], hxa[k]));
+        }
+    }
+    /* Leaves to root: project on the joint axis, pass the rest to the parent. */
+    for (int b = m->nbody; b >= 1; b--) {
+        const body_info *bi = &m->bodies[b];
+        FN(frame) *f = &fr[b];
+        const FN(geom) *g = &p->geom[b];
+        int c = bi->coord;
+        if (c >= 0) {
+            NUM t = bi->joint.type == SPT_REVOLUTE ? FN(dot)(f->s, f->n) : FN(dot)(f->s, f->f);
+            if (!inertial_only) {
+                t = ad_add(t, ad_mul(g->stiffness, ad_sub(q[c], g->rest)));
+                if (qd)
+                    t = ad_add(t, ad_mul(g->damping, qd[c]));
+                t = ad_sub(t, g->force);
+            }
+            tau[c] = t;
+        }
+        int parent = bi->joint.parent;
+        if (parent > 0) {
+            FN(frame) *pf = &fr[parent];
+            NUM r[3], rxf[3];
+            for (int k = 0; k < 3; k++)
+                r[k] = ad_sub(f->o[k], pf->o[k]);
+            FN(cross)(r, f->f, rxf);
+            for (int k = 0; k < 3; k++) {
+                pf->f[k] = ad_add(pf->f[k], f->f[k]);
+                pf->n[k] = ad_add(pf->n[k], ad_add(f->n[k], rxf[k]));
+            }
+        }
+    }
+}
+
+NUM FN(mech_potential)(const spt_model *m, const FN(params) *p, const NUM *q,
+                       const NUM *qd, FN(frame) *fr)
+{
+    /* Kinematics at q̇ = qd (the prescribed speeds), q̈ = 0. */
+    NUM zero[3] = {NUM_CONST(0), NUM_CONST(0), NUM_CONST(0)};
+    NUM V = NUM_CONST(0);
+    FN(forward)(m, p, q, qd, NULL, zero, fr);
+    for (int b = 1; b <= m->nbody; b++) {
+        const body_info *bi = &m->bodies[b];
+        const FN(geom) *g = &p->geom[b];
+        const FN(frame) *f = &fr[b];
+        NUM h[3], J[9], Jw[3], wxh[3];
+        FN(world_mass)(g, f, h, J);
+        /* weight: -g·(m o + h) */
+        NUM mo[3];
+        for (int k = 0; k < 3; k++)
+            mo[k] = ad_add(ad_mul(g->mass, f->o[k]), h[k]);
+        V = ad_sub(V, FN(dot)(p->gravity, mo));
+        /* kinetic energy: ½ m v² + v·(w x h) + ½ wᵀ J w, subtracted */
+        FN(matvec)(J, f->w, Jw);
+        FN(cross)(f->w, h, wxh);
+        NUM T = ad_add(ad_mul_real(ad_add(ad_mul(g->mass, FN(dot)(f->v, f->v)), FN(dot)(f->w, Jw)), 0.5),
+                       FN(dot)(f->v, wxh));
+        V = ad_sub(V, T);
+        int c = bi->coord;
+        if (c >= 0) {
+            NUM dq = ad_sub(q[c], g->rest);
+            V = ad_add(V, ad_mul_real(ad_mul(g->stiffness, ad_mul(dq, dq)), 0.5));
+            V = ad_sub(V, ad_mul(g->force, q[c]));
+        }
+    }
+    return V;
+}
+
+#endif /* MECH_IMPL */
+
+#undef FN
+#undef MECH_CAT
+#undef MECH_CAT_

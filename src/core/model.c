@@ -1,0 +1,628 @@
+/* Model building: the expression tape, parameters, bodies, joints, mass elements,
+ * tolerances; validation; introspection.  The model is read-only once finalized. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "src/core/model_internal.h"
+
+static const char *const status_text[] = {
+    [SPT_OK] = "success",
+    [SPT_EINVAL] = "invalid argument",
+    [SPT_ENOMEM] = "out of memory",
+    [SPT_ENAME] = "unknown or duplicate name",
+    [SPT_EMODEL] = "invalid model",
+    [SPT_EDOMAIN] = "expression is not finite",
+    [SPT_ENOSTEADY] = "no steady state: the residual depends on the prescribed coordinates",
+    [SPT_ENOCONV] = "Newton did not converge",
+    [SPT_EMASS] = "mass matrix is not positive definite",
+    [SPT_EASYM] = "stiffness matrix is not symmetric",
+    [SPT_ESINGULAR] = "stiffness matrix is singular",
+    [SPT_ELAPACK] = "LAPACK failure",
+};
+
+const char *spt_strerror(int status)
+{
+    if (status < 0)
+        status = -status;
+    if (status >= (int)(sizeof status_text / sizeof *status_text))
+        return "unknown status";
+    return status_text[status];
+}
+
+int model_fail(const spt_model *cm, int status, int line, int col, const char *fmt, ...)
+{
+    /* The error record is the one mutable part of a model: a const call may fail. */
+    spt_model *m = (spt_model *)cm;
+    m->err_status = status;
+    m->err_line = line;
+    m->err_col = col;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(m->err_msg, sizeof m->err_msg, fmt, ap);
+    va_end(ap);
+    return status;
+}
+
+const char *spt_model_error(const spt_model *m)
+{
+    return m ? m->err_msg : "no model";
+}
+
+void spt_model_error_location(const spt_model *m, int *line, int *col)
+{
+    if (line)
+        *line = m ? m->err_line : 0;
+    if (col)
+        *col = m ? m->err_col : 0;
+}
+
+/* Grow an array to hold one more element; 0 on success. */
+static int grow(void **p, int *cap, int count, size_t size)
+{
+    if (count < *cap)
+        return 0;
+    int ncap = *cap ? 2 * *cap : 16;
+    void *np = realloc(*p, (size_t)ncap * size);
+    if (!np)
+        return -1;
+    *p = np;
+    *cap = ncap;
+    return 0;
+}
+
+static char *copy_string(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *c = malloc(n);
+    if (c)
+        memcpy(c, s, n);
+    return c;
+}
+
+static spt_expr push_node(spt_model *m, expr_node node)
+{
+    if (grow((void **)&m->nodes, &m->cap_nodes, m->nnodes, sizeof *m->nodes))
+        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    m->nodes[m->nnodes] = node;
+    return m->nnodes++;
+}
+
+spt_model *spt_model_create(void)
+{
+    spt_model *m = calloc(1, sizeof *m);
+    if (!m)
+        return NULL;
+    /* Node 0 is the constant 0 and node 1 the constant 1 (SPT_ZERO, SPT_ONE), so that a
+     * zero-initialised descriptor means zero; parameter 0 is the spin speed. */
+    if (push_node(m, (expr_node){.kind = NODE_CONST, .value = 0}) != SPT_ZERO ||
+        push_node(m, (expr_node){.kind = NODE_CONST, .value = 1}) != SPT_ONE ||
+        spt_param(m, "Omega", 0) < 0) {
+        spt_model_free(m);
+        return NULL;
+    }
+    spt_expr gz = spt_const(m, -9.80665);
+    if (gz < 0) {
+        spt_model_free(m);
+        return NULL;
+    }
+    m->gravity[2] = gz;
+    return m;
+}
+
+void spt_model_free(spt_model *m)
+{
+    if (!m)
+        return;
+    for (int i = 0; i < m->nparam; i++)
+        free(m->param_names[i]);
+    for (int b = 1; b <= m->nbody; b++) {
+        free(m->bodies[b].name);
+        free((char *)m->bodies[b].joint.name);
+    }
+    free(m->nodes);
+    free(m->param_names);
+    free(m->param_nominal);
+    free(m->bodies);
+    free(m->masses);
+    free(m->tols);
+    free(m->free_body);
+    free(m->pres_body);
+    free(m);
+}
+
+static int building(spt_model *m)
+{
+    if (!m)
+        return 0;
+    if (m->finalized) {
+        model_fail(m, SPT_EINVAL, 0, 0, "the model is finalized: it can no longer change");
+        return 0;
+    }
+    return 1;
+}
+
+static int valid_expr(const spt_model *m, spt_expr e)
+{
+    return e >= 0 && e < m->nnodes;
+}
+
+spt_expr spt_const(spt_model *m, double value)
+{
+    if (!building(m))
+        return -SPT_EINVAL;
+    if (!isfinite(value))
+        return -model_fail(m, SPT_EDOMAIN, 0, 0, "constant is not finite");
+    return push_node(m, (expr_node){.kind = NODE_CONST, .value = value});
+}
+
+spt_expr spt_param(spt_model *m, const char *name, double nominal)
+{
+    if (!building(m) || !name || !*name)
+        return -SPT_EINVAL;
+    if (spt_param_index(m, name) >= 0)
+        return -model_fail(m, SPT_ENAME, 0, 0, "duplicate parameter '%s'", name);
+    if (!isfinite(nominal))
+        return -model_fail(m, SPT_EDOMAIN, 0, 0, "parameter '%s' is not finite", name);
+    if (grow((void **)&m->param_names, &m->cap_param, m->nparam, sizeof *m->param_names))
+        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    double *nv = realloc(m->param_nominal, (size_t)m->cap_param * sizeof *nv);
+    if (!nv)
+        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    m->param_nominal = nv;
+    char *copy = copy_string(name);
+    if (!copy)
+        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    int index = m->nparam;
+    spt_expr e = push_node(m, (expr_node){.kind = NODE_PARAM, .a = index});
+    if (e < 0) {
+        free(copy);
+        return e;
+    }
+    m->param_names[index] = copy;
+    m->param_nominal[index] = nominal;
+    m->nparam++;
+    return e;
+}
+
+spt_expr spt_param_ref(spt_model *m, const char *name)
+{
+    if (!building(m) || !name)
+        return -SPT_EINVAL;
+    int index = spt_param_index(m, name);
+    if (index < 0)
+        return -model_fail(m, SPT_ENAME, 0, 0, "unknown parameter '%s'", name);
+    return push_node(m, (expr_node){.kind = NODE_PARAM, .a = index});
+}
+
+spt_expr spt_omega(spt_model *m)
+{
+    return spt_param_ref(m, "Omega");
+}
+
+static int is_unary(spt_op op)
+{
+    return op == SPT_OP_NEG || (op >= SPT_OP_SIN && op <= SPT_OP_ABS);
+}
+
+spt_expr spt_unary(spt_model *m, spt_op op, spt_expr a)
+{
+    if (!building(m))
+        return -SPT_EINVAL;
+    if (!is_unary(op) || !valid_expr(m, a))
+        return -model_fail(m, SPT_EINVAL, 0, 0, "bad unary operation or operand");
+    return push_node(m, (expr_node){.kind = NODE_UNARY, .op = op, .a = a});
+}
+
+spt_expr spt_binary(spt_model *m, spt_op op, spt_expr a, spt_expr b)
+{
+    if (!building(m))
+        return -SPT_EINVAL;
+    if (is_unary(op) || (int)op < 0 || op > SPT_OP_ATAN2 || !valid_expr(m, a) ||
+        !valid_expr(m, b))
+        return -model_fail(m, SPT_EINVAL, 0, 0, "bad binary operation or operand");
+    return push_node(m, (expr_node){.kind = NODE_BINARY, .op = op, .a = a, .b = b});
+}
+
+int spt_expr_value(const spt_model *m, spt_expr e, double omega, double *value)
+{
+    if (!m || !valid_expr(m, e) || !value)
+        return SPT_EINVAL;
+    double *param = malloc((size_t)m->nparam * sizeof *param);
+    double *tape = malloc((size_t)(e + 1) * sizeof *tape);
+    if (!param || !tape) {
+        free(param);
+        free(tape);
+        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    }
+    memcpy(param, m->param_nominal, (size_t)m->nparam * sizeof *param);
+    param[0] = omega;
+    /* The operands of node e all precede it: evaluating the prefix is enough. */
+    spt_model prefix = *m;
+    prefix.nnodes = e + 1;
+    expr_eval_tape_real(&prefix, param, tape);
+    *value = tape[e];
+    free(param);
+    free(tape);
+    if (!isfinite(*value))
+        return model_fail(m, SPT_EDOMAIN, 0, 0,
+                          "expression is not finite (division by zero or a function "
+                          "outside its domain)");
+    return SPT_OK;
+}
+
+void spt_joint_init(spt_joint *j)
+{
+    memset(j, 0, sizeof *j);
+    j->type = SPT_REVOLUTE;
+    j->parent = SPT_GROUND;
+    j->axis[2] = SPT_ONE;
+}
+
+static int joint_exprs_valid(const spt_model *m, const spt_joint *j)
+{
+    const spt_expr scalars[] = {j->rotation_angle, j->speed,  j->stiffness,
+                                j->rest,           j->damping, j->force,
+                                j->initial};
+    for (size_t i = 0; i < sizeof scalars / sizeof *scalars; i++)
+        if (!valid_expr(m, scalars[i]))
+            return 0;
+    for (int k = 0; k < 3; k++)
+        if (!valid_expr(m, j->at[k]) || !valid_expr(m, j->rotation_axis[k]) ||
+            !valid_expr(m, j->axis[k]))
+            return 0;
+    return 1;
+}
+
+static int find_joint(const spt_model *m, const char *name)
+{
+    for (int b = 1; b <= m->nbody; b++)
+        if (strcmp(m->bodies[b].joint.name, name) == 0)
+            return b;
+    return -1;
+}
+
+static int find_body(const spt_model *m, const char *name)
+{
+    for (int b = 1; b <= m->nbody; b++)
+        if (strcmp(m->bodies[b].name, name) == 0)
+            return b;
+    return -1;
+}
+
+int spt_body_add(spt_model *m, const char *name, const spt_joint *joint)
+{
+    if (!building(m))
+        return -SPT_EINVAL;
+    if (!name || !*name || !joint || !joint->name || !*joint->name)
+        return -model_fail(m, SPT_EINVAL, joint ? joint->line : 0, joint ? joint->col : 0,
+                           "a body and its joint need names");
+    int line = joint->line, col = joint->col;
+    if (strcmp(name, "ground") == 0 || find_body(m, name) >= 0)
+        return -model_fail(m, SPT_ENAME, line, col, "duplicate body name '%s'", name);
+    if (find_joint(m, joint->name) >= 0)
+        return -model_fail(m, SPT_ENAME, line, col, "duplicate joint name '%s'", joint->name);
+    if (joint->parent < 0 || joint->parent > m->nbody)
+        return -model_fail(m, SPT_EINVAL, line, col,
+                           "joint '%s': parent %d is not a body added before it",
+                           joint->name, joint->parent);
+    if (joint->type != SPT_REVOLUTE && joint->type != SPT_PRISMATIC &&
+        joint->type != SPT_FIXED)
+        return -model_fail(m, SPT_EINVAL, line, col, "joint '%s': unknown type", joint->name);
+    if (!joint_exprs_valid(m, joint))
+        return -model_fail(m, SPT_EINVAL, line, col, "joint '%s': bad expression handle",
+                           joint->name);
+    /* The bodies array keeps index 0 for the ground. */
+    int count = m->nbody + 1;
+    if (grow((void **)&m->bodies, &m->cap_body, count + 1, sizeof *m->bodies))
+        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    body_info *b = &m->bodies[count];
+    memset(b, 0, sizeof *b);
+    b->name = copy_string(name);
+    char *jname = copy_string(joint->name);
+    if (!b->name || !jname) {
+        free(b->name);
+        free(jname);
+        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    }
+    b->joint = *joint;
+    b->joint.name = jname;
+    b->coord = b->free_index = b->pres_index = -1;
+    m->nbody = count;
+    return count;
+}
+
+static int add_mass(spt_model *m, mass_element e)
+{
+    if (!building(m))
+        return SPT_EINVAL;
+    e.line = m->next_line;
+    e.col = m->next_col;
+    if (e.body < 1 || e.body > m->nbody)
+        return model_fail(m, SPT_EINVAL, e.line, e.col, "mass element on unknown body %d",
+                          e.body);
+    int ok = valid_expr(m, e.mass) && valid_expr(m, e.length);
+    for (int k = 0; k < 3; k++)
+        ok = ok && valid_expr(m, e.vec[k]) && valid_expr(m, e.at[k]);
+    for (int k = 0; k < 6; k++)
+        ok = ok && valid_expr(m, e.inertia[k]);
+    if (!ok)
+        return model_fail(m, SPT_EINVAL, e.line, e.col, "mass element: bad expression handle");
+    if (grow((void **)&m->masses, &m->cap_mass, m->nmass, sizeof *m->masses))
+        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    m->masses[m->nmass++] = e;
+    return SPT_OK;
+}
+
+int spt_add_point(spt_model *m, int body, spt_expr mass, const spt_expr at[3])
+{
+    if (!at)
+        return SPT_EINVAL;
+    mass_element e = {.kind = MASS_POINT, .body = body, .mass = mass};
+    memcpy(e.vec, at, sizeof e.vec);
+    return add_mass(m, e);
+}
+
+int spt_add_rod(spt_model *m, int body, spt_expr mass, spt_expr length,
+                const spt_expr direction[3], const spt_expr at[3])
+{
+    if (!direction || !at)
+        return SPT_EINVAL;
+    mass_element e = {.kind = MASS_ROD, .body = body, .mass = mass, .length = length};
+    memcpy(e.vec, direction, sizeof e.vec);
+    memcpy(e.at, at, sizeof e.at);
+    return add_mass(m, e);
+}
+
+int spt_add_inertia(spt_model *m, int body, spt_expr mass, const spt_expr com[3],
+                    const spt_expr inertia[6])
+{
+    if (!com || !inertia)
+        return SPT_EINVAL;
+    mass_element e = {.kind = MASS_INERTIA, .body = body, .mass = mass};
+    memcpy(e.vec, com, sizeof e.vec);
+    memcpy(e.inertia, inertia, sizeof e.inertia);
+    return add_mass(m, e);
+}
+
+int spt_set_gravity(spt_model *m, const spt_expr g[3])
+{
+    if (!building(m) || !g)
+        return SPT_EINVAL;
+    for (int k = 0; k < 3; k++)
+        if (!valid_expr(m, g[k]))
+            return model_fail(m, SPT_EINVAL, 0, 0, "gravity: bad expression handle");
+    memcpy(m->gravity, g, sizeof m->gravity);
+    return SPT_OK;
+}
+
+void spt_set_location(spt_model *m, int line, int col)
+{
+    if (m) {
+        m->next_line = line;
+        m->next_col = col;
+    }
+}
+
+int spt_add_tolerance(spt_model *m, const spt_tolerance *t)
+{
+    if (!building(m) || !t)
+        return SPT_EINVAL;
+    if (t->param < 1 || t->param >= m->nparam)
+        return model_fail(m, SPT_EINVAL, m->next_line, m->next_col,
+                          "tolerance on an unknown parameter");
+    if (!(t->tol >= 0) || !isfinite(t->tol))
+        return model_fail(m, SPT_EINVAL, m->next_line, m->next_col,
+                          "tolerance on '%s' must be finite and not negative",
+                          m->param_names[t->param]);
+    if (t->dist != SPT_DIST_NORMAL && t->dist != SPT_DIST_UNIFORM)
+        return model_fail(m, SPT_EINVAL, m->next_line, m->next_col,
+                          "tolerance on '%s': unknown distribution", m->param_names[t->param]);
+    for (int i = 0; i < m->ntol; i++)
+        if (m->tols[i].param == t->param) {
+            m->tols[i] = *t;
+            return SPT_OK;
+        }
+    if (grow((void **)&m->tols, &m->cap_tol, m->ntol, sizeof *m->tols))
+        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    m->tols[m->ntol++] = *t;
+    return SPT_OK;
+}
+
+int spt_ntolerance(const spt_model *m)
+{
+    return m ? m->ntol : 0;
+}
+
+const spt_tolerance *spt_tolerance_at(const spt_model *m, int i)
+{
+    return m && i >= 0 && i < m->ntol ? &m->tols[i] : NULL;
+}
+
+/* ------------------------------------------------------------ validation ---- */
+
+static double norm3(const double *v)
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+static int check_masses(spt_model *m, const double *tape)
+{
+    for (int i = 0; i < m->nmass; i++) {
+        const mass_element *e = &m->masses[i];
+        const char *body = m->bodies[e->body].name;
+        if (!(tape[e->mass] > 0))
+            return model_fail(m, SPT_EMODEL, e->line, e->col,
+                              "body '%s': mass must be positive (it is %g)", body,
+                              tape[e->mass]);
+        double v[3] = {tape[e->vec[0]], tape[e->vec[1]], tape[e->vec[2]]};
+        if (e->kind == MASS_ROD) {
+            if (!(tape[e->length] > 0))
+                return model_fail(m, SPT_EMODEL, e->line, e->col,
+                                  "body '%s': rod length must be positive (it is %g)", body,
+                                  tape[e->length]);
+            if (norm3(v) == 0)
+                return model_fail(m, SPT_EMODEL, e->line, e->col,
+                                  "body '%s': rod direction has zero length", body);
+        }
+        if (e->kind == MASS_INERTIA) {
+            const double *I = NULL;
+            double t[6];
+            for (int k = 0; k < 6; k++)
+                t[k] = tape[e->inertia[k]];
+            I = t;
+            /* Principal moments of a rigid body are non-negative and obey the triangle
+             * inequality; the diagonal test catches the usual typing mistakes. */
+            if (I[0] < 0 || I[1] < 0 || I[2] < 0 || I[0] > I[1] + I[2] + 1e-12 * (I[1] + I[2]) ||
+                I[1] > I[0] + I[2] + 1e-12 * (I[0] + I[2]) ||
+                I[2] > I[0] + I[1] + 1e-12 * (I[0] + I[1]))
+                return model_fail(m, SPT_EMODEL, e->line, e->col,
+                                  "body '%s': inertia [%g, %g, %g] is not physical "
+                                  "(negative or violates the triangle inequality)",
+                                  body, I[0], I[1], I[2]);
+        }
+    }
+    return SPT_OK;
+}
+
+static int check_joints(spt_model *m, const double *tape)
+{
+    for (int b = 1; b <= m->nbody; b++) {
+        const spt_joint *j = &m->bodies[b].joint;
+        double axis[3] = {tape[j->axis[0]], tape[j->axis[1]], tape[j->axis[2]]};
+        double rot[3] = {tape[j->rotation_axis[0]], tape[j->rotation_axis[1]],
+                         tape[j->rotation_axis[2]]};
+        if (j->type != SPT_FIXED && norm3(axis) == 0)
+            return model_fail(m, SPT_EMODEL, j->line, j->col,
+                              "joint '%s': axis has zero length", j->name);
+        if (tape[j->rotation_angle] != 0 && norm3(rot) == 0)
+            return model_fail(m, SPT_EMODEL, j->line, j->col,
+                              "joint '%s': rotation axis has zero length", j->name);
+        if (j->prescribed && j->type == SPT_FIXED)
+            return model_fail(m, SPT_EMODEL, j->line, j->col,
+                              "joint '%s': a fixed joint cannot have a speed", j->name);
+    }
+    return SPT_OK;
+}
+
+int spt_model_finalize(spt_model *m)
+{
+    if (!building(m))
+        return SPT_EINVAL;
+    double *tape = malloc((size_t)m->nnodes * sizeof *tape);
+    if (!tape)
+        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    expr_eval_tape_real(m, m->param_nominal, tape);
+    for (int i = 0; i < m->nnodes; i++)
+        if (!isfinite(tape[i])) {
+            free(tape);
+            return model_fail(m, SPT_EDOMAIN, 0, 0,
+                              "an expression is not finite at the nominal parameters");
+        }
+    int status = check_joints(m, tape);
+    if (!status)
+        status = check_masses(m, tape);
+    free(tape);
+    if (status)
+        return status;
+
+    m->ncoord = m->nfree = m->npres = 0;
+    for (int b = 1; b <= m->nbody; b++) {
+        body_info *bi = &m->bodies[b];
+        if (bi->joint.type == SPT_FIXED)
+            continue;
+        bi->coord = m->ncoord++;
+        if (bi->joint.prescribed)
+            bi->pres_index = m->npres++;
+        else
+            bi->free_index = m->nfree++;
+    }
+    if (m->nfree == 0)
+        return model_fail(m, SPT_EMODEL, 0, 0,
+                          "the model has no free joint: nothing to solve for");
+    m->free_body = malloc((size_t)m->nfree * sizeof *m->free_body);
+    m->pres_body = malloc((size_t)(m->npres ? m->npres : 1) * sizeof *m->pres_body);
+    if (!m->free_body || !m->pres_body)
+        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    for (int b = 1; b <= m->nbody; b++) {
+        if (m->bodies[b].free_index >= 0)
+            m->free_body[m->bodies[b].free_index] = b;
+        if (m->bodies[b].pres_index >= 0)
+            m->pres_body[m->bodies[b].pres_index] = b;
+    }
+    m->finalized = 1;
+    m->err_status = SPT_OK;
+    m->err_msg[0] = '\0';
+    return SPT_OK;
+}
+
+/* --------------------------------------------------------- introspection ---- */
+
+int spt_nbody(const spt_model *m) { return m ? m->nbody : 0; }
+int spt_nfree(const spt_model *m) { return m ? m->nfree : 0; }
+int spt_nprescribed(const spt_model *m) { return m ? m->npres : 0; }
+int spt_nparam(const spt_model *m) { return m ? m->nparam : 0; }
+
+const char *spt_param_name(const spt_model *m, int i)
+{
+    return m && i >= 0 && i < m->nparam ? m->param_names[i] : NULL;
+}
+
+double spt_param_nominal(const spt_model *m, int i)
+{
+    return m && i >= 0 && i < m->nparam ? m->param_nominal[i] : 0;
+}
+
+int spt_param_index(const spt_model *m, const char *name)
+{
+    if (!m || !name)
+        return -1;
+    for (int i = 0; i < m->nparam; i++)
+        if (strcmp(m->param_names[i], name) == 0)
+            return i;
+    return -1;
+}
+
+static int valid_body(const spt_model *m, int b)
+{
+    return m && b >= 1 && b <= m->nbody;
+}
+
+const char *spt_body_name(const spt_model *m, int body)
+{
+    if (m && body == SPT_GROUND)
+        return "ground";
+    return valid_body(m, body) ? m->bodies[body].name : NULL;
+}
+
+int spt_body_parent(const spt_model *m, int body)
+{
+    return valid_body(m, body) ? m->bodies[body].joint.parent : -1;
+}
+
+const char *spt_joint_name(const spt_model *m, int body)
+{
+    return valid_body(m, body) ? m->bodies[body].joint.name : NULL;
+}
+
+spt_joint_type spt_joint_kind(const spt_model *m, int body)
+{
+    return valid_body(m, body) ? m->bodies[body].joint.type : SPT_FIXED;
+}
+
+int spt_joint_is_prescribed(const spt_model *m, int body)
+{
+    return valid_body(m, body) ? m->bodies[body].joint.prescribed : 0;
+}
+
+int spt_free_body(const spt_model *m, int i)
+{
+    return m && m->finalized && i >= 0 && i < m->nfree ? m->free_body[i] : -1;
+}
+
+int spt_prescribed_body(const spt_model *m, int i)
+{
+    return m && m->finalized && i >= 0 && i < m->npres ? m->pres_body[i] : -1;
+}

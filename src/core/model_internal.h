@@ -1,0 +1,79 @@
+/* The model's layout, shared by the core's stages (not part of the public API). */
+#ifndef SPT_MODEL_INTERNAL_H
+#define SPT_MODEL_INTERNAL_H
+
+#include "spintol.h"
+
+#define SPT_MSG_LEN 512
+
+/* One node of the expression tape.  Operands always precede the node that uses them,
+ * so one forward sweep evaluates the whole tape in any number type. */
+typedef enum { NODE_CONST, NODE_PARAM, NODE_UNARY, NODE_BINARY } node_kind;
+
+typedef struct {
+    node_kind kind;
+    spt_op op;
+    int a, b;     /* operands (NODE_UNARY: a; NODE_BINARY: a, b); NODE_PARAM: a = index */
+    double value; /* NODE_CONST */
+} expr_node;
+
+typedef enum { MASS_POINT, MASS_ROD, MASS_INERTIA } mass_kind;
+
+typedef struct {
+    mass_kind kind;
+    int body;
+    spt_expr mass;
+    spt_expr length;     /* rod */
+    spt_expr vec[3];     /* point: position; rod: direction; inertia: centre of mass */
+    spt_expr at[3];      /* rod: start */
+    spt_expr inertia[6]; /* inertia: Ixx Iyy Izz Ixy Ixz Iyz about the centre of mass */
+    int line, col;
+} mass_element;
+
+typedef struct {
+    char *name;       /* body name */
+    spt_joint joint;  /* joint.name is owned (copied) */
+    int coord;        /* index in the full coordinate vector, -1 for a fixed joint */
+    int free_index;   /* index in q_R, or -1 */
+    int pres_index;   /* index in q_p, or -1 */
+} body_info;
+
+struct spt_model {
+    /* expression tape */
+    expr_node *nodes;
+    int nnodes, cap_nodes;
+    /* parameters; index 0 is Omega */
+    char **param_names;
+    double *param_nominal;
+    int nparam, cap_param;
+    /* bodies 1..nbody (index 0 unused: the ground) */
+    body_info *bodies;
+    int nbody, cap_body;
+    mass_element *masses;
+    int nmass, cap_mass;
+    spt_expr gravity[3];
+    spt_tolerance *tols;
+    int ntol, cap_tol;
+    /* coordinates, set by finalize */
+    int ncoord;     /* all joint coordinates (revolute + prismatic) */
+    int nfree, npres;
+    int *free_body; /* nfree: body of each free coordinate */
+    int *pres_body; /* npres */
+    int finalized;
+    int next_line, next_col; /* spt_set_location, for the next mass element */
+    /* last error */
+    int err_status, err_line, err_col;
+    char err_msg[SPT_MSG_LEN];
+};
+
+/* Record an error (printf-style message) and return status: `return model_fail(...)`. */
+int model_fail(const spt_model *m, int status, int line, int col, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 5, 6)))
+#endif
+    ;
+
+/* Evaluate the tape in double at the given parameter values; out: nnodes values. */
+void expr_eval_tape_real(const spt_model *m, const double *param, double *out);
+
+#endif

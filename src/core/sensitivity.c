@@ -1,0 +1,358 @@
+/* Total eigen-sensitivities through the moving equilibrium (paper Eqs. 17-19,
+ * DESIGN Sec. 5).
+ *
+ * The equilibrium moves with b: dq* / db = -K̂⁻¹ ∂F/∂b (implicit function theorem), so
+ *   dK̂/db = ∂K̂/∂b + Σ_k ∂K̂/∂q_k dq_k* / db,   dM̂/db likewise.
+ * Along v = (dq* / db, 1) in (q_R, b) both totals are one directional derivative: a
+ * hyper-dual pass with q = q* + φ ε₁ + v ε₂ and b = b₀ + ε₂ returns (dK̂/db) φ in its
+ * ε₁ε₂ part, and a dual pass of the inertial inverse dynamics with q̈ = φ returns
+ * (dM̂/db) φ.  So each mode and design variable costs two passes, and the third-order
+ * tensor ∂K̂/∂q_R is never formed on this path. */
+#include <math.h>
+#include <string.h>
+
+#include <lapacke.h>
+
+#include "src/core/data_internal.h"
+
+static int coord_of_free(const spt_model *m, int i)
+{
+    return m->bodies[m->free_body[i]].coord;
+}
+
+/* F along (e1, e2) at d->q with parameters P: out12 = ε₁ε₂ part, out1 = ε₁ part
+ * (either may be NULL; e1, e2 NULL mean zero). */
+static void hdual_pass(spt_data *d, const params_hdual *P, const double *e1, const double *e2,
+                       double *out12, double *out1)
+{
+    const spt_model *m = d->m;
+    data_load_hdual(d, P, d->q);
+    for (int k = 0; k < d->n; k++) {
+        ad_hdual *x = &d->q_h[coord_of_free(m, k)];
+        x->e1 = e1 ? e1[k] : 0;
+        x->e2 = e2 ? e2[k] : 0;
+    }
+    mech_inverse_hdual(m, P, d->q_h, d->qd_h, d->qdd_h, 0, d->fr_h, d->tau_h);
+    for (int i = 0; i < d->n; i++) {
+        ad_hdual t = d->tau_h[coord_of_free(m, i)];
+        if (out12)
+            out12[i] = t.e12;
+        if (out1)
+            out1[i] = t.e1;
+    }
+}
+
+/* Tangent of M̂(q) acc along q = d->q + tan ε with parameters P (tan NULL: zero):
+ * the inertial inverse dynamics at q̇ = 0, q̈ = acc. */
+static void mass_pass(spt_data *d, const params_dual *P, const double *tan, const double *acc,
+                      double *out)
+{
+    const spt_model *m = d->m;
+    data_load_dual(d, P, d->q);
+    for (int c = 0; c < d->nc; c++)
+        d->qd_d[c] = dual_const(0);
+    for (int k = 0; k < d->n; k++) {
+        int c = coord_of_free(m, k);
+        d->q_d[c].d = tan ? tan[k] : 0;
+        d->qdd_d[c] = dual_const(acc[k]);
+    }
+    mech_inverse_dual(m, P, d->q_d, d->qd_d, d->qdd_d, 1, d->fr_d, d->tau_d);
+    for (int i = 0; i < d->n; i++)
+        out[i] = d->tau_d[coord_of_free(m, i)].d;
+}
+
+static int check_param(spt_data *d, int p)
+{
+    if (p < 0 || p >= d->m->nparam)
+        return data_fail(d, SPT_EINVAL, "parameter index %d out of range", p);
+    return SPT_OK;
+}
+
+/* ∂F/∂b at d->q for prepared data. */
+static void partial_F(spt_data *d, int p, double *dF)
+{
+    const spt_model *m = d->m;
+    data_seed_dual(d, p);
+    data_load_dual(d, &d->pd_seed, d->q);
+    mech_inverse_dual(m, &d->pd_seed, d->q_d, d->qd_d, d->qdd_d, 0, d->fr_d, d->tau_d);
+    for (int i = 0; i < d->n; i++)
+        dF[i] = d->tau_d[coord_of_free(m, i)].d;
+}
+
+/* dq* / db = -K̂⁻¹ ∂F/∂b = -Σ_j φ_j (φ_jᵀ ∂F/∂b) / λ_j, O(n²) from the modes.  A mode with
+ * λ_j = 0 is allowed only if the load does not push along it (the straight-down
+ * pendulum at its critical speed: ∂F/∂L = 0 there). */
+static int equilibrium_shift(spt_data *d, const double *dF, double *dq)
+{
+    int n = d->n;
+    double lscale = 0, fnorm = 0;
+    for (int j = 0; j < n; j++) {
+        lscale = fmax(lscale, fabs(d->lambda[j]));
+        fnorm += dF[j] * dF[j];
+    }
+    fnorm = sqrt(fnorm);
+    memset(dq, 0, (size_t)n * sizeof *dq);
+    for (int j = 0; j < n; j++) {
+        const double *p = &d->phi[(size_t)n * j];
+        double g = 0, pn = 0;
+        for (int i = 0; i < n; i++) {
+            g += p[i] * dF[i];
+            pn += p[i] * p[i];
+        }
+        if (fabs(g) <= 1e-13 * fnorm * sqrt(pn) || g == 0)
+            continue;
+        if (fabs(d->lambda[j]) <= 1e-12 * lscale || d->lambda[j] == 0)
+            return data_fail(d, SPT_ESINGULAR,
+                             "the stiffness matrix is singular (mode %d, lambda = %g) where "
+                             "the equilibrium must move: dq* / db is undefined at Omega = %g",
+                             j + 1, d->lambda[j], d->param[0]);
+        for (int i = 0; i < n; i++)
+            dq[i] -= p[i] * g / d->lambda[j];
+    }
+    return SPT_OK;
+}
+
+static int ready(spt_data *d)
+{
+    if (!d->linearized)
+        return data_fail(d, SPT_EINVAL,
+                         "no linearization for the current state: call spt_equilibrium or "
+                         "spt_linearize first");
+    return SPT_OK;
+}
+
+/* dλ/db for all modes and one parameter p, given dq* / db. */
+static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlambda)
+{
+    int n = d->n;
+    double *dKphi = d->A, *dMphi = d->B; /* n x n scratch: a column per mode */
+    data_seed_hdual(d, p);
+    data_seed_dual(d, p);
+    for (int j = 0; j < n; j++) {
+        const double *phi = &d->phi[(size_t)n * j];
+        hdual_pass(d, &d->ph_seed, phi, dq, &dKphi[(size_t)n * j], NULL);
+        mass_pass(d, &d->pd_seed, dq, phi, &dMphi[(size_t)n * j]);
+    }
+    double lscale = d->param[0] * d->param[0];
+    for (int j = 0; j < n; j++)
+        lscale = fmax(lscale, fabs(d->lambda[j]));
+    /* Clusters of (numerically) repeated eigenvalues: the derivatives are the
+     * eigenvalues of Φᵀ(dK̂/db - λ dM̂/db)Φ over the cluster (DESIGN Sec. 5). */
+    for (int j0 = 0; j0 < n;) {
+        int r = 1;
+        while (j0 + r < n && d->lambda[j0 + r] - d->lambda[j0] <= 1e-8 * lscale)
+            r++;
+        double lam = 0;
+        for (int k = 0; k < r; k++)
+            lam += d->lambda[j0 + k] / r;
+        double *D = d->small;
+        for (int b = 0; b < r; b++)
+            for (int a = 0; a < r; a++) {
+                const double *pa = &d->phi[(size_t)n * (j0 + a)];
+                const double *dk = &dKphi[(size_t)n * (j0 + b)];
+                const double *dm = &dMphi[(size_t)n * (j0 + b)];
+                double s = 0;
+                for (int i = 0; i < n; i++)
+                    s += pa[i] * (dk[i] - lam * dm[i]);
+                D[a + r * b] = s;
+            }
+        if (r == 1) {
+            dlambda[j0] = D[0];
+        } else {
+            for (int b = 0; b < r; b++)
+                for (int a = 0; a < b; a++)
+                    D[a + r * b] = D[b + r * a] = 0.5 * (D[a + r * b] + D[b + r * a]);
+            int info = LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'U', r, D, r,
+                                          &dlambda[j0], d->work, d->lwork);
+            if (info != 0)
+                return data_fail(d, SPT_ELAPACK, "dsyev failed on a repeated eigenvalue "
+                                                 "cluster (info %d)",
+                                 info);
+        }
+        j0 += r;
+    }
+    return SPT_OK;
+}
+
+int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double *dlambda,
+                    double *domega)
+{
+    if (!d || nvar < 0 || (nvar > 0 && !params))
+        return SPT_EINVAL;
+    int status = ready(d);
+    if (status)
+        return status;
+    int n = d->n;
+    double *dF = d->vec1, *v = d->vec2, *dl = d->vec3;
+    for (int i = 0; i < nvar; i++) {
+        int p = params[i];
+        if ((status = check_param(d, p)))
+            return status;
+        partial_F(d, p, dF);
+        if ((status = equilibrium_shift(d, dF, v)))
+            return status;
+        if ((status = eigen_derivatives(d, p, v, dl)))
+            return status;
+        for (int j = 0; j < n; j++) {
+            if (!isfinite(dl[j]) || !isfinite(v[j]))
+                return data_fail(d, SPT_EDOMAIN, "a sensitivity is not finite");
+            if (dq)
+                dq[j + (size_t)n * i] = v[j];
+            if (dlambda)
+                dlambda[j + (size_t)n * i] = dl[j];
+            if (domega)
+                domega[j + (size_t)n * i] = dl[j] / (2 * d->omega[j]);
+        }
+    }
+    return SPT_OK;
+}
+
+/* ------------------------------------------- the derivatives, for inspection ---- */
+
+static int begin(spt_data *d, int p)
+{
+    if (!d)
+        return SPT_EINVAL;
+    int status = p >= 0 ? check_param(d, p) : SPT_OK;
+    return status ? status : data_prepare(d);
+}
+
+int spt_partial_F(spt_data *d, int param, double *dF)
+{
+    int status = dF ? begin(d, param) : SPT_EINVAL;
+    if (!status)
+        partial_F(d, param, dF);
+    return status;
+}
+
+/* Columns of (d/db along (dq, 1)) K̂: one hyper-dual pass per column. */
+static void stiffness_derivative(spt_data *d, int p, const double *dq, double *dK)
+{
+    int n = d->n;
+    double *e = d->vec3;
+    data_seed_hdual(d, p);
+    memset(e, 0, (size_t)n * sizeof *e);
+    for (int k = 0; k < n; k++) {
+        e[k] = 1;
+        hdual_pass(d, &d->ph_seed, e, dq, &dK[(size_t)n * k], NULL);
+        e[k] = 0;
+    }
+}
+
+static void mass_derivative(spt_data *d, int p, const double *dq, double *dM)
+{
+    int n = d->n;
+    double *e = d->vec3;
+    data_seed_dual(d, p);
+    memset(e, 0, (size_t)n * sizeof *e);
+    for (int k = 0; k < n; k++) {
+        e[k] = 1;
+        mass_pass(d, &d->pd_seed, dq, e, &dM[(size_t)n * k]);
+        e[k] = 0;
+    }
+}
+
+int spt_partial_K(spt_data *d, int param, double *dK)
+{
+    int status = dK ? begin(d, param) : SPT_EINVAL;
+    if (!status)
+        stiffness_derivative(d, param, NULL, dK);
+    return status;
+}
+
+int spt_partial_M(spt_data *d, int param, double *dM)
+{
+    int status = dM ? begin(d, param) : SPT_EINVAL;
+    if (!status)
+        mass_derivative(d, param, NULL, dM);
+    return status;
+}
+
+/* dq* / db from the caller, or from a fresh linearization at d->q. */
+static int shift_for(spt_data *d, int p, const double *dq, const double **out)
+{
+    if (dq) {
+        *out = dq;
+        return SPT_OK;
+    }
+    spt_solve_options o;
+    spt_solve_default_options(&o);
+    int status = linearize_prepared(d, o.stability_tol);
+    if (status)
+        return status;
+    partial_F(d, p, d->vec1);
+    status = equilibrium_shift(d, d->vec1, d->vec2);
+    *out = d->vec2;
+    return status;
+}
+
+int spt_total_K(spt_data *d, int param, const double *dq, double *dK)
+{
+    int status = dK ? begin(d, param) : SPT_EINVAL;
+    const double *v = NULL;
+    if (!status)
+        status = shift_for(d, param, dq, &v);
+    if (!status)
+        stiffness_derivative(d, param, v, dK);
+    return status;
+}
+
+int spt_total_M(spt_data *d, int param, const double *dq, double *dM)
+{
+    int status = dM ? begin(d, param) : SPT_EINVAL;
+    const double *v = NULL;
+    if (!status)
+        status = shift_for(d, param, dq, &v);
+    if (!status)
+        mass_derivative(d, param, v, dM);
+    return status;
+}
+
+int spt_partial_K_q(spt_data *d, double *T)
+{
+    int status = T ? begin(d, -1) : SPT_EINVAL;
+    if (status)
+        return status;
+    int n = d->n;
+    size_t nn = (size_t)n * n;
+    double *ej = d->vec1, *ek = d->vec2, *col = d->vec3;
+    memset(ej, 0, (size_t)n * sizeof *ej);
+    memset(ek, 0, (size_t)n * sizeof *ek);
+    /* ∂K̂_ij/∂q_k = ∂²F_i/∂q_j∂q_k is symmetric in (j, k): n(n+1)/2 passes. */
+    for (int j = 0; j < n; j++) {
+        ej[j] = 1;
+        for (int k = j; k < n; k++) {
+            ek[k] = 1;
+            hdual_pass(d, &d->ph, ej, ek, col, NULL);
+            ek[k] = 0;
+            for (int i = 0; i < n; i++)
+                T[i + (size_t)n * j + nn * k] = T[i + (size_t)n * k + nn * j] = col[i];
+        }
+        ej[j] = 0;
+    }
+    return SPT_OK;
+}
+
+int spt_partial_M_q(spt_data *d, double *T)
+{
+    int status = T ? begin(d, -1) : SPT_EINVAL;
+    if (status)
+        return status;
+    int n = d->n;
+    size_t nn = (size_t)n * n;
+    double *ej = d->vec1, *ek = d->vec2, *col = d->vec3;
+    memset(ej, 0, (size_t)n * sizeof *ej);
+    memset(ek, 0, (size_t)n * sizeof *ek);
+    for (int j = 0; j < n; j++) {
+        ej[j] = 1;
+        for (int k = 0; k < n; k++) {
+            ek[k] = 1;
+            mass_pass(d, &d->pd, ek, ej, col);
+            ek[k] = 0;
+            for (int i = 0; i < n; i++)
+                T[i + (size_t)n * j + nn * k] = col[i];
+        }
+        ej[j] = 0;
+    }
+    return SPT_OK;
+}
