@@ -302,6 +302,41 @@ double spt_tolerance_sigma(const spt_data *d, const spt_tolerance *t);
 int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
                     const double *domega, double *mean, double *std);
 
+/* -------------------------------------------------------- critical speeds ---- */
+
+typedef enum {
+    SPT_CRIT_INSTABILITY, /* λ_j = 0 on the branch continued from the lowest speed */
+    SPT_CRIT_RESONANCE    /* ω_j = order · Ω on the stable equilibrium */
+} spt_critical_kind;
+
+typedef struct {
+    spt_critical_kind kind;
+    int mode;      /* 1-based, ascending frequency */
+    double order;  /* engine order K (resonances), 0 for instabilities */
+    double omega;  /* the critical speed, rad/s */
+    double std;    /* its first-order std from the tolerances, rad/s */
+} spt_critical;
+
+typedef struct {
+    int steps;        /* bracketing sweep: speeds from a to b (200) */
+    double speed_tol; /* Newton on the speed stops at |ΔΩ| <= speed_tol (1e-12 rad/s) */
+    int max_iter;     /* Newton iterations per event (50) */
+} spt_critical_options;
+
+void spt_critical_default_options(spt_critical_options *o);
+
+/* Every critical speed in [a, b]: where a mode goes unstable (λ_j crosses 0 on the
+ * equilibrium branch continued from Ω = a without the stable-branch escape) and where
+ * ω_j = K Ω on the stable equilibrium for each of the norder engine orders.  Each is
+ * bracketed on a sweep, then found by Newton on Ω with dλ/dΩ from the AD sensitivity,
+ * and gets std from dΩ_c/db = -(∂g/∂b)/(∂g/∂Ω) (implicit function theorem).
+ * Results sorted by speed into out (at most max_out, *nout the number found, which may
+ * exceed max_out).  Uses and overwrites d's parameters (Omega) and q.
+ * Returns SPT_OK or the first solver failure (message in d). */
+int spt_critical_speeds(spt_data *d, double a, double b, int norder, const double *orders,
+                        int ntol, const spt_tolerance *tol, const spt_critical_options *opts,
+                        spt_critical *out, int max_out, int *nout);
+
 /* ------------------------------------------------------------ model files ---- */
 
 /* Load a model file (YAML; the format is docs/model-format.md) and finalize it.

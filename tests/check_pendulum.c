@@ -1,0 +1,201 @@
+/* The paper's two systems against their closed forms (DESIGN Sec. 7): equilibrium,
+ * frequency and dω/dL below and above the critical speed, the stable branch, and the
+ * critical speeds found by the code's own root finding. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "spintol.h"
+#include "suites.h"
+
+#define G 9.80665
+
+static void assert_rel(double got, double want, double rel, const char *what, double at)
+{
+    double err = fabs(got - want), scale = fabs(want);
+    ck_assert_msg(isfinite(got) && err <= rel * (scale > 0 ? scale : 1),
+                  "%s at Omega = %g: got %.17g, want %.17g (rel err %.3g > %.1g)", what, at,
+                  got, want, err / (scale > 0 ? scale : 1), rel);
+}
+
+/* A shaft spinning about z at Omega, then `nbars` uniform bars (3 kg, 1 m) hinged about
+ * y, each at the tip of the previous one. */
+static spt_model *pendulum(int nbars)
+{
+    spt_model *m = spt_model_create();
+    ck_assert_ptr_nonnull(m);
+    spt_expr mass = spt_param(m, "m", 3.0);
+    spt_joint j;
+    spt_joint_init(&j);
+    j.name = "spin";
+    j.prescribed = 1;
+    j.speed = spt_omega(m);
+    int parent = spt_body_add(m, "shaft", &j);
+    spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)}, origin[3] = {0};
+    spt_expr prev_length = SPT_ZERO;
+    for (int i = 0; i < nbars; i++) {
+        char pname[8], bname[8], jname[8];
+        if (nbars == 1)
+            snprintf(pname, sizeof pname, "L");
+        else
+            snprintf(pname, sizeof pname, "L%d", i + 1);
+        snprintf(bname, sizeof bname, "bar%d", i + 1);
+        snprintf(jname, sizeof jname, "theta%d", i + 1);
+        spt_expr L = spt_param(m, pname, 1.0);
+        spt_joint_init(&j);
+        j.name = jname;
+        j.parent = parent;
+        j.at[2] = spt_unary(m, SPT_OP_NEG, prev_length);
+        j.axis[1] = SPT_ONE, j.axis[2] = SPT_ZERO;
+        parent = spt_body_add(m, bname, &j);
+        ck_assert_int_gt(parent, 0);
+        ck_assert_int_eq(spt_add_rod(m, parent, mass, L, down, origin), SPT_OK);
+        prev_length = L;
+    }
+    ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
+    return m;
+}
+
+START_TEST(simple_closed_form)
+{
+    spt_model *m = pendulum(1);
+    spt_data *d = spt_data_create(m);
+    int iL = spt_param_index(m, "L");
+    double L = 1, wc = sqrt(1.5 * G / L);
+    /* below, through and above the critical speed 3.8354 rad/s */
+    const double speeds[] = {0, 0.731, 2.385, 3.7, 3.83, 3.84, 3.9, 4.4, 5.5, 6, 9.5};
+    for (size_t k = 0; k < sizeof speeds / sizeof *speeds; k++) {
+        double W = speeds[k], dw = 0, dq = 0, theta, w, dwdL;
+        ck_assert_int_eq(spt_set_omega(d, W), SPT_OK);
+        ck_assert_msg(spt_equilibrium(d, NULL) == SPT_OK, "%s", spt_data_error(d));
+        ck_assert_int_eq(spt_sensitivity(d, 1, &iL, &dq, NULL, &dw), SPT_OK);
+        if (W < wc) {
+            theta = 0;
+            w = sqrt(1.5 * G / L - W * W);
+            dwdL = -3 * G / (4 * L * L * w);
+        } else {
+            double c = 1.5 * G / (L * W * W);
+            theta = acos(c);
+            w = W * sqrt(1 - c * c);
+            dwdL = W * c * c / (L * sqrt(1 - c * c));
+            /* dθ* / dL from cos θ = 3g/(2LΩ²): dθ/dL = c / (L sin θ) */
+            assert_rel(dq, c / (L * sin(theta)), 1e-12, "dtheta/dL", W);
+        }
+        ck_assert_int_eq(spt_n_unstable(d), 0);
+        /* the stable branch: never the straight-down θ = 0 above Ω_c; θ > 0 chosen */
+        if (theta == 0)
+            ck_assert_msg(fabs(spt_q(d)[0]) < 1e-12, "theta = %g", spt_q(d)[0]);
+        else
+            assert_rel(spt_q(d)[0], theta, 1e-12, "theta*", W);
+        assert_rel(spt_omega_n(d)[0], w, 1e-12, "omega", W);
+        assert_rel(spt_lambda(d)[0], w * w, 1e-12, "lambda", W);
+        assert_rel(dw, dwdL, 1e-11, "domega/dL", W);
+        ck_assert(spt_gyro_norm(d) < 1e-12); /* planar pendulum: Ĉ = 0 */
+    }
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+/* Continuation along a sweep that crosses the critical speed upward and back down. */
+START_TEST(simple_sweep_continuation)
+{
+    spt_model *m = pendulum(1);
+    spt_data *d = spt_data_create(m);
+    for (int k = 0; k <= 120; k++) {
+        double W = k <= 60 ? 0.1 * k : 0.1 * (120 - k);
+        spt_set_omega(d, W);
+        ck_assert_msg(spt_equilibrium(d, NULL) == SPT_OK, "%s", spt_data_error(d));
+        double c = 1.5 * G / (W * W);
+        double theta = c < 1 ? acos(c) : 0;
+        ck_assert_msg(fabs(spt_q(d)[0] - theta) < 1e-9, "Omega %g: theta %g want %g", W,
+                      spt_q(d)[0], theta);
+    }
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+/* Below Ω_c the double pendulum hangs straight and ω_j² = μ_j - Ω², with μ the
+ * gravity eigenvalues (42 ∓ √1008) g / 14 of two uniform 1 m bars. */
+START_TEST(double_below_critical)
+{
+    spt_model *m = pendulum(2);
+    spt_data *d = spt_data_create(m);
+    double mu[2] = {(42 - sqrt(1008)) / 14 * G, (42 + sqrt(1008)) / 14 * G};
+    for (double W = 0; W < 2.6; W += 0.4321) {
+        spt_set_omega(d, W);
+        ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+        for (int j = 0; j < 2; j++)
+            assert_rel(spt_omega_n(d)[j], sqrt(mu[j] - W * W), 1e-12, "omega_j", W);
+    }
+    /* above: both angles leave 0 and grow toward π/2, the first more */
+    spt_set_omega(d, 6);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    const double *q = spt_q(d);
+    ck_assert(q[0] > 1.2 && q[0] < 1.5707963267948966 && q[0] + q[1] > q[0] && q[0] + q[1] < 1.5707963267948966);
+    ck_assert_int_eq(spt_n_unstable(d), 0);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+static const spt_critical *find(const spt_critical *c, int n, spt_critical_kind kind,
+                                int mode)
+{
+    for (int i = 0; i < n; i++)
+        if (c[i].kind == kind && c[i].mode == mode)
+            return &c[i];
+    return NULL;
+}
+
+START_TEST(critical_speeds)
+{
+    spt_critical c[16];
+    int nc = 0;
+    /* simple pendulum: Ω_c = √(3g/2L), dΩ_c/dL = -Ω_c/(2L); T = 3 % normal */
+    spt_model *m = pendulum(1);
+    spt_data *d = spt_data_create(m);
+    spt_tolerance tol = {.param = spt_param_index(m, "L"), .tol = 0.03, .relative = 1,
+                         .dist = SPT_DIST_NORMAL};
+    ck_assert_int_eq(spt_critical_speeds(d, 0, 6, 0, NULL, 1, &tol, NULL, c, 16, &nc), SPT_OK);
+    ck_assert_int_eq(nc, 1);
+    ck_assert_int_eq(c[0].kind, SPT_CRIT_INSTABILITY);
+    ck_assert(fabs(c[0].omega - 3.8354) < 1e-4);
+    assert_rel(c[0].omega, sqrt(1.5 * G), 1e-10, "Omega_c", 0);
+    assert_rel(c[0].std, sqrt(1.5 * G) / 2 * 0.01, 1e-8, "std Omega_c", 0);
+    spt_data_free(d);
+    spt_model_free(m);
+
+    /* double pendulum: instability 2.6797 = √μ₁, resonance Ω = ω₁ at 1.8948 = √(μ₁/2) */
+    m = pendulum(2);
+    d = spt_data_create(m);
+    double order = 1, mu1 = (42 - sqrt(1008)) / 14 * G;
+    ck_assert_int_eq(spt_critical_speeds(d, 0, 6, 1, &order, 0, NULL, NULL, c, 16, &nc),
+                     SPT_OK);
+    const spt_critical *inst = find(c, nc, SPT_CRIT_INSTABILITY, 1);
+    const spt_critical *res = find(c, nc, SPT_CRIT_RESONANCE, 1);
+    ck_assert_ptr_nonnull(inst);
+    ck_assert_ptr_nonnull(res);
+    ck_assert(fabs(inst->omega - 2.6797) < 1e-4);
+    ck_assert(fabs(res->omega - 1.8948) < 1e-4);
+    assert_rel(inst->omega, sqrt(mu1), 1e-10, "Omega_c", 0);
+    assert_rel(res->omega, sqrt(mu1 / 2), 1e-10, "resonance", 0);
+    ck_assert(res->omega < inst->omega); /* sorted by speed */
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+Suite *pendulum_suite(void)
+{
+    Suite *s = suite_create("pendulum");
+    TCase *tc = tcase_create("closed form");
+    tcase_set_timeout(tc, 60);
+    tcase_add_test(tc, simple_closed_form);
+    tcase_add_test(tc, simple_sweep_continuation);
+    tcase_add_test(tc, double_below_critical);
+    tcase_add_test(tc, critical_speeds);
+    suite_add_tcase(s, tc);
+    return s;
+}
