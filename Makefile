@@ -19,8 +19,16 @@ CLI_OBJ  = $(CLI_SRC:%.c=$(BUILD)/%.o)
 TEST_OBJ = $(TEST_SRC:%.c=$(BUILD)/%.o)
 HEADERS  = $(wildcard include/*.h ad/*.h src/*/*.h)
 
-.PHONY: all test test-asan examples bench install clean figures
+.PHONY: all deps test test-asan examples bench install clean figures
 all: $(BUILD)/libspintol.a $(BUILD)/libspintol.so $(BUILD)/spintol
+
+# Debian packages the build, the tests and the figures need (run as root, or with sudo).
+DEB_PACKAGES = build-essential pkg-config check liblapacke-dev liblapack-dev libblas-dev \
+	libyaml-dev gnuplot-nox valgrind clang
+deps:
+	@if dpkg -s $(DEB_PACKAGES) >/dev/null 2>&1; then echo "deps: all installed"; else \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $(DEB_PACKAGES); fi
 
 $(BUILD)/%.o: %.c $(HEADERS)
 	@mkdir -p $(dir $@)

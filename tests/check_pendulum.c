@@ -34,7 +34,7 @@ static spt_model *pendulum(int nbars)
     spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)}, origin[3] = {0};
     spt_expr prev_length = SPT_ZERO;
     for (int i = 0; i < nbars; i++) {
-        char pname[8], bname[8], jname[8];
+        char pname[16], bname[16], jname[16];
         if (nbars == 1)
             snprintf(pname, sizeof pname, "L");
         else
