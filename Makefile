@@ -4,8 +4,8 @@ PREFIX  ?= /usr/local
 BUILD   ?= build
 OPT     ?= -O2 -g
 WARN     = -Wall -Wextra -Wpedantic -Wvla -Werror
-CFLAGS  += -std=c11 $(OPT) $(WARN) -fPIC -Iinclude -I. -D_POSIX_C_SOURCE=200809L
-LIBS     = -llapacke -llapack -lblas -lyaml -lm
+CFLAGS  += -std=c11 $(OPT) $(WARN) -fPIC -fopenmp -Iinclude -I. -D_POSIX_C_SOURCE=200809L
+LIBS     = -llapacke -llapack -lblas -lyaml -lm -fopenmp
 CHECK_LIBS := $(shell pkg-config --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lpthread -lm)
 
 LIB_SRC  = $(wildcard src/core/*.c) $(wildcard src/io/*.c)

@@ -302,6 +302,64 @@ double spt_tolerance_sigma(const spt_data *d, const spt_tolerance *t);
 int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
                     const double *domega, double *mean, double *std);
 
+/* Correlated tolerances: a coefficient between two parameters' tolerances (a model
+ * file's `correlation:`); before finalize, which checks that the matrix over the
+ * model's tolerances is positive semi-definite (SPT_EMODEL, with the location set by
+ * spt_set_location before the first spt_add_correlation). */
+int spt_add_correlation(spt_model *m, int param_a, int param_b, double rho);
+/* The ntol x ntol correlation matrix of these tolerances (identity plus the model's
+ * pairs among them).  SPT_EMODEL if it is not positive semi-definite or |rho| > 1. */
+int spt_correlation_matrix(const spt_model *m, int ntol, const spt_tolerance *tol,
+                           double *R);
+
+/* First order with everything a designer needs near critical speeds (DESIGN Sec. 6).
+ * dlambda: n x ntol (dλ_j/db_i, from spt_sensitivity); R: correlation (NULL:
+ * independent).  Outputs (n values each, or NULL): mean and std of ω_j; lambda_std
+ * (std of λ_j: finite where dω/db diverges); p_crossed = Φ(-|λ_j|/σ_λj), the share of
+ * parts past their own critical speed for mode j; share (n x ntol, row j, column i:
+ * the part of Var ω_j due to tolerance i, summing to 1 over i). */
+int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
+                          const double *R, const double *dlambda, double *mean,
+                          double *std, double *lambda_std, double *p_crossed,
+                          double *share);
+
+/* Monte Carlo, the paper's baseline: each sample draws the parameters (normal, or
+ * uniform through a Gaussian copula when correlated), solves the equilibrium from the
+ * nominal q* and the modes.  One random stream per sample, derived from (seed, sample
+ * index), and a sequential reduction: the same seed gives the same bits for any
+ * number of threads. */
+typedef struct {
+    long samples;            /* 3000 (the paper's) */
+    unsigned long long seed; /* 1 */
+    int threads;             /* 1; 0 = OpenMP's default */
+    /* called now and then from the calling thread with the samples done (NULL: none) */
+    void (*progress)(void *ctx, long done, long total);
+    void *progress_ctx;
+} spt_mc_options;
+
+void spt_mc_default_options(spt_mc_options *o);
+
+/* At the equilibrium held by `nominal` (after spt_equilibrium; it is not modified).
+ * Outputs n values each (or NULL): mean, std of ω_j, se_std (standard error of that
+ * std), crossed (fraction of samples whose branch continued from the nominal q* has
+ * λ_j < 0: past their own critical speed).  *failed: samples where the solver failed
+ * (left out of the statistics).  SPT_ENOCONV if every sample failed. */
+int spt_monte_carlo(const spt_data *nominal, int ntol, const spt_tolerance *tol,
+                    const double *R, const spt_mc_options *o, double *mean, double *std,
+                    double *se_std, double *crossed, long *failed);
+
+/* The quadrature reference: Gauss-Hermite with `nodes` nodes per tolerance (tensor
+ * product: nodes^ntol solves) in standard-normal variables.  For one tolerance, when
+ * a mode's critical value of the parameter lies within the distribution, the
+ * integral is split there and each side integrated with b = b_c ∓ u² and
+ * Gauss-Legendre in u (2·nodes solves), which absorbs the square-root cusp.  With
+ * several tolerances and a cusp, the rule is also run with 2·nodes - 1 nodes: if the
+ * two disagree (relative 1e-6 in a std), *converged = 0 and the values must not be
+ * used.  *solves: the number of equilibrium solves it took. */
+int spt_quadrature(const spt_data *nominal, int ntol, const spt_tolerance *tol,
+                   const double *R, int nodes, double *mean, double *std, int *converged,
+                   long *solves);
+
 /* -------------------------------------------------------- critical speeds ---- */
 
 typedef enum {

@@ -128,6 +128,7 @@ void spt_model_free(spt_model *m)
     free(m->bodies);
     free(m->masses);
     free(m->tols);
+    free(m->corr);
     free(m->free_body);
     free(m->pres_body);
     free(m);
@@ -431,6 +432,35 @@ int spt_add_tolerance(spt_model *m, const spt_tolerance *t)
     return SPT_OK;
 }
 
+int spt_add_correlation(spt_model *m, int param_a, int param_b, double rho)
+{
+    if (!building(m))
+        return SPT_EINVAL;
+    int line = m->next_line, col = m->next_col;
+    if (param_a < 1 || param_a >= m->nparam || param_b < 1 || param_b >= m->nparam)
+        return model_fail(m, SPT_EINVAL, line, col, "correlation of an unknown parameter");
+    if (param_a == param_b)
+        return model_fail(m, SPT_EMODEL, line, col,
+                          "correlation of '%s' with itself", m->param_names[param_a]);
+    if (!(fabs(rho) <= 1))
+        return model_fail(m, SPT_EMODEL, line, col,
+                          "correlation of '%s' and '%s' must be in [-1, 1] (it is %g)",
+                          m->param_names[param_a], m->param_names[param_b], rho);
+    if (m->ncorr == 0)
+        m->corr_line = line, m->corr_col = col;
+    for (int i = 0; i < m->ncorr; i++) {
+        struct correlation *c = &m->corr[i];
+        if ((c->a == param_a && c->b == param_b) || (c->a == param_b && c->b == param_a)) {
+            c->rho = rho;
+            return SPT_OK;
+        }
+    }
+    if (grow((void **)&m->corr, &m->cap_corr, m->ncorr, sizeof *m->corr))
+        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    m->corr[m->ncorr++] = (struct correlation){param_a, param_b, rho};
+    return SPT_OK;
+}
+
 int spt_ntolerance(const spt_model *m)
 {
     return m ? m->ntol : 0;
@@ -524,6 +554,8 @@ int spt_model_finalize(spt_model *m)
     int status = check_joints(m, tape);
     if (!status)
         status = check_masses(m, tape);
+    if (!status)
+        status = correlation_validate(m);
     free(tape);
     if (status)
         return status;

@@ -54,6 +54,9 @@ struct spt_model {
     spt_expr gravity[3];
     spt_tolerance *tols;
     int ntol, cap_tol;
+    struct correlation { int a, b; double rho; } *corr; /* pairs of parameters */
+    int ncorr, cap_corr;
+    int corr_line, corr_col;
     /* coordinates, set by finalize */
     int ncoord;     /* all joint coordinates (revolute + prismatic) */
     int nfree, npres;
@@ -72,6 +75,9 @@ int model_fail(const spt_model *m, int status, int line, int col, const char *fm
     __attribute__((format(printf, 5, 6)))
 #endif
     ;
+
+/* Check that the correlation matrix of the model's own tolerances is valid. */
+int correlation_validate(spt_model *m);
 
 /* Evaluate the tape in double at the given parameter values; out: nnodes values. */
 void expr_eval_tape_real(const spt_model *m, const double *param, double *out);

@@ -1,7 +1,8 @@
-/* Tolerance statistics, first order (paper Eq. 20, DESIGN Sec. 6). */
+/* Tolerance statistics to first order (paper Eq. 20, DESIGN Sec. 6), with the λ
+ * statistics and the crossing probability that stay meaningful near critical speeds. */
 #include <math.h>
 
-#include "src/core/data_internal.h"
+#include "src/core/sampling.h"
 
 double spt_tolerance_sigma(const spt_data *d, const spt_tolerance *t)
 {
@@ -12,6 +13,53 @@ double spt_tolerance_sigma(const spt_data *d, const spt_tolerance *t)
     return t->dist == SPT_DIST_UNIFORM ? T / sqrt(3.0) : T / 3.0;
 }
 
+/* xᵀ R x for x_i = g_i σ_i, and the contribution of each i (Euler allocation). */
+static double quadratic(const spt_data *d, int ntol, const spt_tolerance *tol, const double *R,
+                        const double *g, size_t stride, double *part)
+{
+    double var = 0;
+    for (int i = 0; i < ntol; i++) {
+        double xi = g[stride * i] * spt_tolerance_sigma(d, &tol[i]), pi = 0;
+        for (int k = 0; k < ntol; k++) {
+            double rho = R ? R[i + ntol * k] : i == k;
+            if (rho != 0)
+                pi += rho * xi * g[stride * k] * spt_tolerance_sigma(d, &tol[k]);
+        }
+        if (part)
+            part[stride * i] = pi;
+        var += pi;
+    }
+    return var > 0 ? var : 0;
+}
+
+int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
+                          const double *R, const double *dlambda, double *mean, double *std,
+                          double *lambda_std, double *p_crossed, double *share)
+{
+    if (!d || ntol < 0 || (ntol > 0 && (!tol || !dlambda)))
+        return SPT_EINVAL;
+    int n = d->n;
+    for (int j = 0; j < n; j++) {
+        double lam = d->lambda[j];
+        /* dω/db = dλ/db / (2ω): the ω statistics are those of λ scaled by 1/(2ω) */
+        double varl = quadratic(d, ntol, tol, R, &dlambda[j], (size_t)n,
+                                share ? &share[j] : NULL);
+        double sl = sqrt(varl), w = d->omega[j];
+        if (mean)
+            mean[j] = w;
+        if (std)
+            std[j] = sl / (2 * fabs(w));
+        if (lambda_std)
+            lambda_std[j] = sl;
+        if (p_crossed)
+            p_crossed[j] = sl > 0 ? sampling_phi(-fabs(lam) / sl) : 0;
+        if (share)
+            for (int i = 0; i < ntol; i++)
+                share[j + (size_t)n * i] = varl > 0 ? share[j + (size_t)n * i] / varl : 0;
+    }
+    return SPT_OK;
+}
+
 int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
                     const double *domega, double *mean, double *std)
 {
@@ -19,13 +67,8 @@ int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
         return SPT_EINVAL;
     int n = d->n;
     for (int j = 0; j < n; j++) {
-        double var = 0;
-        for (int i = 0; i < ntol; i++) {
-            double s = spt_tolerance_sigma(d, &tol[i]) * domega[j + (size_t)n * i];
-            var += s * s;
-        }
         mean[j] = d->omega[j];
-        std[j] = sqrt(var);
+        std[j] = sqrt(quadratic(d, ntol, tol, NULL, &domega[j], (size_t)n, NULL));
     }
     return SPT_OK;
 }

@@ -1,0 +1,173 @@
+/* Monte Carlo, the paper's baseline (DESIGN Sec. 6): each sample draws the parameters
+ * and re-solves the equilibrium and the modes.
+ *
+ * Reproducible for any thread count: sample s uses its own random stream (seed, s),
+ * writes its result into slot s, and the moments are reduced in sample order after
+ * the parallel loop.  Threads share the read-only model and own their workspace. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "src/core/sampling.h"
+
+void spt_mc_default_options(spt_mc_options *o)
+{
+    o->samples = 3000;
+    o->seed = 1;
+    o->threads = 1;
+    o->progress = NULL;
+    o->progress_ctx = NULL;
+}
+
+/* One sample: the branch continued from the nominal q* tells whether mode j is past
+ * its own critical speed (λ_j < 0 there); the stable equilibrium gives ω_j. */
+static int run_sample(spt_data *d, const spt_data *nom, int ntol, const spt_tolerance *tol,
+                      const double *F, uint64_t seed, long s, double *xi, double *z,
+                      double *omega, unsigned char *crossed)
+{
+    int n = d->n;
+    sampling_rng rng = sampling_stream(seed, (uint64_t)s);
+    for (int i = 0; i < ntol; i++)
+        xi[i] = sampling_normal(&rng);
+    memcpy(d->param, nom->param, (size_t)d->m->nparam * sizeof *d->param);
+    sampling_apply(d, nom->param, ntol, tol, F, xi, z);
+    memcpy(d->q, nom->q, (size_t)n * sizeof *d->q);
+
+    spt_solve_options plain, stable;
+    spt_solve_default_options(&stable);
+    plain = stable;
+    plain.stable_branch = 0;
+    int status = spt_equilibrium(d, &plain);
+    int any = 0;
+    for (int j = 0; j < n; j++) {
+        crossed[j] = status == SPT_OK && d->lambda[j] < 0;
+        any |= crossed[j];
+    }
+    if (status != SPT_OK) /* the continued branch may end: fall back to a fresh start */
+        memcpy(d->q, nom->q, (size_t)n * sizeof *d->q);
+    if (status != SPT_OK || any || d->n_unstable > 0)
+        status = spt_equilibrium(d, &stable);
+    if (status == SPT_OK)
+        memcpy(omega, d->omega, (size_t)n * sizeof *omega);
+    return status;
+}
+
+int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, const double *R,
+                    const spt_mc_options *opts, double *mean, double *std, double *se_std,
+                    double *crossed, long *failed)
+{
+    if (!nom || ntol < 0 || (ntol > 0 && !tol))
+        return SPT_EINVAL;
+    spt_mc_options o;
+    if (opts)
+        o = *opts;
+    else
+        spt_mc_default_options(&o);
+    if (o.samples < 2)
+        return SPT_EINVAL;
+    const spt_model *m = nom->m;
+    int n = nom->n;
+    long N = o.samples;
+    double *F = malloc(((size_t)ntol * ntol + 1) * sizeof *F);
+    double *w = malloc((size_t)N * n * sizeof *w);
+    unsigned char *cross = malloc((size_t)N * n);
+    int *stat = malloc((size_t)N * sizeof *stat);
+    int status = SPT_OK;
+    if (!F || !w || !cross || !stat) {
+        status = SPT_ENOMEM;
+        goto done;
+    }
+    if ((status = sampling_factor(ntol, R, F)))
+        goto done;
+
+    long done_count = 0;
+    int threads = o.threads;
+#ifdef _OPENMP
+    if (threads <= 0)
+        threads = omp_get_max_threads();
+#else
+    threads = 1;
+#endif
+    int alloc_failed = 0;
+#pragma omp parallel num_threads(threads)
+    {
+        spt_data *d = spt_data_create(m);
+        double *xi = malloc(2 * ((size_t)ntol + 1) * sizeof *xi);
+        if (!d || !xi) {
+#pragma omp atomic write
+            alloc_failed = 1;
+        }
+#pragma omp for schedule(dynamic, 8)
+        for (long s = 0; s < N; s++) {
+            if (!d || !xi) {
+                stat[s] = SPT_ENOMEM;
+                continue;
+            }
+            stat[s] = run_sample(d, nom, ntol, tol, F, o.seed, s, xi, xi + ntol + 1,
+                                 &w[(size_t)n * s], &cross[(size_t)n * s]);
+            long now;
+#pragma omp atomic capture
+            now = ++done_count;
+            int master = 1;
+#ifdef _OPENMP
+            master = omp_get_thread_num() == 0;
+#endif
+            if (o.progress && master && (now % 16 == 0 || now == N))
+                o.progress(o.progress_ctx, now, N);
+        }
+        spt_data_free(d);
+        free(xi);
+    }
+    if (alloc_failed) {
+        status = SPT_ENOMEM;
+        goto done;
+    }
+
+    /* moments, in sample order */
+    long good = 0;
+    for (long s = 0; s < N; s++)
+        good += stat[s] == SPT_OK;
+    if (failed)
+        *failed = N - good;
+    if (good < 2) {
+        status = SPT_ENOCONV;
+        goto done;
+    }
+    for (int j = 0; j < n; j++) {
+        double sum = 0, c = 0;
+        for (long s = 0; s < N; s++)
+            if (stat[s] == SPT_OK) {
+                sum += w[(size_t)n * s + j];
+                c += cross[(size_t)n * s + j];
+            }
+        double mu = sum / good, m2 = 0, m4 = 0;
+        for (long s = 0; s < N; s++)
+            if (stat[s] == SPT_OK) {
+                double e = w[(size_t)n * s + j] - mu;
+                m2 += e * e;
+                m4 += e * e * e * e;
+            }
+        double var = m2 / (good - 1);
+        m4 /= good;
+        /* Var(s²) ≈ (μ₄ - (N-3)/(N-1) σ⁴) / N, and se(s) = se(s²) / (2s) */
+        double v4 = (m4 - (double)(good - 3) / (good - 1) * var * var) / good;
+        double sd = sqrt(var);
+        if (mean)
+            mean[j] = mu;
+        if (std)
+            std[j] = sd;
+        if (se_std)
+            se_std[j] = sd > 0 ? sqrt(fmax(v4, 0)) / (2 * sd) : 0;
+        if (crossed)
+            crossed[j] = c / good;
+    }
+done:
+    free(F);
+    free(w);
+    free(cross);
+    free(stat);
+    return status;
+}
