@@ -315,8 +315,10 @@ int spt_correlation_matrix(const spt_model *m, int ntol, const spt_tolerance *to
 /* First order with everything a designer needs near critical speeds (DESIGN Sec. 6).
  * dlambda: n x ntol (dλ_j/db_i, from spt_sensitivity); R: correlation (NULL:
  * independent).  Outputs (n values each, or NULL): mean and std of ω_j; lambda_std
- * (std of λ_j: finite where dω/db diverges); p_crossed = Φ(-|λ_j|/σ_λj), the share of
- * parts past their own critical speed for mode j; share (n x ntol, row j, column i:
+ * (std of λ_j: finite where dω/db diverges); p_crossed = Φ(-λ_j/σ_λj), the share of
+ * parts with λ_j < 0 on d's branch: for d on the branch continued from low speeds
+ * (equal to the stable one below the critical speed), the share of parts past their
+ * own critical speed for mode j; share (n x ntol, row j, column i:
  * the part of Var ω_j due to tolerance i, summing to 1 over i). */
 int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
                           const double *R, const double *dlambda, double *mean,
@@ -332,6 +334,10 @@ typedef struct {
     long samples;            /* 3000 (the paper's) */
     unsigned long long seed; /* 1 */
     int threads;             /* 1; 0 = OpenMP's default */
+    /* the branch that tells whether a part is past its own critical speed: free
+     * coordinates to continue from without the stable-branch escape, normally the
+     * branch continued from low speeds (NULL: the nominal q*) */
+    const double *branch_q;
     /* called now and then from the calling thread with the samples done (NULL: none) */
     void (*progress)(void *ctx, long done, long total);
     void *progress_ctx;
@@ -341,7 +347,7 @@ void spt_mc_default_options(spt_mc_options *o);
 
 /* At the equilibrium held by `nominal` (after spt_equilibrium; it is not modified).
  * Outputs n values each (or NULL): mean, std of ω_j, se_std (standard error of that
- * std), crossed (fraction of samples whose branch continued from the nominal q* has
+ * std), crossed (fraction of samples whose branch continued from o->branch_q has
  * λ_j < 0: past their own critical speed).  *failed: samples where the solver failed
  * (left out of the statistics).  SPT_ENOCONV if every sample failed. */
 int spt_monte_carlo(const spt_data *nominal, int ntol, const spt_tolerance *tol,

@@ -7,6 +7,7 @@
 
 #include "spintol.h"
 #include "suites.h"
+#include "paper_models.h"
 
 #define G 9.80665
 
@@ -18,47 +19,9 @@ static void assert_rel(double got, double want, double rel, const char *what, do
                   got, want, err / (scale > 0 ? scale : 1), rel);
 }
 
-/* A shaft spinning about z at Omega, then `nbars` uniform bars (3 kg, 1 m) hinged about
- * y, each at the tip of the previous one. */
-static spt_model *pendulum(int nbars)
-{
-    spt_model *m = spt_model_create();
-    ck_assert_ptr_nonnull(m);
-    spt_expr mass = spt_param(m, "m", 3.0);
-    spt_joint j;
-    spt_joint_init(&j);
-    j.name = "spin";
-    j.prescribed = 1;
-    j.speed = spt_omega(m);
-    int parent = spt_body_add(m, "shaft", &j);
-    spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)}, origin[3] = {0};
-    spt_expr prev_length = SPT_ZERO;
-    for (int i = 0; i < nbars; i++) {
-        char pname[16], bname[16], jname[16];
-        if (nbars == 1)
-            snprintf(pname, sizeof pname, "L");
-        else
-            snprintf(pname, sizeof pname, "L%d", i + 1);
-        snprintf(bname, sizeof bname, "bar%d", i + 1);
-        snprintf(jname, sizeof jname, "theta%d", i + 1);
-        spt_expr L = spt_param(m, pname, 1.0);
-        spt_joint_init(&j);
-        j.name = jname;
-        j.parent = parent;
-        j.at[2] = spt_unary(m, SPT_OP_NEG, prev_length);
-        j.axis[1] = SPT_ONE, j.axis[2] = SPT_ZERO;
-        parent = spt_body_add(m, bname, &j);
-        ck_assert_int_gt(parent, 0);
-        ck_assert_int_eq(spt_add_rod(m, parent, mass, L, down, origin), SPT_OK);
-        prev_length = L;
-    }
-    ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
-    return m;
-}
-
 START_TEST(simple_closed_form)
 {
-    spt_model *m = pendulum(1);
+    spt_model *m = paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     int iL = spt_param_index(m, "L");
     double L = 1, wc = sqrt(1.5 * G / L);
@@ -100,7 +63,7 @@ END_TEST
 /* Continuation along a sweep that crosses the critical speed upward and back down. */
 START_TEST(simple_sweep_continuation)
 {
-    spt_model *m = pendulum(1);
+    spt_model *m = paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     for (int k = 0; k <= 120; k++) {
         double W = k <= 60 ? 0.1 * k : 0.1 * (120 - k);
@@ -120,7 +83,7 @@ END_TEST
  * gravity eigenvalues (42 ∓ √1008) g / 14 of two uniform 1 m bars. */
 START_TEST(double_below_critical)
 {
-    spt_model *m = pendulum(2);
+    spt_model *m = paper_pendulum(2);
     spt_data *d = spt_data_create(m);
     double mu[2] = {(42 - sqrt(1008)) / 14 * G, (42 + sqrt(1008)) / 14 * G};
     for (double W = 0; W < 2.6; W += 0.4321) {
@@ -154,7 +117,7 @@ START_TEST(critical_speeds)
     spt_critical c[16];
     int nc = 0;
     /* simple pendulum: Ω_c = √(3g/2L), dΩ_c/dL = -Ω_c/(2L); T = 3 % normal */
-    spt_model *m = pendulum(1);
+    spt_model *m = paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     spt_tolerance tol = {.param = spt_param_index(m, "L"), .tol = 0.03, .relative = 1,
                          .dist = SPT_DIST_NORMAL};
@@ -168,7 +131,7 @@ START_TEST(critical_speeds)
     spt_model_free(m);
 
     /* double pendulum: instability 2.6797 = √μ₁, resonance Ω = ω₁ at 1.8948 = √(μ₁/2) */
-    m = pendulum(2);
+    m = paper_pendulum(2);
     d = spt_data_create(m);
     double order = 1, mu1 = (42 - sqrt(1008)) / 14 * G;
     ck_assert_int_eq(spt_critical_speeds(d, 0, 6, 1, &order, 0, NULL, NULL, c, 16, &nc),

@@ -9,6 +9,7 @@ int main(void)
     srunner_add_suite(sr, model_suite());
     srunner_add_suite(sr, dynamics_suite());
     srunner_add_suite(sr, pendulum_suite());
+    srunner_add_suite(sr, statistics_suite());
     srunner_add_suite(sr, parse_suite());
     srunner_add_suite(sr, loader_suite());
     srunner_add_suite(sr, cli_suite());

@@ -7,6 +7,7 @@ Suite *ad_suite(void);          /* tests/check_ad.c: dual and hyper-dual numbers
 Suite *model_suite(void);       /* tests/check_model.c: building, validation, errors */
 Suite *dynamics_suite(void);    /* tests/check_dynamics.c: AD derivatives vs finite differences */
 Suite *pendulum_suite(void);    /* tests/check_pendulum.c: closed forms, critical speeds */
+Suite *statistics_suite(void);   /* tests/check_statistics.c: Monte Carlo, quadrature, first order */
 Suite *parse_suite(void);       /* tests/check_parse.c: expressions */
 Suite *loader_suite(void);      /* tests/check_loader.c: model files and their errors */
 Suite *cli_suite(void);         /* tests/check_cli.c: the spintol command */

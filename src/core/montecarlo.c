@@ -18,15 +18,16 @@ void spt_mc_default_options(spt_mc_options *o)
     o->samples = 3000;
     o->seed = 1;
     o->threads = 1;
+    o->branch_q = NULL;
     o->progress = NULL;
     o->progress_ctx = NULL;
 }
 
-/* One sample: the branch continued from the nominal q* tells whether mode j is past
- * its own critical speed (λ_j < 0 there); the stable equilibrium gives ω_j. */
-static int run_sample(spt_data *d, const spt_data *nom, int ntol, const spt_tolerance *tol,
-                      const double *F, uint64_t seed, long s, double *xi, double *z,
-                      double *omega, unsigned char *crossed)
+/* One sample: the branch continued from branch_q tells whether mode j is past its own
+ * critical speed (λ_j < 0 there); the stable equilibrium gives ω_j. */
+static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, int ntol,
+                      const spt_tolerance *tol, const double *F, uint64_t seed, long s,
+                      double *xi, double *z, double *omega, unsigned char *crossed)
 {
     int n = d->n;
     sampling_rng rng = sampling_stream(seed, (uint64_t)s);
@@ -34,7 +35,7 @@ static int run_sample(spt_data *d, const spt_data *nom, int ntol, const spt_tole
         xi[i] = sampling_normal(&rng);
     memcpy(d->param, nom->param, (size_t)d->m->nparam * sizeof *d->param);
     sampling_apply(d, nom->param, ntol, tol, F, xi, z);
-    memcpy(d->q, nom->q, (size_t)n * sizeof *d->q);
+    memcpy(d->q, branch_q, (size_t)n * sizeof *d->q);
 
     spt_solve_options plain, stable;
     spt_solve_default_options(&stable);
@@ -46,10 +47,12 @@ static int run_sample(spt_data *d, const spt_data *nom, int ntol, const spt_tole
         crossed[j] = status == SPT_OK && d->lambda[j] < 0;
         any |= crossed[j];
     }
-    if (status != SPT_OK) /* the continued branch may end: fall back to a fresh start */
+    /* the part's own stable equilibrium, from the nominal one unless the branch
+     * solution already is it */
+    if (status != SPT_OK || any || d->n_unstable > 0 || branch_q != nom->q) {
         memcpy(d->q, nom->q, (size_t)n * sizeof *d->q);
-    if (status != SPT_OK || any || d->n_unstable > 0)
         status = spt_equilibrium(d, &stable);
+    }
     if (status == SPT_OK)
         memcpy(omega, d->omega, (size_t)n * sizeof *omega);
     return status;
@@ -106,7 +109,8 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
                 stat[s] = SPT_ENOMEM;
                 continue;
             }
-            stat[s] = run_sample(d, nom, ntol, tol, F, o.seed, s, xi, xi + ntol + 1,
+            stat[s] = run_sample(d, nom, o.branch_q ? o.branch_q : nom->q, ntol, tol, F,
+                                 o.seed, s, xi, xi + ntol + 1,
                                  &w[(size_t)n * s], &cross[(size_t)n * s]);
             long now;
 #pragma omp atomic capture

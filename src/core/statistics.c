@@ -52,7 +52,7 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
         if (lambda_std)
             lambda_std[j] = sl;
         if (p_crossed)
-            p_crossed[j] = sl > 0 ? sampling_phi(-fabs(lam) / sl) : 0;
+            p_crossed[j] = sl > 0 ? sampling_phi(-lam / sl) : lam < 0;
         if (share)
             for (int i = 0; i < ntol; i++)
                 share[j + (size_t)n * i] = varl > 0 ? share[j + (size_t)n * i] / varl : 0;
