@@ -46,7 +46,7 @@ spt_data *spt_data_create(const spt_model *m)
     d->param = malloc((size_t)m->nparam * sizeof *d->param);
     d->param_d = malloc((size_t)m->nparam * sizeof *d->param_d);
     d->param_h = malloc((size_t)m->nparam * sizeof *d->param_h);
-    d->q = calloc((size_t)n, sizeof *d->q);
+    d->q = calloc(2 * (size_t)n, sizeof *d->q);
     d->fr_r = calloc((size_t)nb, sizeof *d->fr_r);
     d->fr_d = calloc((size_t)nb, sizeof *d->fr_d);
     d->fr_h = calloc((size_t)nb, sizeof *d->fr_h);
@@ -73,6 +73,7 @@ spt_data *spt_data_create(const spt_model *m)
         !d->vec2 || !d->vec3 || !d->ipiv)
         goto fail;
     /* full-coordinate vectors: q, q̇, q̈, τ in one block per type */
+    d->q_lin = d->q + n;
     d->qd_r = d->q_r + nc, d->qdd_r = d->q_r + 2 * nc, d->tau_r = d->q_r + 3 * nc;
     d->qd_d = d->q_d + nc, d->qdd_d = d->q_d + 2 * nc, d->tau_d = d->q_d + 3 * nc;
     d->qd_h = d->q_h + nc, d->qdd_h = d->q_h + 2 * nc, d->tau_h = d->q_h + 3 * nc;
@@ -174,8 +175,7 @@ double *spt_q(spt_data *d)
 {
     if (!d)
         return NULL;
-    d->linearized = 0; /* the caller may write */
-    return d->q;
+    return d->q; /* a write is noticed: the linearization keeps its own copy of q */
 }
 
 void spt_reset_q(spt_data *d)

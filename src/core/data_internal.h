@@ -34,7 +34,8 @@ struct spt_data {
     int n_unstable;
     double gyro_norm, gyro_ratio;
     int iterations;
-    int linearized;   /* K, M, C, modes valid for the current q and parameters */
+    int linearized;   /* K, M, C, modes valid for the parameters and for q = q_lin */
+    double *q_lin;    /* n: the q of the last linearization */
 
     /* LAPACK and solver scratch */
     double *A, *B, *work, *vec1, *vec2, *vec3, *small;

@@ -87,6 +87,7 @@ int linearize_prepared(spt_data *d, double stability_tol)
     d->gyro_norm = frobenius(d->C, n);
     double km = frobenius(d->K, n) * frobenius(d->M, n);
     d->gyro_ratio = km > 0 ? d->gyro_norm / sqrt(km) : 0;
+    memcpy(d->q_lin, d->q, (size_t)n * sizeof *d->q);
     d->linearized = 1;
     return SPT_OK;
 }

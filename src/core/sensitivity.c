@@ -114,7 +114,7 @@ static int equilibrium_shift(spt_data *d, const double *dF, double *dq)
 
 static int ready(spt_data *d)
 {
-    if (!d->linearized)
+    if (!d->linearized || memcmp(d->q, d->q_lin, (size_t)d->n * sizeof *d->q) != 0)
         return data_fail(d, SPT_EINVAL,
                          "no linearization for the current state: call spt_equilibrium or "
                          "spt_linearize first");
