@@ -252,8 +252,8 @@ double spt_gyro_ratio(const spt_data *d);
 /* Total sensitivities at the current equilibrium (after spt_equilibrium) with respect
  * to nvar parameters (indices; 0 = Omega).  Outputs, each n x nvar column-major or
  * NULL: dq (column i = dq* / db_i), dlambda (column i = dλ_j/db_i for all modes j),
- * domega (dω_j/db_i = dλ_j/db_i / (2 ω_j); for unstable modes with the sign of
- * spt_omega_n()).  Repeated eigenvalues are handled as a cluster.
+ * domega (dω_j/db_i = dλ_j/db_i / (2|ω_j|): the derivative of spt_omega_n(), also
+ * for unstable modes).  Repeated eigenvalues are handled as a cluster.
  * Returns SPT_OK, SPT_EINVAL, SPT_ESINGULAR (the equilibrium must move but K̂ is
  * singular there), SPT_EDOMAIN. */
 int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq,

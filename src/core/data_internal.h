@@ -10,6 +10,7 @@ struct spt_data {
     int nc;       /* all coordinates */
     double *param;    /* nparam; 0 = Omega */
     double *q;        /* n: q_R */
+    double prescribed_at; /* value of every prescribed coordinate in a pass (0) */
 
     /* parameter-dependent values: in double, and promoted with zero tangents */
     params_real pr;
@@ -77,8 +78,9 @@ void eval_stiffness(spt_data *d, const double *q, double *F, double *K);
 void eval_mass(spt_data *d, const double *q, double *M);
 /* Ĉ = ∂F/∂q̇_R at q. */
 void eval_gyro(spt_data *d, const double *q, double *C);
-/* max |∂F/∂q_p| over the prescribed coordinates, at q. */
-double eval_steady_defect(spt_data *d, const double *q);
+/* max |∂F/∂q_p| (and, with_stiffness, max |∂K̂/∂q_p|) over the prescribed
+ * coordinates at q; *which: the prescribed coordinate where it is largest. */
+double eval_steady_defect(spt_data *d, const double *q, int with_stiffness, int *which);
 /* A force scale for relative tolerances on F: max |K̂_ii| + the largest weight torque. */
 double force_scale(const spt_data *d);
 

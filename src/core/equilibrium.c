@@ -90,6 +90,15 @@ static int newton_step_modal(spt_data *d, const double *F, double escape, double
     return SPT_OK;
 }
 
+static int no_steady_state(spt_data *d, int which, double defect)
+{
+    const spt_model *m = d->m;
+    return data_fail(d, SPT_ENOSTEADY,
+                     "no steady state: the equations change as joint '%s' turns (max "
+                     "|dF/dq_p|, |dK/dq_p| = %g); is its axis parallel to gravity?",
+                     m->bodies[m->pres_body[which]].joint.name, defect);
+}
+
 int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
 {
     if (!d)
@@ -112,13 +121,10 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
     if (!isfinite(max_abs(F, n)) || !isfinite(max_abs(d->K, n * n)))
         return data_fail(d, SPT_EDOMAIN, "the residual is not finite at the starting point");
     double scale = force_scale(d);
-    double defect = eval_steady_defect(d, q);
+    int which;
+    double defect = eval_steady_defect(d, q, 0, &which);
     if (defect > o.steady_tol * scale)
-        return data_fail(d, SPT_ENOSTEADY,
-                         "no steady state: the residual depends on the prescribed "
-                         "coordinates (max |dF/dq_p| = %g); is the spin axis parallel to "
-                         "gravity?",
-                         defect);
+        return no_steady_state(d, which, defect);
 
     for (int it = 0; it < o.max_iter; it++) {
         d->iterations = it + 1;
@@ -184,10 +190,9 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
         scale = force_scale(d);
         if (max_abs(F, n) > o.residual_tol * scale)
             continue;
-        defect = eval_steady_defect(d, q);
+        defect = eval_steady_defect(d, q, 1, &which);
         if (defect > o.steady_tol * scale)
-            return data_fail(d, SPT_ENOSTEADY,
-                             "no steady state at the equilibrium: max |dF/dq_p| = %g", defect);
+            return no_steady_state(d, which, defect);
         return SPT_OK;
     }
     d->linearized = 0;

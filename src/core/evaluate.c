@@ -2,6 +2,7 @@
  * M̂ and Ĉ = ∂F/∂q̇_R from passes of the generic inverse dynamics (paper Eqs. 10, 14,
  * 15; DESIGN Sec. 2-3).  One column of a matrix costs one pass. */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "src/core/data_internal.h"
@@ -15,12 +16,18 @@ int data_prepare(spt_data *d)
 {
     const spt_model *m = d->m;
     mech_tape_real(m, d->param, d->pr.tape);
-    for (int i = 0; i < m->nnodes; i++)
-        if (!isfinite(d->pr.tape[i]))
-            return data_fail(d, SPT_EDOMAIN,
-                             "an expression of the model is not finite at these parameter "
-                             "values (Omega = %g)",
-                             d->param[0]);
+    if (model_nonfinite(m, d->pr.tape)) {
+        /* which value is the element's, which parameters made it so is the user's call:
+         * give both */
+        char values[256];
+        size_t used = 0;
+        for (int i = 0; i < m->nparam && used < sizeof values - 1; i++) {
+            int w = snprintf(values + used, sizeof values - used, "%s%s = %g", i ? ", " : "",
+                             m->param_names[i], d->param[i]);
+            used += w > 0 ? (size_t)w : 0;
+        }
+        return data_fail(d, SPT_EDOMAIN, "%s, at %s", spt_model_error(m), values);
+    }
     mech_geometry_real(m, &d->pr);
     for (int i = 0; i < m->nparam; i++) {
         d->param_d[i] = dual_const(d->param[i]);
@@ -60,7 +67,7 @@ void data_seed_hdual(spt_data *d, int p)
             int c = bi->coord;                                                               \
             if (c < 0)                                                                       \
                 continue;                                                                    \
-            d->QV[c] = CONST(bi->free_index >= 0 ? q[bi->free_index] : 0.0);                \
+            d->QV[c] = CONST(bi->free_index >= 0 ? q[bi->free_index] : d->prescribed_at);    \
             d->QDV[c] = bi->pres_index >= 0 ? p->geom[b].speed : CONST(0.0);                \
             d->QDDV[c] = CONST(0.0);                                                         \
         }                                                                                    \
@@ -133,17 +140,43 @@ void eval_gyro(spt_data *d, const double *q, double *C)
     }
 }
 
-double eval_steady_defect(spt_data *d, const double *q)
+/* ∂F/∂q_p and ∂K̂/∂q_p at the prescribed value d->prescribed_at. */
+static double steady_defect_at(spt_data *d, const double *q, int with_stiffness, int *which)
 {
     const spt_model *m = d->m;
     double worst = 0;
     for (int k = 0; k < m->npres; k++) {
+        int cp = m->bodies[m->pres_body[k]].coord;
         data_load_dual(d, &d->pd, q);
-        d->q_d[m->bodies[m->pres_body[k]].coord].d = 1.0;
+        d->q_d[cp].d = 1.0;
         mech_inverse_dual(m, &d->pd, d->q_d, d->qd_d, d->qdd_d, 0, d->fr_d, d->tau_d);
         for (int i = 0; i < d->n; i++)
-            worst = fmax(worst, fabs(d->tau_d[coord_of_free(m, i)].d));
+            if (fabs(d->tau_d[coord_of_free(m, i)].d) > worst)
+                worst = fabs(d->tau_d[coord_of_free(m, i)].d), *which = k;
+        /* F can vanish at every shaft angle (the straight pendulum on a tilted shaft)
+         * while K̂ still turns with it: ∂K̂/∂q_p = ∂²F/∂q_p∂q_R must vanish too. */
+        for (int l = 0; with_stiffness && l < d->n; l++) {
+            data_load_hdual(d, &d->ph, q);
+            d->q_h[cp].e1 = 1.0;
+            d->q_h[coord_of_free(m, l)].e2 = 1.0;
+            mech_inverse_hdual(m, &d->ph, d->q_h, d->qd_h, d->qdd_h, 0, d->fr_h, d->tau_h);
+            for (int i = 0; i < d->n; i++)
+                if (fabs(d->tau_h[coord_of_free(m, i)].e12) > worst)
+                    worst = fabs(d->tau_h[coord_of_free(m, i)].e12), *which = k;
+        }
     }
+    return worst;
+}
+
+double eval_steady_defect(spt_data *d, const double *q, int with_stiffness, int *which)
+{
+    /* At the reference angle 0 and at a generic one: at 0 a dependence that is even in
+     * the angle (K̂ ∝ cos q_p) has zero derivatives. */
+    *which = -1;
+    double worst = steady_defect_at(d, q, with_stiffness, which);
+    d->prescribed_at = 0.7309;
+    worst = fmax(worst, steady_defect_at(d, q, with_stiffness, which));
+    d->prescribed_at = 0.0;
     return worst;
 }
 

@@ -15,11 +15,13 @@ int modes_solve(spt_data *d, const double *K, const double *M, double stability_
     memcpy(d->B, M, nn * sizeof *M);
     int info = LAPACKE_dsygv_work(LAPACK_COL_MAJOR, 1, 'V', 'U', n, d->phi, n, d->B, n,
                                   d->lambda, d->work, d->lwork);
-    if (info > n)
+    if (info > n) {
+        const spt_model *m = d->m;
         return data_fail(d, SPT_EMASS,
-                         "mass matrix is not positive definite (leading minor %d): does "
-                         "every free joint move some mass?",
-                         info - n);
+                         "mass matrix is not positive definite at joint '%s' (leading minor "
+                         "%d): does every free joint move some mass?",
+                         m->bodies[m->free_body[info - n - 1]].joint.name, info - n);
+    }
     if (info != 0)
         return data_fail(d, SPT_ELAPACK, "dsygv failed (info %d)", info);
     /* Deterministic mode shapes: the largest component of each is positive. */

@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <lapacke.h>
+
 #include "src/core/model_internal.h"
 
 static const char *const status_text[] = {
@@ -498,20 +500,20 @@ static int check_masses(spt_model *m, const double *tape)
                                   "body '%s': rod direction has zero length", body);
         }
         if (e->kind == MASS_INERTIA) {
-            const double *I = NULL;
-            double t[6];
-            for (int k = 0; k < 6; k++)
-                t[k] = tape[e->inertia[k]];
-            I = t;
-            /* Principal moments of a rigid body are non-negative and obey the triangle
-             * inequality; the diagonal test catches the usual typing mistakes. */
-            if (I[0] < 0 || I[1] < 0 || I[2] < 0 || I[0] > I[1] + I[2] + 1e-12 * (I[1] + I[2]) ||
-                I[1] > I[0] + I[2] + 1e-12 * (I[0] + I[2]) ||
-                I[2] > I[0] + I[1] + 1e-12 * (I[0] + I[1]))
+            const spt_expr *ie = e->inertia;
+            /* tensor components: the products enter as they are (I_xy = -∫xy dm) */
+            double J[9] = {tape[ie[0]], tape[ie[3]], tape[ie[4]], tape[ie[3]], tape[ie[1]],
+                           tape[ie[5]], tape[ie[4]], tape[ie[5]], tape[ie[2]]};
+            double p[3];
+            if (LAPACKE_dsyev(LAPACK_COL_MAJOR, 'N', 'U', 3, J, 3, p) != 0)
+                return model_fail(m, SPT_ELAPACK, e->line, e->col, "dsyev failed");
+            /* principal moments: non-negative, and none larger than the other two */
+            double tol = 1e-12 * (fabs(p[0]) + fabs(p[1]) + fabs(p[2]));
+            if (p[0] < -tol || p[2] > p[0] + p[1] + tol)
                 return model_fail(m, SPT_EMODEL, e->line, e->col,
-                                  "body '%s': inertia [%g, %g, %g] is not physical "
-                                  "(negative or violates the triangle inequality)",
-                                  body, I[0], I[1], I[2]);
+                                  "body '%s': inertia is not physical: principal moments "
+                                  "%g, %g, %g (negative, or one larger than the other two)",
+                                  body, p[0], p[1], p[2]);
         }
     }
     return SPT_OK;
@@ -537,6 +539,44 @@ static int check_joints(spt_model *m, const double *tape)
     return SPT_OK;
 }
 
+static int all_finite(const double *tape, const spt_expr *e, int count)
+{
+    for (int i = 0; i < count; i++)
+        if (!isfinite(tape[e[i]]))
+            return 0;
+    return 1;
+}
+
+int model_nonfinite(const spt_model *cm, const double *tape)
+{
+    spt_model *m = (spt_model *)cm;
+    const char *what = "is not finite at these parameter values (division by zero, or a "
+                       "function outside its domain)";
+    if (!all_finite(tape, m->gravity, 3))
+        return model_fail(m, SPT_EDOMAIN, 0, 0, "gravity %s", what);
+    for (int b = 1; b <= m->nbody; b++) {
+        const spt_joint *j = &m->bodies[b].joint;
+        const spt_expr v[] = {j->at[0], j->at[1], j->at[2], j->rotation_axis[0],
+                              j->rotation_axis[1], j->rotation_axis[2], j->rotation_angle,
+                              j->axis[0], j->axis[1], j->axis[2], j->speed, j->stiffness,
+                              j->rest, j->damping, j->force, j->initial};
+        if (!all_finite(tape, v, (int)(sizeof v / sizeof *v)))
+            return model_fail(m, SPT_EDOMAIN, j->line, j->col, "joint '%s': a value %s",
+                              j->name, what);
+    }
+    for (int i = 0; i < m->nmass; i++) {
+        const mass_element *e = &m->masses[i];
+        const spt_expr v[] = {e->mass, e->length, e->vec[0], e->vec[1], e->vec[2],
+                              e->at[0], e->at[1], e->at[2], e->inertia[0], e->inertia[1],
+                              e->inertia[2], e->inertia[3], e->inertia[4], e->inertia[5]};
+        if (!all_finite(tape, v, (int)(sizeof v / sizeof *v)))
+            return model_fail(m, SPT_EDOMAIN, e->line, e->col,
+                              "body '%s': a mass element's value %s", m->bodies[e->body].name,
+                              what);
+    }
+    return SPT_OK;
+}
+
 int spt_model_finalize(spt_model *m)
 {
     if (!building(m))
@@ -545,13 +585,9 @@ int spt_model_finalize(spt_model *m)
     if (!tape)
         return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     expr_eval_tape_real(m, m->param_nominal, tape);
-    for (int i = 0; i < m->nnodes; i++)
-        if (!isfinite(tape[i])) {
-            free(tape);
-            return model_fail(m, SPT_EDOMAIN, 0, 0,
-                              "an expression is not finite at the nominal parameters");
-        }
-    int status = check_joints(m, tape);
+    int status = model_nonfinite(m, tape);
+    if (!status)
+        status = check_joints(m, tape);
     if (!status)
         status = check_masses(m, tape);
     if (!status)

@@ -76,6 +76,10 @@ int model_fail(const spt_model *m, int status, int line, int col, const char *fm
 #endif
     ;
 
+/* SPT_EDOMAIN, naming the joint or body, if a value the model uses is not finite in
+ * this evaluation of the tape. */
+int model_nonfinite(const spt_model *m, const double *tape);
+
 /* Check that the correlation matrix of the model's own tolerances is valid. */
 int correlation_validate(spt_model *m);
 

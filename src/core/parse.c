@@ -79,8 +79,10 @@ static int fail_unexpected(parser *p, size_t at, const char *what)
     if (*t == '\0')
         return fail(p, SPT_EMODEL, at, "syntax error: unexpected end of expression, expected %s",
                     what);
+    /* a whole name or number, else the one character */
     int len = 1;
-    while (len < 32 && (is_name_char(t[0]) || t[0] == '.') && (is_name_char(t[len]) || t[len] == '.'))
+    int word = is_name_char(t[0]) || t[0] == '.';
+    while (word && len < 32 && (is_name_char(t[len]) || t[len] == '.'))
         len++;
     if (!isprint((unsigned char)t[0]))
         return fail(p, SPT_EMODEL, at, "syntax error: unexpected character 0x%02x, expected %s",
@@ -136,7 +138,7 @@ static spt_expr parse_number(parser *p)
             return fail(p, SPT_EMODEL, start, "malformed number: exponent has no digits");
         }
     }
-    if (is_name_start(s[i]) && start + 1 == i && s[start] == '0' && (s[i] == 'x' || s[i] == 'X'))
+    if (start + 1 == i && s[start] == '0' && (s[i] == 'x' || s[i] == 'X'))
         return fail(p, SPT_EMODEL, start, "malformed number: only decimal numbers are allowed");
     if (is_name_start(s[i])) {
         int len = 0;

@@ -85,7 +85,9 @@ static void partial_F(spt_data *d, int p, double *dF)
 static int equilibrium_shift(spt_data *d, const double *dF, double *dq)
 {
     int n = d->n;
-    double lscale = 0, fnorm = 0;
+    /* λ is small against the largest one and against Ω² (one mode alone has no other
+     * to compare with) */
+    double lscale = d->param[0] * d->param[0], fnorm = 0;
     for (int j = 0; j < n; j++) {
         lscale = fmax(lscale, fabs(d->lambda[j]));
         fnorm += dF[j] * dF[j];
@@ -201,7 +203,8 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
             if (dlambda)
                 dlambda[j + (size_t)n * i] = dl[j];
             if (domega)
-                domega[j + (size_t)n * i] = dl[j] / (2 * d->omega[j]);
+                /* ω = ±√|λ| (negative when unstable): dω/db = dλ/db / (2|ω|) */
+                domega[j + (size_t)n * i] = dl[j] / (2 * fabs(d->omega[j]));
         }
     }
     return SPT_OK;
@@ -209,11 +212,12 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
 
 /* ------------------------------------------- the derivatives, for inspection ---- */
 
+/* Public entry: a valid parameter index, then the parameter-dependent values. */
 static int begin(spt_data *d, int p)
 {
     if (!d)
         return SPT_EINVAL;
-    int status = p >= 0 ? check_param(d, p) : SPT_OK;
+    int status = check_param(d, p);
     return status ? status : data_prepare(d);
 }
 
@@ -310,7 +314,7 @@ int spt_total_M(spt_data *d, int param, const double *dq, double *dM)
 
 int spt_partial_K_q(spt_data *d, double *T)
 {
-    int status = T ? begin(d, -1) : SPT_EINVAL;
+    int status = !d || !T ? SPT_EINVAL : data_prepare(d);
     if (status)
         return status;
     int n = d->n;
@@ -335,7 +339,7 @@ int spt_partial_K_q(spt_data *d, double *T)
 
 int spt_partial_M_q(spt_data *d, double *T)
 {
-    int status = T ? begin(d, -1) : SPT_EINVAL;
+    int status = !d || !T ? SPT_EINVAL : data_prepare(d);
     if (status)
         return status;
     int n = d->n;

@@ -1,0 +1,53 @@
+/* Small helpers shared by the Check suites: relative-tolerance assertions (Check's
+ * ck_assert_double_eq_tol is absolute), scalar and normwise for arrays. */
+#ifndef SPT_TESTUTIL_H
+#define SPT_TESTUTIL_H
+
+#include <check.h>
+#include <math.h>
+#include <stddef.h>
+
+/* |got - want| / |want|; 0 when they are equal (zeros included), +inf for NaN or a
+ * non-zero got against want = 0. */
+static inline double tu_rel_err(double got, double want)
+{
+    if (isnan(got) || isnan(want))
+        return INFINITY;
+    if (got == want)
+        return 0;
+    return fabs(got - want) / fabs(want);
+}
+
+/* Normwise relative error of n values: max |got_i - want_i| / max |want_i|
+ * (entries that should be 0 are judged against the array's scale). */
+static inline double tu_max_rel_err(const double *got, const double *want, size_t n)
+{
+    double diff = 0, scale = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (isnan(got[i]) || isnan(want[i]))
+            return INFINITY;
+        diff = fmax(diff, fabs(got[i] - want[i]));
+        scale = fmax(scale, fabs(want[i]));
+    }
+    if (diff == 0)
+        return 0;
+    return scale > 0 ? diff / scale : INFINITY;
+}
+
+/* Assert got = want to relative tolerance rtol (exact equality always passes). */
+#define ck_assert_double_rel(got, want, rtol)                                              \
+    do {                                                                                   \
+        double g_ = (got), w_ = (want), t_ = (rtol);                                       \
+        ck_assert_msg(tu_rel_err(g_, w_) <= t_,                                            \
+                      "%s = %.17g, expected %s = %.17g (rel err %.3g > %.3g)", #got, g_,   \
+                      #want, w_, tu_rel_err(g_, w_), t_);                                  \
+    } while (0)
+
+/* Assert two arrays of n values agree normwise to rtol; `what` names them. */
+#define ck_assert_array_rel(what, got, want, n, rtol)                                     \
+    do {                                                                                   \
+        double e_ = tu_max_rel_err((got), (want), (size_t)(n)), t_ = (rtol);               \
+        ck_assert_msg(e_ <= t_, "%s: normwise rel err %.3g > %.3g", (what), e_, t_);       \
+    } while (0)
+
+#endif
