@@ -19,7 +19,7 @@ spt_model *paper_pendulum(int nbars)
     spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)}, origin[3] = {0};
     spt_expr prev_length = SPT_ZERO;
     for (int i = 0; i < nbars; i++) {
-        char pname[16], bname[16], jname[16];
+        char pname[24], bname[24], jname[24];
         if (nbars == 1)
             snprintf(pname, sizeof pname, "L");
         else

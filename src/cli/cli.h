@@ -1,0 +1,85 @@
+/* The spintol command: shared pieces of its subcommands. */
+#ifndef SPT_CLI_H
+#define SPT_CLI_H
+
+#include <stdio.h>
+
+#include "spintol.h"
+
+/* Exit statuses (README and --help say the same). */
+enum { EXIT_OK = 0, EXIT_USAGE = 1, EXIT_MODEL = 2, EXIT_NUMERIC = 3 };
+
+/* Options every computing subcommand takes. */
+typedef struct {
+    const char *model;   /* MODEL path */
+    const char **sets;   /* --set P=V texts, in order */
+    int nsets;
+    const char **tols;   /* --tol P=T[%][:dist] texts */
+    int ntols;
+    const char **wrts;   /* --wrt P */
+    int nwrts;
+    const char *omega;   /* --omega text */
+    const char *output;  /* -o FILE */
+    int csv, matrices;
+} cli_opts;
+
+/* The options a subcommand accepts (cli_parse). */
+enum {
+    OPT_OMEGA = 1 << 0,    /* --omega W */
+    OPT_SET = 1 << 1,      /* --set P=V */
+    OPT_TOL = 1 << 2,      /* --tol P=T[%][:dist] */
+    OPT_WRT = 1 << 3,      /* --wrt P */
+    OPT_CSV = 1 << 4,      /* --csv */
+    OPT_MATRICES = 1 << 5, /* --matrices */
+    OPT_OUTPUT = 1 << 6    /* -o, --output FILE */
+};
+#define CLI_HELP_DONE (-1) /* cli_parse printed --help: exit 0 */
+
+/* Parse argv (argv[0] = the subcommand) with getopt_long: the options in `allowed`,
+ * --help (prints help to stdout) and one MODEL.  EXIT_OK, EXIT_USAGE or CLI_HELP_DONE. */
+int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opts *o);
+/* Free the lists cli_parse filled. */
+void cli_opts_free(cli_opts *o);
+
+/* One subcommand: parses its own options from argv (argv[0] = its name). */
+int cmd_check(int argc, char **argv);
+int cmd_modes(int argc, char **argv);
+int cmd_sens(int argc, char **argv);
+int cmd_sweep(int argc, char **argv);
+
+/* Print "spintol: message" to stderr; returns status. */
+int cli_error(int status, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* Append an option argument to a growing list (exits on out of memory). */
+void cli_push(const char ***list, int *count, const char *arg);
+
+/* Load the model (errors: FILE:LINE:COL on stderr); NULL and *exit_status on failure. */
+spt_model *cli_load(const cli_opts *o, int *exit_status);
+
+/* A workspace with the --set values applied; NULL and *exit_status on failure. */
+spt_data *cli_data(const spt_model *m, const cli_opts *o, int *exit_status);
+
+/* A constant from the command line (a number, or a formula of numbers, pi and
+ * functions); what names the option in messages.  EXIT_OK or EXIT_USAGE. */
+int cli_number(const char *text, const char *what, double *value);
+
+/* Parameter index by name for option `what`; -1 (after a message) if unknown.
+ * allow_omega: Omega (index 0) is accepted. */
+int cli_param(const spt_model *m, const char *name, const char *what, int allow_omega);
+
+/* The tolerances: the model's, then each --tol added or overriding by parameter.
+ * *out: malloc'ed array (free it), *count its length.  EXIT_OK or EXIT_USAGE. */
+int cli_tolerances(const spt_model *m, const cli_opts *o, spt_tolerance **out, int *count);
+
+/* A number at full precision (the shortest of %.15g, %.16g, %.17g that reads back
+ * exactly); non-finite values print as `bad` (e.g. "" in CSV): never NaN or inf. */
+void cli_num(FILE *f, double v, const char *bad);
+
+/* Solve the equilibrium at the speed; prints the failure and returns EXIT_NUMERIC. */
+int cli_solve(spt_data *d, double omega);
+
+#endif

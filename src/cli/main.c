@@ -1,0 +1,343 @@
+/* spintol: the command.  main() dispatches to a subcommand; the helpers here are what
+ * the subcommands share (model loading, --set, --tol, numbers). */
+#include <getopt.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "src/cli/cli.h"
+#include "src/io/io.h"
+
+static const char usage_text[] =
+    "usage: spintol COMMAND [OPTIONS] MODEL\n"
+    "\n"
+    "Natural frequencies of a spinning mechanism described in a YAML model file, their\n"
+    "sensitivities to any parameter, and their scatter under tolerances.\n"
+    "\n"
+    "commands:\n"
+    "  check MODEL                      parse and validate; print the tree, joints,\n"
+    "                                   parameters and tolerances\n"
+    "  modes MODEL --omega W            equilibrium, eigenvalues, frequencies, mode shapes\n"
+    "  sens  MODEL --omega W [--wrt P]  total derivatives of q*, lambda_j, freq_j\n"
+    "  sweep MODEL --omega A:B:STEP     CSV of frequencies, derivatives and first-order\n"
+    "                                   statistics over a speed range\n"
+    "\n"
+    "'spintol COMMAND --help' describes each command.  Output (data) goes to stdout,\n"
+    "messages to stderr.  Exit status: 0 ok, 1 usage, 2 model error, 3 numerical failure.\n"
+    "The model format: docs/model-format.md.\n";
+
+int cli_error(int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("spintol: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    return status;
+}
+
+void cli_push(const char ***list, int *count, const char *arg)
+{
+    const char **nl = realloc(*list, (size_t)(*count + 1) * sizeof *nl);
+    if (!nl) {
+        cli_error(EXIT_NUMERIC, "out of memory");
+        exit(EXIT_NUMERIC);
+    }
+    nl[(*count)++] = arg;
+    *list = nl;
+}
+
+int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opts *o)
+{
+    static const struct option all[] = {
+        {"omega", required_argument, NULL, OPT_OMEGA},
+        {"set", required_argument, NULL, OPT_SET},
+        {"tol", required_argument, NULL, OPT_TOL},
+        {"wrt", required_argument, NULL, OPT_WRT},
+        {"csv", no_argument, NULL, OPT_CSV},
+        {"matrices", no_argument, NULL, OPT_MATRICES},
+        {"output", required_argument, NULL, OPT_OUTPUT},
+    };
+    struct option longopts[sizeof all / sizeof *all + 2];
+    int n = 0;
+    for (size_t i = 0; i < sizeof all / sizeof *all; i++)
+        if (allowed & (unsigned)all[i].val)
+            longopts[n++] = all[i];
+    longopts[n++] = (struct option){"help", no_argument, NULL, 'h'};
+    longopts[n] = (struct option){NULL, 0, NULL, 0};
+    const char *shortopts = allowed & OPT_OUTPUT ? "ho:" : "h";
+    memset(o, 0, sizeof *o);
+    optind = 1;
+    int c;
+    while ((c = getopt_long(argc, argv, shortopts, longopts, NULL)) != -1) {
+        switch (c) {
+        case 'h':
+            fputs(help, stdout);
+            return CLI_HELP_DONE;
+        case OPT_OMEGA:
+            o->omega = optarg;
+            break;
+        case OPT_SET:
+            cli_push(&o->sets, &o->nsets, optarg);
+            break;
+        case OPT_TOL:
+            cli_push(&o->tols, &o->ntols, optarg);
+            break;
+        case OPT_WRT:
+            cli_push(&o->wrts, &o->nwrts, optarg);
+            break;
+        case OPT_CSV:
+            o->csv = 1;
+            break;
+        case OPT_MATRICES:
+            o->matrices = 1;
+            break;
+        case 'o':
+        case OPT_OUTPUT:
+            o->output = optarg;
+            break;
+        default: /* getopt_long has said what is wrong */
+            fprintf(stderr, "see 'spintol %s --help'\n", argv[0]);
+            return EXIT_USAGE;
+        }
+    }
+    if (optind >= argc)
+        return cli_error(EXIT_USAGE, "%s: no MODEL file (see 'spintol %s --help')", argv[0],
+                         argv[0]);
+    if (optind + 1 < argc)
+        return cli_error(EXIT_USAGE, "%s: one MODEL file, not also '%s'", argv[0],
+                         argv[optind + 1]);
+    o->model = argv[optind];
+    if ((allowed & OPT_OMEGA) && !o->omega)
+        return cli_error(EXIT_USAGE, "%s: --omega is required (see 'spintol %s --help')",
+                         argv[0], argv[0]);
+    return EXIT_OK;
+}
+
+void cli_opts_free(cli_opts *o)
+{
+    free(o->sets);
+    free(o->tols);
+    free(o->wrts);
+    memset(o, 0, sizeof *o);
+}
+
+spt_model *cli_load(const cli_opts *o, int *exit_status)
+{
+    char err[1024];
+    int status = 0;
+    spt_model *m = spt_load_model(o->model, &status, err, sizeof err);
+    if (!m) {
+        fprintf(stderr, "%s\n", err);
+        *exit_status = EXIT_MODEL;
+    }
+    return m;
+}
+
+int cli_number(const char *text, const char *what, double *value)
+{
+    char msg[512];
+    int col = 0;
+    if (spt_io_constant(text, value, &col, msg, sizeof msg))
+        return cli_error(EXIT_USAGE, "%s '%s': %s", what, text, msg);
+    return EXIT_OK;
+}
+
+/* "m, L1, L2": the parameter names, for messages. */
+static void param_list(const spt_model *m, char *buf, size_t len)
+{
+    buf[0] = '\0';
+    for (int i = 1; i < spt_nparam(m); i++) {
+        size_t used = strlen(buf);
+        snprintf(buf + used, len - used, "%s%s", i > 1 ? ", " : "", spt_param_name(m, i));
+    }
+    if (!buf[0])
+        snprintf(buf, len, "none");
+}
+
+int cli_param(const spt_model *m, const char *name, const char *what, int allow_omega)
+{
+    int p = spt_param_index(m, name);
+    if (p > 0 || (p == 0 && allow_omega))
+        return p;
+    char names[512];
+    param_list(m, names, sizeof names);
+    if (p == 0)
+        cli_error(EXIT_USAGE, "%s: Omega is the speed: set it with --omega", what);
+    else
+        cli_error(EXIT_USAGE, "%s: unknown parameter '%s' (the model's parameters: %s)", what,
+                  name, names);
+    return -1;
+}
+
+/* "P=VALUE": the name (copied into name) and the value text. */
+static const char *split_assignment(const char *arg, char *name, size_t len)
+{
+    const char *eq = strchr(arg, '=');
+    if (!eq || eq == arg || (size_t)(eq - arg) >= len)
+        return NULL;
+    memcpy(name, arg, (size_t)(eq - arg));
+    name[eq - arg] = '\0';
+    return eq + 1;
+}
+
+spt_data *cli_data(const spt_model *m, const cli_opts *o, int *exit_status)
+{
+    spt_data *d = spt_data_create(m);
+    if (!d) {
+        *exit_status = cli_error(EXIT_NUMERIC, "out of memory");
+        return NULL;
+    }
+    for (int i = 0; i < o->nsets; i++) {
+        char name[256], what[300];
+        const char *value = split_assignment(o->sets[i], name, sizeof name);
+        double v;
+        if (!value) {
+            *exit_status = cli_error(EXIT_USAGE, "--set '%s': expected P=VALUE", o->sets[i]);
+            goto fail;
+        }
+        snprintf(what, sizeof what, "--set %s", name);
+        int p = cli_param(m, name, what, 0);
+        if (p < 0 || cli_number(value, what, &v)) {
+            *exit_status = EXIT_USAGE;
+            goto fail;
+        }
+        if (spt_set_param(d, p, v)) {
+            *exit_status = cli_error(EXIT_USAGE, "%s: %s", what, spt_data_error(d));
+            goto fail;
+        }
+    }
+    return d;
+fail:
+    spt_data_free(d);
+    return NULL;
+}
+
+/* "T", "T%", "T:uniform", "T%:normal" -> tol, relative, dist. */
+static int parse_tolerance(const char *text, const char *what, spt_tolerance *t)
+{
+    char buf[256];
+    if (strlen(text) >= sizeof buf)
+        return cli_error(EXIT_USAGE, "%s: too long", what);
+    strcpy(buf, text);
+    t->dist = SPT_DIST_NORMAL;
+    char *colon = strchr(buf, ':');
+    if (colon) {
+        *colon = '\0';
+        if (strcmp(colon + 1, "uniform") == 0)
+            t->dist = SPT_DIST_UNIFORM;
+        else if (strcmp(colon + 1, "normal") != 0)
+            return cli_error(EXIT_USAGE, "%s: unknown distribution '%s' (normal or uniform)",
+                             what, colon + 1);
+    }
+    size_t len = strlen(buf);
+    t->relative = len > 0 && buf[len - 1] == '%';
+    if (t->relative)
+        buf[len - 1] = '\0';
+    if (cli_number(buf, what, &t->tol))
+        return EXIT_USAGE;
+    if (t->tol < 0)
+        return cli_error(EXIT_USAGE, "%s: a tolerance is a half-width T >= 0", what);
+    if (t->relative)
+        t->tol /= 100;
+    return EXIT_OK;
+}
+
+int cli_tolerances(const spt_model *m, const cli_opts *o, spt_tolerance **out, int *count)
+{
+    int nfile = spt_ntolerance(m), n = 0;
+    spt_tolerance *t = malloc((size_t)(nfile + o->ntols + 1) * sizeof *t);
+    if (!t)
+        return cli_error(EXIT_NUMERIC, "out of memory");
+    for (int i = 0; i < nfile; i++)
+        t[n++] = *spt_tolerance_at(m, i);
+    for (int i = 0; i < o->ntols; i++) {
+        char name[256], what[300];
+        const char *value = split_assignment(o->tols[i], name, sizeof name);
+        if (!value) {
+            free(t);
+            return cli_error(EXIT_USAGE, "--tol '%s': expected P=T, P=T%% or P=T:uniform",
+                             o->tols[i]);
+        }
+        snprintf(what, sizeof what, "--tol %s", name);
+        spt_tolerance tol;
+        tol.param = cli_param(m, name, what, 0);
+        if (tol.param < 0 || parse_tolerance(value, what, &tol)) {
+            free(t);
+            return EXIT_USAGE;
+        }
+        /* The command line overrides the file's tolerance on the same parameter. */
+        int k = 0;
+        while (k < n && t[k].param != tol.param)
+            k++;
+        t[k] = tol;
+        if (k == n)
+            n++;
+    }
+    *out = t;
+    *count = n;
+    return EXIT_OK;
+}
+
+void cli_num(FILE *f, double v, const char *bad)
+{
+    if (!isfinite(v)) {
+        fputs(bad, f);
+        return;
+    }
+    /* The fewest digits that read back as the same double: full precision (at most
+     * %.17g) without the noise of 0.029999999999999999 for 0.03. */
+    char buf[32];
+    for (int digits = 15; digits <= 17; digits++) {
+        snprintf(buf, sizeof buf, "%.*g", digits, v);
+        if (strtod(buf, NULL) == v)
+            break;
+    }
+    fputs(buf, f);
+}
+
+int cli_solve(spt_data *d, double omega)
+{
+    int rc = spt_set_omega(d, omega);
+    if (!rc)
+        rc = spt_equilibrium(d, NULL);
+    if (rc) {
+        const char *msg = spt_data_error(d);
+        return cli_error(EXIT_NUMERIC, "at Omega = %.17g: %s", omega,
+                         msg && *msg ? msg : spt_strerror(rc));
+    }
+    return EXIT_OK;
+}
+
+int main(int argc, char **argv)
+{
+    static const struct {
+        const char *name;
+        int (*run)(int, char **);
+    } commands[] = {
+        {"check", cmd_check}, {"modes", cmd_modes}, {"sens", cmd_sens}, {"sweep", cmd_sweep}};
+    if (argc < 2)
+        return cli_error(EXIT_USAGE, "no command\n%s", usage_text);
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
+        if (!strcmp(cmd, "help") && argc > 2) {
+            /* "spintol help sweep" = "spintol sweep --help" */
+            static char help[] = "--help";
+            char *args[] = {argv[2], help, NULL};
+            for (size_t i = 0; i < sizeof commands / sizeof *commands; i++)
+                if (!strcmp(argv[2], commands[i].name))
+                    return commands[i].run(2, args);
+            return cli_error(EXIT_USAGE, "unknown command '%s'\n%s", argv[2], usage_text);
+        }
+        fputs(usage_text, stdout);
+        return EXIT_OK;
+    }
+    for (size_t i = 0; i < sizeof commands / sizeof *commands; i++)
+        if (!strcmp(cmd, commands[i].name))
+            return commands[i].run(argc - 1, argv + 1);
+    return cli_error(EXIT_USAGE, "unknown command '%s'\n%s", cmd, usage_text);
+}

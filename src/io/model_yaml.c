@@ -1,0 +1,915 @@
+/* Model files: YAML (libyaml's document API) -> an spt_model, built through the public
+ * API only.  The format is docs/model-format.md.  Every error is "FILE:LINE:COL: message"
+ * with the position of the offending key or value; the core's validation errors cite
+ * the joint or mass element they are about, through spt_joint.line/col and
+ * spt_set_location(). */
+#include <ctype.h>
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <yaml.h>
+
+#include "spintol.h"
+#include "src/io/io.h"
+
+#define MSG_LEN 640
+
+typedef struct {
+    yaml_document_t doc;
+    spt_model *m;
+    const char *file;  /* stands for FILE in messages */
+    char *err;         /* caller's buffer */
+    size_t errlen;
+    int status;        /* first error, 0 while none */
+    /* bodies as listed (first pass), for parents listed later and cycles */
+    int nlisted;
+    const char **listed_name;   /* nlisted, NULL where missing */
+    const char **listed_parent; /* nlisted, NULL where missing */
+    yaml_node_t **listed_node;  /* nlisted: the name's node (or the body's) */
+    yaml_mark_t fallback;       /* location of errors that have none: the bodies key */
+} loader;
+
+static const char *const top_keys[] = {"name",   "description", "gravity",    "parameters",
+                                       "bodies", "tolerances",  "correlation"};
+static const char *const body_keys[] = {"name", "joint", "point", "rod", "inertia", "mass"};
+static const char *const joint_keys[] = {"name", "type", "parent", "at", "rotation",
+                                         "axis", "speed", "stiffness", "rest", "damping",
+                                         "force", "initial"};
+static const char *const rotation_keys[] = {"axis", "angle"};
+static const char *const point_keys[] = {"mass", "at"};
+static const char *const rod_keys[] = {"mass", "length", "direction", "at"};
+static const char *const inertia_keys[] = {"mass", "com", "I"};
+static const char *const element_keys[] = {"point", "rod", "inertia"};
+static const char *const tol_keys[] = {"tol", "dist"};
+#define NKEYS(a) ((int)(sizeof a / sizeof a[0]))
+
+/* ---------------------------------------------------------------- errors ---- */
+
+static int vfail(loader *ld, int status, int line, int col, const char *fmt, va_list ap)
+{
+    if (ld->status) /* the first error is the one reported */
+        return ld->status;
+    char msg[MSG_LEN];
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    if (ld->err && ld->errlen)
+        snprintf(ld->err, ld->errlen, "%s:%d:%d: %s", ld->file, line, col, msg);
+    ld->status = status;
+    return status;
+}
+
+#if defined(__GNUC__)
+#define PRINTF_LIKE(f, a) __attribute__((format(printf, f, a)))
+#else
+#define PRINTF_LIKE(f, a)
+#endif
+
+/* Fail at a mark (0-based in libyaml, 1-based in messages). */
+PRINTF_LIKE(4, 5)
+static int fail_mark(loader *ld, int status, yaml_mark_t mark, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int rc = vfail(ld, status, (int)mark.line + 1, (int)mark.column + 1, fmt, ap);
+    va_end(ap);
+    return rc;
+}
+
+PRINTF_LIKE(4, 5)
+static int fail(loader *ld, int status, const yaml_node_t *node, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int rc = vfail(ld, status, (int)node->start_mark.line + 1,
+                   (int)node->start_mark.column + 1, fmt, ap);
+    va_end(ap);
+    return rc;
+}
+
+/* A builder call failed: report the core's message (and location if it has one). */
+static int fail_core(loader *ld, int status, const yaml_node_t *node)
+{
+    int line = 0, col = 0;
+    spt_model_error_location(ld->m, &line, &col);
+    const char *msg = spt_model_error(ld->m);
+    if (!msg || !*msg)
+        msg = spt_strerror(status);
+    if (line > 0) {
+        yaml_mark_t mk = {0, (size_t)line - 1, (size_t)(col > 0 ? col - 1 : 0)};
+        return fail_mark(ld, status, mk, "%s", msg);
+    }
+    if (node)
+        return fail(ld, status, node, "%s", msg);
+    return fail_mark(ld, status, ld->fallback, "%s", msg);
+}
+
+/* ----------------------------------------------------------------- nodes ---- */
+
+static yaml_node_t *node_at(loader *ld, int index)
+{
+    return yaml_document_get_node(&ld->doc, index);
+}
+
+static const char *kind_name(const yaml_node_t *n)
+{
+    switch (n->type) {
+    case YAML_SEQUENCE_NODE:
+        return "a list";
+    case YAML_MAPPING_NODE:
+        return "a mapping";
+    default:
+        return "a value";
+    }
+}
+
+/* The text of a scalar node; NULL (after failing) if it is not one or holds a NUL. */
+static const char *scalar(loader *ld, yaml_node_t *n, const char *what)
+{
+    if (n->type != YAML_SCALAR_NODE) {
+        fail(ld, SPT_EMODEL, n, "%s: expected a single value, found %s", what, kind_name(n));
+        return NULL;
+    }
+    const char *s = (const char *)n->data.scalar.value;
+    if (strlen(s) != n->data.scalar.length) {
+        fail(ld, SPT_EMODEL, n, "%s: the value holds a NUL character", what);
+        return NULL;
+    }
+    return s;
+}
+
+/* A plain scalar that YAML reads as null: `key:` with nothing, `~`, `null`. */
+static int is_null(const yaml_node_t *n)
+{
+    if (n->type != YAML_SCALAR_NODE || n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE)
+        return 0;
+    const char *s = (const char *)n->data.scalar.value;
+    return !*s || !strcmp(s, "~") || !strcmp(s, "null") || !strcmp(s, "Null") ||
+           !strcmp(s, "NULL");
+}
+
+/* Read a mapping with a fixed set of keys: values[i] is the value of keys[i] or NULL,
+ * keynodes[i] (if not NULL) its key node.  Unknown and repeated keys are errors. */
+static int read_map(loader *ld, yaml_node_t *node, const char *what, const char *const *keys,
+                    int nkeys, yaml_node_t **values, yaml_node_t **keynodes)
+{
+    for (int i = 0; i < nkeys; i++) {
+        values[i] = NULL;
+        if (keynodes)
+            keynodes[i] = NULL;
+    }
+    if (node->type != YAML_MAPPING_NODE)
+        return fail(ld, SPT_EMODEL, node, "%s: expected a mapping of keys, found %s", what,
+                    kind_name(node));
+    for (yaml_node_pair_t *p = node->data.mapping.pairs.start;
+         p < node->data.mapping.pairs.top; p++) {
+        yaml_node_t *k = node_at(ld, p->key), *v = node_at(ld, p->value);
+        if (!k || !v)
+            return fail(ld, SPT_EMODEL, node, "%s: malformed mapping", what);
+        const char *key = scalar(ld, k, what);
+        if (!key)
+            return ld->status;
+        int found = -1;
+        for (int i = 0; i < nkeys; i++)
+            if (strcmp(keys[i], key) == 0)
+                found = i;
+        if (found < 0) {
+            char allowed[256] = "";
+            for (int i = 0; i < nkeys; i++) {
+                size_t used = strlen(allowed);
+                snprintf(allowed + used, sizeof allowed - used, "%s%s", i ? ", " : "", keys[i]);
+            }
+            return fail(ld, SPT_EMODEL, k, "unknown key '%.64s' in %s (allowed: %s)", key, what,
+                        allowed);
+        }
+        if (values[found])
+            return fail(ld, SPT_EMODEL, k, "duplicate key '%s' in %s (first at line %d)", key,
+                        what, (int)values[found]->start_mark.line + 1);
+        values[found] = v;
+        if (keynodes)
+            keynodes[found] = k;
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------ expressions ---- */
+
+/* Column of byte `errcol` (1-based) of a scalar's text: quoted scalars start one later.
+ * Exact for values on one line, which expressions are. */
+static yaml_mark_t text_mark(const yaml_node_t *n, int errcol)
+{
+    yaml_mark_t mk = n->start_mark;
+    int quoted = n->data.scalar.style == YAML_SINGLE_QUOTED_SCALAR_STYLE ||
+                 n->data.scalar.style == YAML_DOUBLE_QUOTED_SCALAR_STYLE;
+    if (errcol > 0 && n->start_mark.line == n->end_mark.line)
+        mk.column += (size_t)(errcol - 1 + quoted);
+    return mk;
+}
+
+/* A numeric field: an expression of the parameters and Omega, checked for finiteness at
+ * the nominal parameters and Omega = 0 so that a division by zero cites this field. */
+static int read_expr(loader *ld, yaml_node_t *n, const char *what, spt_expr *out)
+{
+    if (n->type == YAML_SCALAR_NODE && is_null(n))
+        return fail(ld, SPT_EMODEL, n, "%s: missing value (expected a number or an expression)",
+                    what);
+    if (n->type != YAML_SCALAR_NODE)
+        return fail(ld, SPT_EMODEL, n, "%s: expected a number or an expression, found %s",
+                    what, kind_name(n));
+    const char *text = scalar(ld, n, what);
+    if (!text)
+        return ld->status;
+    int errcol = 0;
+    spt_expr e = spt_parse(ld->m, text, &errcol);
+    if (e < 0)
+        return fail_mark(ld, -e, text_mark(n, errcol), "%s: %s", what, spt_model_error(ld->m));
+    double v;
+    int rc = spt_expr_value(ld->m, e, 0.0, &v);
+    if (rc == SPT_EDOMAIN)
+        return fail(ld, rc, n,
+                    "%s: '%.80s' is not finite at the nominal parameters and Omega = 0 "
+                    "(division by zero or a function outside its domain)",
+                    what, text);
+    if (rc)
+        return fail_core(ld, rc, n);
+    *out = e;
+    return 0;
+}
+
+/* A list of exactly n numeric fields (or n or n2 of them; n2 = 0 for none). */
+static int read_vec(loader *ld, yaml_node_t *n, const char *what, int len, int len2,
+                    spt_expr *out, int *count)
+{
+    int items = n->type == YAML_SEQUENCE_NODE
+                    ? (int)(n->data.sequence.items.top - n->data.sequence.items.start)
+                    : -1;
+    if (items != len && (len2 == 0 || items != len2)) {
+        char found[32];
+        snprintf(found, sizeof found, "%d", items);
+        const char *what_found = items < 0 ? kind_name(n) : found;
+        if (len2)
+            return fail(ld, SPT_EMODEL, n, "%s: expected a list of %d or %d numbers, found %s%s",
+                        what, len, len2, what_found, items < 0 ? "" : " of them");
+        return fail(ld, SPT_EMODEL, n, "%s: expected a list of %d numbers, found %s%s", what,
+                    len, what_found, items < 0 ? "" : " of them");
+    }
+    for (int k = 0; k < items; k++) {
+        yaml_node_t *item = node_at(ld, n->data.sequence.items.start[k]);
+        if (!item)
+            return fail(ld, SPT_EMODEL, n, "%s: malformed list", what);
+        int rc = read_expr(ld, item, what, &out[k]);
+        if (rc)
+            return rc;
+    }
+    if (count)
+        *count = items;
+    return 0;
+}
+
+/* A constant (parameter values, tolerances): no names but pi and functions.  percent:
+ * if not NULL, a trailing % is allowed and *percent says whether it was there. */
+static int read_const(loader *ld, yaml_node_t *n, const char *what, double *value,
+                      int *percent)
+{
+    if (n->type == YAML_SCALAR_NODE && is_null(n))
+        return fail(ld, SPT_EMODEL, n, "%s: missing value (expected a number)", what);
+    if (n->type != YAML_SCALAR_NODE)
+        return fail(ld, SPT_EMODEL, n, "%s: expected a number, found %s", what, kind_name(n));
+    const char *text = scalar(ld, n, what);
+    if (!text)
+        return ld->status;
+    size_t len = strlen(text);
+    char *copy = malloc(len + 1);
+    if (!copy)
+        return fail(ld, SPT_ENOMEM, n, "out of memory");
+    memcpy(copy, text, len + 1);
+    if (percent) {
+        while (len && isspace((unsigned char)copy[len - 1]))
+            copy[--len] = '\0';
+        *percent = len && copy[len - 1] == '%';
+        if (*percent)
+            copy[--len] = '\0';
+    }
+    char msg[MSG_LEN];
+    int errcol = 0;
+    int rc = spt_io_constant(copy, value, &errcol, msg, sizeof msg);
+    free(copy);
+    if (rc)
+        return fail_mark(ld, rc, text_mark(n, errcol), "%s: %s", what, msg);
+    if (percent && *percent)
+        *value /= 100;
+    return 0;
+}
+
+/* ----------------------------------------------------------------- model ---- */
+
+static int read_parameters(loader *ld, yaml_node_t *n)
+{
+    if (is_null(n))
+        return 0;
+    if (n->type != YAML_MAPPING_NODE)
+        return fail(ld, SPT_EMODEL, n, "parameters: expected a mapping of names to values, "
+                    "found %s", kind_name(n));
+    for (yaml_node_pair_t *p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top;
+         p++) {
+        yaml_node_t *k = node_at(ld, p->key), *v = node_at(ld, p->value);
+        if (!k || !v)
+            return fail(ld, SPT_EMODEL, n, "parameters: malformed mapping");
+        const char *name = scalar(ld, k, "parameters");
+        if (!name)
+            return ld->status;
+        if (!spt_io_valid_name(name))
+            return fail(ld, SPT_ENAME, k,
+                        "parameter name '%.64s' is not allowed (letters, digits and _, not "
+                        "starting with a digit; not Omega, pi or a function name)",
+                        name);
+        for (yaml_node_pair_t *q = n->data.mapping.pairs.start; q < p; q++) {
+            yaml_node_t *qk = node_at(ld, q->key);
+            if (qk && qk->type == YAML_SCALAR_NODE &&
+                strcmp((const char *)qk->data.scalar.value, name) == 0)
+                return fail(ld, SPT_ENAME, k, "duplicate parameter '%s' (first at line %d)",
+                            name, (int)qk->start_mark.line + 1);
+        }
+        double value;
+        int rc = read_const(ld, v, name, &value, NULL);
+        if (rc)
+            return rc;
+        spt_expr e = spt_param(ld->m, name, value);
+        if (e < 0)
+            return fail_core(ld, -e, k);
+    }
+    return 0;
+}
+
+static int read_gravity(loader *ld, yaml_node_t *n)
+{
+    spt_expr g[3];
+    int rc = read_vec(ld, n, "gravity", 3, 0, g, NULL);
+    if (rc)
+        return rc;
+    rc = spt_set_gravity(ld->m, g);
+    return rc ? fail_core(ld, rc, n) : 0;
+}
+
+/* First pass over bodies: names (unique, not "ground") and parents as written. */
+static int list_bodies(loader *ld, yaml_node_t *n)
+{
+    if (n->type != YAML_SEQUENCE_NODE)
+        return fail(ld, SPT_EMODEL, n, "bodies: expected a list of bodies (- name: ...), "
+                    "found %s", kind_name(n));
+    int count = (int)(n->data.sequence.items.top - n->data.sequence.items.start);
+    if (count == 0)
+        return fail(ld, SPT_EMODEL, n, "bodies: the list is empty");
+    ld->listed_name = calloc((size_t)count, sizeof *ld->listed_name);
+    ld->listed_parent = calloc((size_t)count, sizeof *ld->listed_parent);
+    ld->listed_node = calloc((size_t)count, sizeof *ld->listed_node);
+    if (!ld->listed_name || !ld->listed_parent || !ld->listed_node)
+        return fail(ld, SPT_ENOMEM, n, "out of memory");
+    ld->nlisted = count;
+    for (int i = 0; i < count; i++) {
+        yaml_node_t *b = node_at(ld, n->data.sequence.items.start[i]);
+        if (!b)
+            return fail(ld, SPT_EMODEL, n, "bodies: malformed list");
+        yaml_node_t *v[NKEYS(body_keys)];
+        int rc = read_map(ld, b, "body", body_keys, NKEYS(body_keys), v, NULL);
+        if (rc)
+            return rc;
+        if (!v[0])
+            return fail(ld, SPT_EMODEL, b, "body: missing 'name'");
+        const char *name = scalar(ld, v[0], "name");
+        if (!name)
+            return ld->status;
+        if (!*name)
+            return fail(ld, SPT_ENAME, v[0], "name: a body needs a name");
+        if (strcmp(name, "ground") == 0)
+            return fail(ld, SPT_ENAME, v[0], "'ground' is the fixed frame, not a body name");
+        for (int j = 0; j < i; j++)
+            if (strcmp(ld->listed_name[j], name) == 0)
+                return fail(ld, SPT_ENAME, v[0], "duplicate body name '%s' (first at line %d)",
+                            name, (int)ld->listed_node[j]->start_mark.line + 1);
+        ld->listed_name[i] = name;
+        ld->listed_node[i] = v[0];
+        if (v[1] && v[1]->type == YAML_MAPPING_NODE) {
+            for (yaml_node_pair_t *p = v[1]->data.mapping.pairs.start;
+                 p < v[1]->data.mapping.pairs.top; p++) {
+                yaml_node_t *k = node_at(ld, p->key), *pv = node_at(ld, p->value);
+                if (k && pv && k->type == YAML_SCALAR_NODE && pv->type == YAML_SCALAR_NODE &&
+                    strcmp((const char *)k->data.scalar.value, "parent") == 0)
+                    ld->listed_parent[i] = (const char *)pv->data.scalar.value;
+            }
+        }
+    }
+    return 0;
+}
+
+static int listed_index(const loader *ld, const char *name)
+{
+    for (int i = 0; i < ld->nlisted; i++)
+        if (ld->listed_name[i] && strcmp(ld->listed_name[i], name) == 0)
+            return i;
+    return -1;
+}
+
+/* The body index of body i's parent: ground, or a body listed (and added) before it. */
+static int resolve_parent(loader *ld, int i, yaml_node_t *pnode, int *parent)
+{
+    const char *name = scalar(ld, pnode, "parent");
+    if (!name)
+        return ld->status;
+    if (strcmp(name, "ground") == 0) {
+        *parent = SPT_GROUND;
+        return 0;
+    }
+    int k = listed_index(ld, name);
+    if (k < 0)
+        return fail(ld, SPT_ENAME, pnode, "parent: unknown body '%.64s' (a body listed "
+                    "before this one, or ground)", name);
+    if (k < i) {
+        *parent = k + 1; /* bodies are numbered from 1 in the order they are listed */
+        return 0;
+    }
+    if (k == i)
+        return fail(ld, SPT_EMODEL, pnode, "parent: body '%s' cannot be its own parent "
+                    "(a cycle)", name);
+    /* Listed later: follow the parents; coming back to body i is a cycle. */
+    char chain[256];
+    snprintf(chain, sizeof chain, "%s -> %s", ld->listed_name[i], name);
+    for (int step = 0, at = k; step < ld->nlisted && at >= 0; step++) {
+        const char *next = ld->listed_parent[at];
+        if (!next)
+            break;
+        size_t used = strlen(chain);
+        snprintf(chain + used, sizeof chain - used, " -> %s", next);
+        at = listed_index(ld, next);
+        if (at == i)
+            return fail(ld, SPT_EMODEL, pnode, "parent: the bodies form a cycle (%s)", chain);
+    }
+    return fail(ld, SPT_EMODEL, pnode,
+                "parent: body '%s' is listed after '%s': list every parent before its "
+                "children",
+                name, ld->listed_name[i]);
+}
+
+static int read_joint(loader *ld, int i, const char *body, yaml_node_t *n, spt_joint *j)
+{
+    enum { J_NAME, J_TYPE, J_PARENT, J_AT, J_ROT, J_AXIS, J_SPEED, J_STIFF, J_REST,
+           J_DAMP, J_FORCE, J_INIT };
+    yaml_node_t *v[NKEYS(joint_keys)], *k[NKEYS(joint_keys)];
+    int rc = read_map(ld, n, "joint", joint_keys, NKEYS(joint_keys), v, k);
+    if (rc)
+        return rc;
+    spt_joint_init(j);
+    j->line = (int)n->start_mark.line + 1;
+    j->col = (int)n->start_mark.column + 1;
+    j->name = body;
+    if (v[J_NAME]) {
+        j->name = scalar(ld, v[J_NAME], "name");
+        if (!j->name)
+            return ld->status;
+        if (!*j->name)
+            return fail(ld, SPT_ENAME, v[J_NAME], "name: a joint's name cannot be empty");
+    }
+    if (v[J_TYPE]) {
+        const char *t = scalar(ld, v[J_TYPE], "type");
+        if (!t)
+            return ld->status;
+        if (!strcmp(t, "revolute"))
+            j->type = SPT_REVOLUTE;
+        else if (!strcmp(t, "prismatic"))
+            j->type = SPT_PRISMATIC;
+        else if (!strcmp(t, "fixed"))
+            j->type = SPT_FIXED;
+        else
+            return fail(ld, SPT_EMODEL, v[J_TYPE], "type: unknown joint type '%.64s' "
+                        "(revolute, prismatic or fixed)", t);
+    }
+    if (!v[J_PARENT])
+        return fail(ld, SPT_EMODEL, n, "joint: missing 'parent' (a body listed before, or "
+                    "ground)");
+    rc = resolve_parent(ld, i, v[J_PARENT], &j->parent);
+    if (!rc && v[J_AT])
+        rc = read_vec(ld, v[J_AT], "at", 3, 0, j->at, NULL);
+    if (!rc && v[J_ROT]) {
+        yaml_node_t *r[NKEYS(rotation_keys)];
+        rc = read_map(ld, v[J_ROT], "rotation", rotation_keys, NKEYS(rotation_keys), r, NULL);
+        if (!rc && (!r[0] || !r[1]))
+            rc = fail(ld, SPT_EMODEL, v[J_ROT], "rotation: needs 'axis' and 'angle' (rad)");
+        if (!rc)
+            rc = read_vec(ld, r[0], "rotation axis", 3, 0, j->rotation_axis, NULL);
+        if (!rc)
+            rc = read_expr(ld, r[1], "rotation angle", &j->rotation_angle);
+    }
+    if (rc)
+        return rc;
+    /* Keys that mean nothing for a weld are errors, not silently ignored. */
+    if (j->type == SPT_FIXED)
+        for (int key = J_AXIS; key <= J_INIT; key++)
+            if (v[key])
+                return fail(ld, SPT_EMODEL, k[key], "a fixed joint has no '%s'",
+                            joint_keys[key]);
+    if (v[J_AXIS])
+        rc = read_vec(ld, v[J_AXIS], "axis", 3, 0, j->axis, NULL);
+    const struct {
+        int key;
+        spt_expr *out;
+    } scalars[] = {{J_SPEED, &j->speed},  {J_STIFF, &j->stiffness}, {J_REST, &j->rest},
+                   {J_DAMP, &j->damping}, {J_FORCE, &j->force},     {J_INIT, &j->initial}};
+    for (int s = 0; !rc && s < NKEYS(scalars); s++)
+        if (v[scalars[s].key])
+            rc = read_expr(ld, v[scalars[s].key], joint_keys[scalars[s].key], scalars[s].out);
+    j->prescribed = v[J_SPEED] != NULL;
+    return rc;
+}
+
+/* One mass element of a body: kind 0 point, 1 rod, 2 inertia; n its mapping. */
+static int read_element(loader *ld, int body, int kind, yaml_node_t *n)
+{
+    static const spt_expr zero3[3] = {SPT_ZERO, SPT_ZERO, SPT_ZERO};
+    spt_expr mass, length, vec[3], at[3], I[6];
+    yaml_node_t *v[4];
+    int rc;
+    memcpy(at, zero3, sizeof at);
+    memcpy(vec, zero3, sizeof vec);
+    spt_set_location(ld->m, (int)n->start_mark.line + 1, (int)n->start_mark.column + 1);
+    if (kind == 0) {
+        rc = read_map(ld, n, "point", point_keys, NKEYS(point_keys), v, NULL);
+        if (!rc && !v[0])
+            rc = fail(ld, SPT_EMODEL, n, "point: missing 'mass'");
+        if (!rc)
+            rc = read_expr(ld, v[0], "mass", &mass);
+        if (!rc && v[1])
+            rc = read_vec(ld, v[1], "at", 3, 0, at, NULL);
+        if (!rc && (rc = spt_add_point(ld->m, body, mass, at)))
+            rc = fail_core(ld, rc, n);
+        return rc;
+    }
+    if (kind == 1) {
+        rc = read_map(ld, n, "rod", rod_keys, NKEYS(rod_keys), v, NULL);
+        for (int key = 0; !rc && key < 3; key++)
+            if (!v[key])
+                rc = fail(ld, SPT_EMODEL, n, "rod: missing '%s'", rod_keys[key]);
+        if (!rc)
+            rc = read_expr(ld, v[0], "mass", &mass);
+        if (!rc)
+            rc = read_expr(ld, v[1], "length", &length);
+        if (!rc)
+            rc = read_vec(ld, v[2], "direction", 3, 0, vec, NULL);
+        if (!rc && v[3])
+            rc = read_vec(ld, v[3], "at", 3, 0, at, NULL);
+        if (!rc && (rc = spt_add_rod(ld->m, body, mass, length, vec, at)))
+            rc = fail_core(ld, rc, n);
+        return rc;
+    }
+    rc = read_map(ld, n, "inertia", inertia_keys, NKEYS(inertia_keys), v, NULL);
+    if (!rc && !v[0])
+        rc = fail(ld, SPT_EMODEL, n, "inertia: missing 'mass'");
+    if (!rc && !v[2])
+        rc = fail(ld, SPT_EMODEL, n, "inertia: missing 'I' ([Ixx, Iyy, Izz, Ixy, Ixz, Iyz] "
+                  "about the centre of mass)");
+    if (!rc)
+        rc = read_expr(ld, v[0], "mass", &mass);
+    if (!rc && v[1])
+        rc = read_vec(ld, v[1], "com", 3, 0, vec, NULL);
+    int nI = 0;
+    if (!rc)
+        rc = read_vec(ld, v[2], "I", 6, 3, I, &nI);
+    for (int k = nI; k < 6; k++)
+        I[k] = SPT_ZERO; /* three values: principal axes along the body frame */
+    if (!rc && (rc = spt_add_inertia(ld->m, body, mass, vec, I)))
+        rc = fail_core(ld, rc, n);
+    return rc;
+}
+
+static int read_body(loader *ld, int i, yaml_node_t *n)
+{
+    enum { B_NAME, B_JOINT, B_POINT, B_ROD, B_INERTIA, B_MASS };
+    yaml_node_t *v[NKEYS(body_keys)];
+    int rc = read_map(ld, n, "body", body_keys, NKEYS(body_keys), v, NULL);
+    if (rc)
+        return rc;
+    const char *name = ld->listed_name[i];
+    if (!v[B_JOINT])
+        return fail(ld, SPT_EMODEL, n, "body '%s': missing 'joint' (its joint to the parent)",
+                    name);
+    spt_joint j;
+    rc = read_joint(ld, i, name, v[B_JOINT], &j);
+    if (rc)
+        return rc;
+    int body = spt_body_add(ld->m, name, &j);
+    if (body < 0)
+        return fail_core(ld, -body, v[B_JOINT]);
+    for (int kind = 0; kind < 3; kind++)
+        if (v[B_POINT + kind] && (rc = read_element(ld, body, kind, v[B_POINT + kind])))
+            return rc;
+    yaml_node_t *list = v[B_MASS];
+    if (!list)
+        return 0;
+    if (list->type != YAML_SEQUENCE_NODE)
+        return fail(ld, SPT_EMODEL, list, "mass: expected a list of elements "
+                    "(- rod: {...}, - point: {...}, - inertia: {...}), found %s",
+                    kind_name(list));
+    for (yaml_node_item_t *it = list->data.sequence.items.start;
+         it < list->data.sequence.items.top; it++) {
+        yaml_node_t *item = node_at(ld, *it), *e[NKEYS(element_keys)];
+        if (!item)
+            return fail(ld, SPT_EMODEL, list, "mass: malformed list");
+        rc = read_map(ld, item, "mass list item", element_keys, NKEYS(element_keys), e, NULL);
+        if (rc)
+            return rc;
+        int kinds = 0;
+        for (int kind = 0; kind < 3; kind++)
+            kinds += e[kind] != NULL;
+        if (kinds != 1)
+            return fail(ld, SPT_EMODEL, item, "mass: each item is one element, such as "
+                        "{rod: {...}}");
+        for (int kind = 0; kind < 3; kind++)
+            if (e[kind] && (rc = read_element(ld, body, kind, e[kind])))
+                return rc;
+    }
+    return 0;
+}
+
+static int read_tolerances(loader *ld, yaml_node_t *n)
+{
+    if (is_null(n))
+        return 0;
+    if (n->type != YAML_MAPPING_NODE)
+        return fail(ld, SPT_EMODEL, n, "tolerances: expected a mapping of parameter names to "
+                    "tolerances, found %s", kind_name(n));
+    for (yaml_node_pair_t *p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top;
+         p++) {
+        yaml_node_t *k = node_at(ld, p->key), *v = node_at(ld, p->value);
+        if (!k || !v)
+            return fail(ld, SPT_EMODEL, n, "tolerances: malformed mapping");
+        const char *name = scalar(ld, k, "tolerances");
+        if (!name)
+            return ld->status;
+        spt_tolerance t = {.dist = SPT_DIST_NORMAL};
+        t.param = spt_param_index(ld->m, name);
+        if (t.param <= 0)
+            return fail(ld, SPT_ENAME, k, "tolerance on unknown parameter '%.64s'%s", name,
+                        t.param == 0 ? " (the speed is set with --omega)" : "");
+        for (yaml_node_pair_t *q = n->data.mapping.pairs.start; q < p; q++) {
+            yaml_node_t *qk = node_at(ld, q->key);
+            if (qk && qk->type == YAML_SCALAR_NODE &&
+                strcmp((const char *)qk->data.scalar.value, name) == 0)
+                return fail(ld, SPT_ENAME, k, "duplicate tolerance on '%s' (first at line %d)",
+                            name, (int)qk->start_mark.line + 1);
+        }
+        yaml_node_t *tv = v;
+        if (v->type == YAML_MAPPING_NODE) {
+            yaml_node_t *f[NKEYS(tol_keys)];
+            int rc = read_map(ld, v, "tolerance", tol_keys, NKEYS(tol_keys), f, NULL);
+            if (rc)
+                return rc;
+            if (!f[0])
+                return fail(ld, SPT_EMODEL, v, "tolerance: missing 'tol'");
+            tv = f[0];
+            if (f[1]) {
+                const char *d = scalar(ld, f[1], "dist");
+                if (!d)
+                    return ld->status;
+                if (!strcmp(d, "uniform"))
+                    t.dist = SPT_DIST_UNIFORM;
+                else if (strcmp(d, "normal") != 0)
+                    return fail(ld, SPT_EMODEL, f[1], "dist: unknown distribution '%.64s' "
+                                "(normal or uniform)", d);
+            }
+        }
+        int rc = read_const(ld, tv, "tolerance", &t.tol, &t.relative);
+        if (rc)
+            return rc;
+        if (t.tol < 0)
+            return fail(ld, SPT_EMODEL, tv, "tolerance on '%s' is negative: write the "
+                        "half-width T of the band +-T (T >= 0)", name);
+        spt_set_location(ld->m, (int)tv->start_mark.line + 1, (int)tv->start_mark.column + 1);
+        rc = spt_add_tolerance(ld->m, &t);
+        if (rc)
+            return fail_core(ld, rc, tv);
+    }
+    return 0;
+}
+
+/* correlation: a list of [P, Q, rho], coefficients between two tolerances. */
+static int read_correlations(loader *ld, yaml_node_t *n)
+{
+    if (is_null(n))
+        return 0;
+    if (n->type != YAML_SEQUENCE_NODE)
+        return fail(ld, SPT_EMODEL, n, "correlation: expected a list of [P, Q, rho], found %s",
+                    kind_name(n));
+    for (yaml_node_item_t *it = n->data.sequence.items.start; it < n->data.sequence.items.top;
+         it++) {
+        yaml_node_t *item = node_at(ld, *it);
+        if (!item)
+            return fail(ld, SPT_EMODEL, n, "correlation: malformed list");
+        if (item->type != YAML_SEQUENCE_NODE ||
+            item->data.sequence.items.top - item->data.sequence.items.start != 3)
+            return fail(ld, SPT_EMODEL, item, "correlation: each item is [P, Q, rho], e.g. "
+                        "[L1, L2, 0.5]");
+        int param[2];
+        for (int k = 0; k < 2; k++) {
+            yaml_node_t *pn = node_at(ld, item->data.sequence.items.start[k]);
+            const char *name = pn ? scalar(ld, pn, "correlation") : NULL;
+            if (!name)
+                return ld->status ? ld->status : fail(ld, SPT_EMODEL, item, "correlation: "
+                                                      "malformed item");
+            param[k] = spt_param_index(ld->m, name);
+            if (param[k] <= 0)
+                return fail(ld, SPT_ENAME, pn, "correlation of unknown parameter '%.64s'",
+                            name);
+        }
+        yaml_node_t *rn = node_at(ld, item->data.sequence.items.start[2]);
+        double rho;
+        int rc = rn ? read_const(ld, rn, "correlation", &rho, NULL)
+                    : fail(ld, SPT_EMODEL, item, "correlation: malformed item");
+        if (rc)
+            return rc;
+        spt_set_location(ld->m, (int)item->start_mark.line + 1,
+                         (int)item->start_mark.column + 1);
+        rc = spt_add_correlation(ld->m, param[0], param[1], rho);
+        if (rc)
+            return fail_core(ld, rc, item);
+    }
+    return 0;
+}
+
+static int read_model(loader *ld, yaml_node_t *root)
+{
+    enum { T_NAME, T_DESC, T_GRAVITY, T_PARAMS, T_BODIES, T_TOLS, T_CORR };
+    yaml_node_t *v[NKEYS(top_keys)], *k[NKEYS(top_keys)];
+    if (root->type != YAML_MAPPING_NODE)
+        return fail(ld, SPT_EMODEL, root, "a model file is a mapping of keys (name, "
+                    "parameters, bodies, tolerances, ...), found %s", kind_name(root));
+    int rc = read_map(ld, root, "the model", top_keys, NKEYS(top_keys), v, k);
+    if (rc)
+        return rc;
+    ld->fallback = root->start_mark;
+    for (int key = T_NAME; key <= T_DESC; key++)
+        if (v[key] && !scalar(ld, v[key], top_keys[key]))
+            return ld->status;
+    /* Parameters first: every other field may use them, wherever it is in the file. */
+    if (v[T_PARAMS] && (rc = read_parameters(ld, v[T_PARAMS])))
+        return rc;
+    if (v[T_GRAVITY] && (rc = read_gravity(ld, v[T_GRAVITY])))
+        return rc;
+    if (!v[T_BODIES])
+        return fail(ld, SPT_EMODEL, root, "the model has no 'bodies'");
+    ld->fallback = k[T_BODIES]->start_mark;
+    if ((rc = list_bodies(ld, v[T_BODIES])))
+        return rc;
+    for (int i = 0; i < ld->nlisted; i++) {
+        yaml_node_t *b = node_at(ld, v[T_BODIES]->data.sequence.items.start[i]);
+        if ((rc = read_body(ld, i, b)))
+            return rc;
+    }
+    if (v[T_TOLS] && (rc = read_tolerances(ld, v[T_TOLS])))
+        return rc;
+    if (v[T_CORR] && (rc = read_correlations(ld, v[T_CORR])))
+        return rc;
+    rc = spt_model_finalize(ld->m);
+    return rc ? fail_core(ld, rc, NULL) : 0;
+}
+
+static const char *yaml_problem(const yaml_parser_t *p)
+{
+    switch (p->error) {
+    case YAML_MEMORY_ERROR:
+        return "out of memory";
+    case YAML_READER_ERROR:
+        return "cannot read the text (not UTF-8?)";
+    default:
+        return p->problem ? p->problem : "malformed YAML";
+    }
+}
+
+spt_model *spt_load_model_text(const char *text, size_t len, const char *name,
+                               int *status, char *err, size_t errlen)
+{
+    loader ld = {.file = name ? name : "<model>", .err = err, .errlen = errlen};
+    int dummy;
+    if (!status)
+        status = &dummy;
+    if (err && errlen)
+        err[0] = '\0';
+    if (!text) {
+        *status = SPT_EINVAL;
+        if (err && errlen)
+            snprintf(err, errlen, "%s: no text", ld.file);
+        return NULL;
+    }
+    ld.m = spt_model_create();
+    if (!ld.m) {
+        *status = SPT_ENOMEM;
+        if (err && errlen)
+            snprintf(err, errlen, "%s: out of memory", ld.file);
+        return NULL;
+    }
+
+    yaml_parser_t parser;
+    if (!yaml_parser_initialize(&parser)) {
+        spt_model_free(ld.m);
+        *status = SPT_ENOMEM;
+        if (err && errlen)
+            snprintf(err, errlen, "%s: out of memory", ld.file);
+        return NULL;
+    }
+    yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
+    int have_doc = 0;
+    if (!yaml_parser_load(&parser, &ld.doc)) {
+        yaml_mark_t mk = parser.problem_mark;
+        if (parser.error == YAML_READER_ERROR) {
+            mk.line = 0; /* the reader knows only a byte offset */
+            mk.column = 0;
+            fail_mark(&ld, SPT_EMODEL, mk, "malformed YAML: %s at byte %zu", yaml_problem(&parser),
+                      parser.problem_offset);
+        } else if (parser.context) {
+            fail_mark(&ld, SPT_EMODEL, mk, "malformed YAML: %s %s (line %d)",
+                      yaml_problem(&parser), parser.context, (int)parser.context_mark.line + 1);
+        } else {
+            fail_mark(&ld, SPT_EMODEL, mk, "malformed YAML: %s", yaml_problem(&parser));
+        }
+    } else {
+        have_doc = 1;
+        yaml_node_t *root = yaml_document_get_root_node(&ld.doc);
+        if (!root) {
+            fail_mark(&ld, SPT_EMODEL, (yaml_mark_t){0, 0, 0}, "the model file is empty");
+        } else if (read_model(&ld, root) == 0) {
+            /* One model per file: a second document is a mistake, not an extension. */
+            yaml_document_t next;
+            if (!yaml_parser_load(&parser, &next)) {
+                fail_mark(&ld, SPT_EMODEL, parser.problem_mark, "malformed YAML: %s",
+                          yaml_problem(&parser));
+            } else {
+                yaml_node_t *r2 = yaml_document_get_root_node(&next);
+                if (r2)
+                    fail(&ld, SPT_EMODEL, r2, "a second YAML document: a model file holds "
+                         "one model");
+                yaml_document_delete(&next);
+            }
+        }
+    }
+    if (have_doc)
+        yaml_document_delete(&ld.doc);
+    yaml_parser_delete(&parser);
+    free(ld.listed_name);
+    free(ld.listed_parent);
+    free(ld.listed_node);
+    *status = ld.status;
+    if (ld.status) {
+        spt_model_free(ld.m);
+        return NULL;
+    }
+    return ld.m;
+}
+
+spt_model *spt_load_model(const char *path, int *status, char *err, size_t errlen)
+{
+    int dummy;
+    if (!status)
+        status = &dummy;
+    if (!path) {
+        *status = SPT_EINVAL;
+        if (err && errlen)
+            snprintf(err, errlen, "no model file given");
+        return NULL;
+    }
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        *status = SPT_EINVAL;
+        if (err && errlen)
+            snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return NULL;
+    }
+    size_t len = 0, cap = 4096;
+    char *text = malloc(cap);
+    int failed = !text;
+    while (!failed) {
+        if (len == cap) {
+            char *nt = realloc(text, cap * 2);
+            if (!nt) {
+                failed = 1;
+                break;
+            }
+            text = nt;
+            cap *= 2;
+        }
+        size_t got = fread(text + len, 1, cap - len, f);
+        len += got;
+        if (got == 0)
+            break;
+    }
+    int read_error = ferror(f), saved = errno;
+    fclose(f);
+    if (failed || read_error) {
+        free(text);
+        *status = failed ? SPT_ENOMEM : SPT_EINVAL;
+        if (err && errlen)
+            snprintf(err, errlen, "%s: cannot read: %s", path,
+                     failed ? "out of memory" : strerror(saved));
+        return NULL;
+    }
+    spt_model *m = spt_load_model_text(text, len, path, status, err, errlen);
+    free(text);
+    return m;
+}

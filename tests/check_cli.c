@@ -1,0 +1,675 @@
+/* The spintol command, run as a user would: exit statuses, messages, the exact CSV of
+ * sweep, --tol and --set, and -o that is complete or absent, also when interrupted. */
+#include <dirent.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "suites.h"
+#include "testutil.h"
+
+#define G 9.80665
+
+static const char *spintol(void)
+{
+    const char *p = getenv("SPINTOL");
+    return p && *p ? p : "build/spintol";
+}
+
+/* A scratch directory per test (Check forks each test, so a static is per test). */
+static char scratch[64];
+
+static void setup(void)
+{
+    snprintf(scratch, sizeof scratch, "/tmp/spintol-cli-XXXXXX");
+    ck_assert_ptr_nonnull(mkdtemp(scratch));
+}
+
+static void teardown(void)
+{
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", scratch);
+    if (system(cmd) != 0)
+        fprintf(stderr, "could not remove %s\n", scratch);
+}
+
+static char *slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    size_t cap = 1 << 16, len = 0;
+    char *buf = malloc(cap + 1);
+    size_t got;
+    while (buf && (got = fread(buf + len, 1, cap - len, f)) > 0) {
+        len += got;
+        if (len == cap) {
+            char *nb = realloc(buf, 2 * cap + 1);
+            if (!nb) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = nb;
+            cap *= 2;
+        }
+    }
+    fclose(f);
+    if (buf)
+        buf[len] = '\0';
+    return buf;
+}
+
+/* Run "spintol ARGS" through the shell; *out and *err (if not NULL) get its stdout and
+ * stderr (free them).  Returns the exit status, or 128 + signal. */
+static int run(const char *args, char **out, char **err)
+{
+    char cmd[4096], o[128], e[128];
+    snprintf(o, sizeof o, "%s/stdout", scratch);
+    snprintf(e, sizeof e, "%s/stderr", scratch);
+    snprintf(cmd, sizeof cmd, "%s %s >'%s' 2>'%s' </dev/null", spintol(), args, o, e);
+    int st = system(cmd);
+    ck_assert_int_ne(st, -1);
+    if (out)
+        *out = slurp(o);
+    if (err)
+        *err = slurp(e);
+    unlink(o);
+    unlink(e);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+START_TEST(test_binary)
+{
+    ck_assert_msg(access(spintol(), X_OK) == 0, "%s not built (run make)", spintol());
+}
+END_TEST
+
+START_TEST(test_help)
+{
+    const char *cmds[] = {"check", "modes", "sens", "sweep"};
+    for (size_t i = 0; i < sizeof cmds / sizeof *cmds; i++) {
+        char args[64], want[64], *out;
+        snprintf(args, sizeof args, "%s --help", cmds[i]);
+        snprintf(want, sizeof want, "usage: spintol %s", cmds[i]);
+        ck_assert_int_eq(run(args, &out, NULL), 0);
+        ck_assert_msg(strstr(out, want), "%s: %s", args, out);
+        free(out);
+        snprintf(args, sizeof args, "help %s", cmds[i]);
+        ck_assert_int_eq(run(args, &out, NULL), 0);
+        ck_assert_ptr_nonnull(strstr(out, want));
+        free(out);
+    }
+    char *out;
+    ck_assert_int_eq(run("--help", &out, NULL), 0);
+    ck_assert_ptr_nonnull(strstr(out, "Exit status: 0 ok, 1 usage, 2 model error"));
+    free(out);
+}
+END_TEST
+
+/* Usage errors: exit 1, a message on stderr, nothing on stdout. */
+START_TEST(test_usage_errors)
+{
+    const char *bad[] = {
+        "",
+        "frobnicate examples/simple_pendulum.yaml",
+        "check",
+        "check examples/simple_pendulum.yaml examples/double_pendulum.yaml",
+        "check --bogus examples/simple_pendulum.yaml",
+        "modes examples/simple_pendulum.yaml",
+        "modes examples/simple_pendulum.yaml --omega fast",
+        "modes examples/simple_pendulum.yaml --omega 1 --set q=2",
+        "modes examples/simple_pendulum.yaml --omega 1 --set L",
+        "modes examples/simple_pendulum.yaml --omega 1 --set Omega=2",
+        "modes examples/simple_pendulum.yaml --omega 1 --set L=abc",
+        "sens examples/simple_pendulum.yaml --omega 1 --wrt nothing",
+        "sweep examples/simple_pendulum.yaml --omega 0:1",
+        "sweep examples/simple_pendulum.yaml --omega 1:0:0.1",
+        "sweep examples/simple_pendulum.yaml --omega 0:1:0",
+        "sweep examples/simple_pendulum.yaml --omega 0:1:0.5 --tol L=-1%",
+        "sweep examples/simple_pendulum.yaml --omega 0:1:0.5 --tol L=3%:gauss",
+        "sweep examples/simple_pendulum.yaml --omega 0:1:0.5 --tol X=3%",
+        "sweep examples/simple_pendulum.yaml --omega 0:1:0.5 -o /nonexistent/dir/out.csv",
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        char *out, *err;
+        int rc = run(bad[i], &out, &err);
+        ck_assert_msg(rc == 1, "'%s': exit %d, stderr %s", bad[i], rc, err);
+        ck_assert_msg(out[0] == '\0', "'%s': stdout is not empty: %s", bad[i], out);
+        ck_assert_msg(err[0] != '\0', "'%s': no message", bad[i]);
+        free(out);
+        free(err);
+    }
+}
+END_TEST
+
+START_TEST(test_check)
+{
+    char *out;
+    ck_assert_int_eq(run("check examples/double_pendulum.yaml", &out, NULL), 0);
+    const char *want[] = {"valid",
+                          "bar2  <- joint theta2 (revolute, free, q2)",
+                          "free joints (2): theta1 theta2",
+                          "prescribed joints (1): spin",
+                          "L1 = 1",
+                          "L1  +-3 %, normal, sigma = 0.01",
+                          "L2  +-0.03, uniform, sigma = 0.0173205080756887"};
+    for (size_t i = 0; i < sizeof want / sizeof *want; i++)
+        ck_assert_msg(strstr(out, want[i]), "no '%s' in:\n%s", want[i], out);
+    free(out);
+}
+END_TEST
+
+/* Every invalid model: exit 2 and "FILE:LINE:COL: message" on stderr, as the loader
+ * test expects it. */
+START_TEST(test_invalid_models)
+{
+    DIR *dir = opendir("tests/data/invalid");
+    ck_assert_ptr_nonnull(dir);
+    struct dirent *e;
+    int cases = 0;
+    while ((e = readdir(dir))) {
+        if (e->d_name[0] == '.')
+            continue;
+        char path[512], args[600], loc[64] = "", want[600], *out, *err;
+        snprintf(path, sizeof path, "tests/data/invalid/%s/expected", e->d_name);
+        FILE *f = fopen(path, "r");
+        ck_assert_ptr_nonnull(f);
+        ck_assert_ptr_nonnull(fgets(loc, sizeof loc, f));
+        fclose(f);
+        loc[strcspn(loc, "\n")] = '\0';
+        snprintf(path, sizeof path, "tests/data/invalid/%s/model.yaml", e->d_name);
+        snprintf(args, sizeof args, "check %s", path);
+        snprintf(want, sizeof want, "%s:%s: ", path, loc);
+        int rc = run(args, &out, &err);
+        ck_assert_msg(rc == 2, "%s: exit %d", e->d_name, rc);
+        ck_assert_msg(strncmp(err, want, strlen(want)) == 0, "%s: stderr '%s', expected '%s'",
+                      e->d_name, err, want);
+        ck_assert_msg(out[0] == '\0', "%s: stdout '%s'", e->d_name, out);
+        free(out);
+        free(err);
+        cases++;
+    }
+    closedir(dir);
+    ck_assert_int_ge(cases, 40);
+    char *err;
+    ck_assert_int_eq(run("check no/such/model.yaml", NULL, &err), 2);
+    ck_assert_ptr_nonnull(strstr(err, "no/such/model.yaml: cannot open"));
+    free(err);
+}
+END_TEST
+
+/* ------------------------------------------------------------------ CSV ---- */
+
+typedef struct {
+    int ncol, nrow;
+    char **cell; /* (nrow + 1) x ncol, row 0 the header */
+    char *text;
+} csv;
+
+/* Split CSV text (no quoting: spintol never quotes); every row must have the header's
+ * number of fields. */
+static csv csv_parse(char *text)
+{
+    csv c = {0, 0, NULL, text};
+    int lines = 0;
+    for (char *p = text; *p; p++)
+        lines += *p == '\n';
+    ck_assert_msg(lines >= 1, "no CSV header");
+    for (char *p = text; *p && *p != '\n'; p++)
+        c.ncol += *p == ',';
+    c.ncol++;
+    c.cell = malloc((size_t)lines * c.ncol * sizeof *c.cell);
+    ck_assert_ptr_nonnull(c.cell);
+    char *p = text;
+    for (int r = 0; r < lines; r++) {
+        char *end = strchr(p, '\n');
+        ck_assert_ptr_nonnull(end);
+        *end = '\0';
+        int k = 0;
+        for (char *f = p;; k++) {
+            char *comma = strchr(f, ',');
+            ck_assert_msg(k < c.ncol, "row %d has more than %d fields", r, c.ncol);
+            c.cell[r * c.ncol + k] = f;
+            if (!comma)
+                break;
+            *comma = '\0';
+            f = comma + 1;
+        }
+        ck_assert_msg(k + 1 == c.ncol, "row %d has %d fields, the header %d", r, k + 1, c.ncol);
+        p = end + 1;
+    }
+    c.nrow = lines - 1;
+    return c;
+}
+
+static void csv_free(csv *c)
+{
+    free(c->cell);
+    free(c->text);
+}
+
+static int csv_col(const csv *c, const char *name)
+{
+    for (int k = 0; k < c->ncol; k++)
+        if (strcmp(c->cell[k], name) == 0)
+            return k;
+    ck_abort_msg("no column %s", name);
+    return -1;
+}
+
+static const char *csv_at(const csv *c, int row, int col)
+{
+    return c->cell[(row + 1) * c->ncol + col];
+}
+
+/* A numeric cell: the whole field is a finite number. */
+static double csv_num(const csv *c, int row, const char *name)
+{
+    const char *s = csv_at(c, row, csv_col(c, name));
+    char *end;
+    double v = strtod(s, &end);
+    ck_assert_msg(*s && *end == '\0' && isfinite(v), "row %d %s = '%s' is not a number", row,
+                  name, s);
+    return v;
+}
+
+static csv run_csv(const char *args, int want_rc)
+{
+    char *out, *err;
+    int rc = run(args, &out, &err);
+    ck_assert_msg(rc == want_rc, "'%s': exit %d, stderr %s", args, rc, err);
+    free(err);
+    return csv_parse(out);
+}
+
+/* modes --csv of the double pendulum below its critical speed: straight down, and
+ * omega_j^2 = (gravity eigenvalue)_j - Omega^2 with (42 -+ sqrt 1008)/14 g for two
+ * uniform 1 m bars. */
+START_TEST(test_modes_csv)
+{
+    csv c = run_csv("modes examples/double_pendulum.yaml --omega 1.25 --csv", 0);
+    const char *header[] = {"Omega", "mode",       "lambda",     "freq",
+                            "status", "q:theta1",  "q:theta2",   "phi:theta1",
+                            "phi:theta2", "gyro_norm", "gyro"};
+    ck_assert_int_eq(c.ncol, (int)(sizeof header / sizeof *header));
+    for (int k = 0; k < c.ncol; k++)
+        ck_assert_str_eq(c.cell[k], header[k]);
+    ck_assert_int_eq(c.nrow, 2);
+    for (int j = 0; j < 2; j++) {
+        double lam = (42 + (j ? 1 : -1) * sqrt(1008.0)) / 14 * G - 1.25 * 1.25;
+        ck_assert_double_rel(csv_num(&c, j, "lambda"), lam, 1e-10);
+        ck_assert_double_rel(csv_num(&c, j, "freq"), sqrt(lam), 1e-10);
+        ck_assert_str_eq(csv_at(&c, j, csv_col(&c, "status")), "ok");
+        ck_assert_double_eq(csv_num(&c, j, "q:theta1"), 0);
+    }
+    csv_free(&c);
+    /* --set: the simple pendulum with L = 2 */
+    c = run_csv("modes examples/simple_pendulum.yaml --omega 1 --set L=2 --csv", 0);
+    ck_assert_double_rel(csv_num(&c, 0, "freq"), sqrt(0.75 * G - 1), 1e-10);
+    csv_free(&c);
+}
+END_TEST
+
+/* The text output names what it shows. */
+START_TEST(test_modes_text)
+{
+    char *out;
+    ck_assert_int_eq(run("modes examples/double_pendulum.yaml --omega 3", &out, NULL), 0);
+    const char *want[] = {"theta1 = 0.577", "freq (rad/s)", "mode shapes", "|C^| = 0"};
+    for (size_t i = 0; i < sizeof want / sizeof *want; i++)
+        ck_assert_msg(strstr(out, want[i]), "no '%s' in:\n%s", want[i], out);
+    free(out);
+}
+END_TEST
+
+/* sens of the simple pendulum below its critical speed: omega^2 = 3g/(2L) - Omega^2, so
+ * domega/dL = -3g/(4 L^2 omega); the equilibrium stays at q = 0. */
+START_TEST(test_sens)
+{
+    csv c = run_csv("sens examples/simple_pendulum.yaml --omega 2 --wrt L --wrt m --csv", 0);
+    const char *header[] = {"param", "dq:theta", "dlambda1", "dfreq1"};
+    ck_assert_int_eq(c.ncol, 4);
+    for (int k = 0; k < 4; k++)
+        ck_assert_str_eq(c.cell[k], header[k]);
+    ck_assert_int_eq(c.nrow, 2);
+    ck_assert_str_eq(csv_at(&c, 0, 0), "L");
+    double w = sqrt(1.5 * G - 4);
+    ck_assert_double_rel(csv_num(&c, 0, "dfreq1"), -3 * G / (4 * w), 1e-10);
+    ck_assert_double_rel(csv_num(&c, 0, "dlambda1"), -1.5 * G, 1e-10);
+    ck_assert_str_eq(csv_at(&c, 1, 0), "m");
+    ck_assert(fabs(csv_num(&c, 1, "dfreq1")) < 1e-12); /* the mass cancels */
+    csv_free(&c);
+    /* default: the tolerances' parameters; --matrices adds the four matrices */
+    c = run_csv("sens examples/double_pendulum.yaml --omega 3 --matrices --csv", 0);
+    ck_assert_int_eq(c.nrow, 2);
+    ck_assert_str_eq(csv_at(&c, 0, 0), "L1");
+    ck_assert_str_eq(csv_at(&c, 1, 0), "L2");
+    ck_assert_int_eq(c.ncol, 1 + 3 * 2 + 4 * 4);
+    csv_num(&c, 1, "totalM_2_1");
+    csv_free(&c);
+    char *out;
+    ck_assert_int_eq(run("sens examples/double_pendulum.yaml --omega 3 --matrices", &out, NULL), 0);
+    ck_assert_ptr_nonnull(strstr(out, "total dK^/db"));
+    ck_assert_ptr_nonnull(strstr(out, "dfreq2/dL2 = "));
+    free(out);
+}
+END_TEST
+
+/* The sweep's columns, exactly, and 601 rows for 0:6:0.01 without float drift. */
+START_TEST(test_sweep_columns)
+{
+    csv c = run_csv("sweep examples/double_pendulum.yaml --omega 0:6:0.01", 0);
+    const char *header[] = {"Omega",      "q:theta1",   "q:theta2",   "lambda1",
+                            "lambda2",    "freq1",      "freq2",      "dfreq1/dL1",
+                            "dfreq1/dL2", "dfreq2/dL1", "dfreq2/dL2", "mean1",
+                            "mean2",      "std1",       "std2",       "gyro",
+                            "status"};
+    ck_assert_int_eq(c.ncol, (int)(sizeof header / sizeof *header));
+    for (int k = 0; k < c.ncol; k++)
+        ck_assert_str_eq(c.cell[k], header[k]);
+    ck_assert_int_eq(c.nrow, 601);
+    ck_assert_double_eq(csv_num(&c, 600, "Omega"), 6);
+    for (int r = 0; r < c.nrow; r++) {
+        ck_assert_str_eq(csv_at(&c, r, c.ncol - 1), "ok");
+        ck_assert_double_rel(csv_num(&c, r, "Omega"), 0.01 * r, 1e-15);
+        for (int k = 1; k < c.ncol - 1; k++) /* every numeric cell is a finite number */
+            csv_num(&c, r, header[k]);
+        ck_assert(csv_num(&c, r, "freq1") <= csv_num(&c, r, "freq2"));
+        ck_assert_double_eq(csv_num(&c, r, "mean1"), csv_num(&c, r, "freq1"));
+    }
+    /* --tol on a parameter the file already has replaces that tolerance in place: with
+     * L2 = 0 only L1 (3 %, sigma = 0.01) is left in std */
+    csv z = run_csv("sweep examples/double_pendulum.yaml --omega 0:6:0.5 --tol L2=0", 0);
+    ck_assert_int_eq(z.ncol, c.ncol);
+    for (int k = 0; k < c.ncol; k++)
+        ck_assert_str_eq(z.cell[k], header[k]);
+    for (int r = 0; r < z.nrow; r++) {
+        ck_assert_double_rel(csv_num(&z, r, "std1"), fabs(csv_num(&z, r, "dfreq1/dL1")) * 0.01,
+                             1e-14);
+        ck_assert_double_rel(csv_num(&z, r, "std2"), fabs(csv_num(&z, r, "dfreq2/dL1")) * 0.01,
+                             1e-14);
+        /* the same speeds, reached by other steps: the same frequencies to Newton's tolerance */
+        ck_assert_double_rel(csv_num(&z, r, "freq1"), csv_num(&c, 50 * r, "freq1"), 1e-12);
+    }
+    csv_free(&z);
+    csv_free(&c);
+    c = run_csv("sweep examples/simple_pendulum.yaml --omega 2.5:2.5:1", 0);
+    ck_assert_int_eq(c.nrow, 1);
+    ck_assert_double_eq(csv_num(&c, 0, "Omega"), 2.5);
+    csv_free(&c);
+}
+END_TEST
+
+/* The simple pendulum across its critical speed against the closed form, with the
+ * first-order std of T = 3 % (sigma = 0.01 L). */
+START_TEST(test_sweep_closed_form)
+{
+    csv c = run_csv("sweep examples/simple_pendulum.yaml --omega 0.5:6:0.5", 0);
+    ck_assert_int_eq(c.nrow, 12);
+    for (int r = 0; r < c.nrow; r++) {
+        double W = csv_num(&c, r, "Omega"), k = 1.5 * G, w, d;
+        if (W * W < k) {
+            w = sqrt(k - W * W);
+            d = -3 * G / (4 * w);
+        } else {
+            double cs = k / (W * W);
+            w = W * sqrt(1 - cs * cs);
+            d = W * cs * cs / sqrt(1 - cs * cs);
+        }
+        ck_assert_double_rel(csv_num(&c, r, "freq1"), w, 1e-9);
+        ck_assert_double_rel(csv_num(&c, r, "dfreq1/dL"), d, 1e-7);
+        ck_assert_double_rel(csv_num(&c, r, "std1"), fabs(d) * 0.01, 1e-7);
+    }
+    csv_free(&c);
+}
+END_TEST
+
+/* Write a model file in the scratch directory. */
+static void write_file(const char *name, const char *text, char *path, size_t len)
+{
+    snprintf(path, len, "%s/%s", scratch, name);
+    FILE *f = fopen(path, "w");
+    ck_assert_ptr_nonnull(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+/* The double pendulum with a spring on theta1 (so that the mass matters) and no
+ * tolerances of its own. */
+static const char sprung[] =
+    "parameters: {m: 3, L1: 1, L2: 1}\n"
+    "bodies:\n"
+    "  - name: shaft\n"
+    "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
+    "  - name: bar1\n"
+    "    joint: {name: theta1, parent: shaft, axis: [0, 1, 0], stiffness: 20}\n"
+    "    rod: {mass: m, length: L1, direction: [0, 0, -1]}\n"
+    "  - name: bar2\n"
+    "    joint: {name: theta2, parent: bar1, at: [0, 0, -L1], axis: [0, 1, 0]}\n"
+    "    rod: {mass: m, length: L2, direction: [0, 0, -1]}\n";
+
+/* --tol L1=3% and --tol m=1%: the same sweep but for the derivative column, which is
+ * d/dm and agrees with a central difference through --set m=... */
+START_TEST(test_sweep_switch_tolerance)
+{
+    char model[256], args[512];
+    write_file("sprung.yaml", sprung, model, sizeof model);
+    snprintf(args, sizeof args, "sweep %s --omega 0:4:0.5 --tol L1=3%%", model);
+    csv a = run_csv(args, 0);
+    snprintf(args, sizeof args, "sweep %s --omega 0:4:0.5 --tol m=1%%", model);
+    csv b = run_csv(args, 0);
+    ck_assert_int_eq(a.ncol, b.ncol);
+    ck_assert_int_eq(a.nrow, b.nrow);
+    for (int k = 0; k < a.ncol; k++) {
+        const char *na = a.cell[k], *nb = b.cell[k];
+        if (strncmp(na, "dfreq", 5) == 0) {
+            ck_assert_ptr_nonnull(strstr(na, "/dL1"));
+            ck_assert_ptr_nonnull(strstr(nb, "/dm"));
+            ck_assert_int_eq(strcspn(na, "/"), strcspn(nb, "/"));
+            continue;
+        }
+        ck_assert_str_eq(na, nb);
+        if (strncmp(na, "std", 3) == 0)
+            continue;
+        for (int r = 0; r < a.nrow; r++) /* everything else is the same, digit for digit */
+            ck_assert_str_eq(csv_at(&a, r, k), csv_at(&b, r, k));
+    }
+    const double h = 1e-4;
+    snprintf(args, sizeof args, "sweep %s --omega 0:4:0.5 --set m=%.17g", model, 3 + h);
+    csv up = run_csv(args, 0);
+    snprintf(args, sizeof args, "sweep %s --omega 0:4:0.5 --set m=%.17g", model, 3 - h);
+    csv down = run_csv(args, 0);
+    for (int r = 0; r < b.nrow; r++)
+        for (int j = 1; j <= 2; j++) {
+            char f[16], df[32], sd[16];
+            snprintf(f, sizeof f, "freq%d", j);
+            snprintf(df, sizeof df, "dfreq%d/dm", j);
+            snprintf(sd, sizeof sd, "std%d", j);
+            double fd = (csv_num(&up, r, f) - csv_num(&down, r, f)) / (2 * h);
+            double ad = csv_num(&b, r, df);
+            ck_assert_msg(fabs(ad - fd) <= 1e-6 * fabs(ad) + 1e-9, "row %d %s: %.17g, FD %.17g",
+                          r, df, ad, fd);
+            ck_assert_double_rel(csv_num(&b, r, sd), fabs(ad) * 0.01, 1e-12);
+        }
+    csv_free(&a);
+    csv_free(&b);
+    csv_free(&up);
+    csv_free(&down);
+}
+END_TEST
+
+/* A failure at one speed: its row has the status and empty numbers, stderr says so, the
+ * next speeds are computed, and the exit status is 3. */
+START_TEST(test_sweep_failure_goes_on)
+{
+    char model[256], args[512], *out, *err;
+    write_file("fail.yaml",
+               "parameters: {m: 3, L: 1}\n"
+               "bodies:\n"
+               "  - name: shaft\n"
+               "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
+               "  - name: bar\n"
+               "    joint: {name: theta, parent: shaft, axis: [0, 1, 0],\n"
+               "            stiffness: 1/(Omega - 2)}\n"
+               "    rod: {mass: m, length: L, direction: [0, 0, -1]}\n",
+               model, sizeof model);
+    snprintf(args, sizeof args, "sweep %s --omega 1:3:0.5 --tol L=1%%", model);
+    ck_assert_int_eq(run(args, &out, &err), 3);
+    ck_assert_ptr_nonnull(strstr(err, "Omega = 2"));
+    csv c = csv_parse(out);
+    ck_assert_int_eq(c.nrow, 5);
+    int status = csv_col(&c, "status");
+    for (int r = 0; r < 5; r++) {
+        if (r == 2) {
+            ck_assert_str_ne(csv_at(&c, r, status), "ok");
+            ck_assert_str_eq(csv_at(&c, r, csv_col(&c, "freq1")), "");
+            ck_assert_str_eq(csv_at(&c, r, csv_col(&c, "std1")), "");
+            continue;
+        }
+        ck_assert_str_eq(csv_at(&c, r, status), "ok");
+        csv_num(&c, r, "std1");
+    }
+    csv_free(&c);
+    free(err);
+}
+END_TEST
+
+/* Never NaN or inf, whatever the speed (exactly at the critical speed omega = 0). */
+START_TEST(test_sweep_no_nan)
+{
+    char *out;
+    int rc = run("sweep examples/simple_pendulum.yaml --omega 3.8:3.9:0.0001", &out, NULL);
+    ck_assert(rc == 0 || rc == 3);
+    for (char *p = out; *p; p++)
+        *p = (char)(*p >= 'A' && *p <= 'Z' ? *p - 'A' + 'a' : *p);
+    ck_assert_ptr_null(strstr(out, "nan"));
+    ck_assert_ptr_null(strstr(out, "inf"));
+    free(out);
+}
+END_TEST
+
+static int count_entries(const char *path)
+{
+    DIR *d = opendir(path);
+    ck_assert_ptr_nonnull(d);
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        n += strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0;
+    closedir(d);
+    return n;
+}
+
+/* -o FILE: the same bytes as stdout, and nothing else left in the directory. */
+START_TEST(test_output_file)
+{
+    char dir[128], args[512], path[256], *out;
+    snprintf(dir, sizeof dir, "%s/out", scratch);
+    ck_assert_int_eq(mkdir(dir, 0755), 0);
+    snprintf(path, sizeof path, "%s/sweep.csv", dir);
+    snprintf(args, sizeof args, "sweep examples/double_pendulum.yaml --omega 0:3:0.5 -o %s", path);
+    ck_assert_int_eq(run(args, &out, NULL), 0);
+    ck_assert_str_eq(out, "");
+    free(out);
+    ck_assert_int_eq(count_entries(dir), 1);
+    char *file = slurp(path);
+    ck_assert_ptr_nonnull(file);
+    ck_assert_int_eq(run("sweep examples/double_pendulum.yaml --omega 0:3:0.5", &out, NULL), 0);
+    ck_assert_str_eq(file, out);
+    free(out);
+    free(file);
+    struct stat st;
+    ck_assert_int_eq(stat(path, &st), 0);
+    mode_t mask = umask(0);
+    umask(mask);
+    ck_assert_int_eq(st.st_mode & 0777, 0666 & ~mask); /* as a new file, not mkstemp's 0600 */
+}
+END_TEST
+
+/* Start a long sweep with -o, interrupt it with sig once its temporary file exists, and
+ * check that the directory is as before: empty, or holding only the old FILE. */
+static void interrupt_sweep(int sig, const char *old)
+{
+    static int runs;
+    char dir[128], path[256];
+    snprintf(dir, sizeof dir, "%s/int%d", scratch, runs++);
+    ck_assert_int_eq(mkdir(dir, 0755), 0);
+    snprintf(path, sizeof path, "%s/sweep.csv", dir);
+    if (old) {
+        FILE *f = fopen(path, "w");
+        ck_assert_ptr_nonnull(f);
+        fputs(old, f);
+        fclose(f);
+    }
+    int before = count_entries(dir);
+    pid_t pid = fork();
+    ck_assert_int_ge(pid, 0);
+    if (pid == 0) {
+        freopen("/dev/null", "w", stderr);
+        execl(spintol(), "spintol", "sweep", "examples/double_pendulum.yaml", "--omega",
+              "0:6:0.00001", "-o", path, (char *)NULL);
+        _exit(127);
+    }
+    /* wait (at most 10 s) for the temporary file: the sweep is under way */
+    for (int i = 0; i < 1000 && count_entries(dir) == before; i++) {
+        struct timespec ts = {0, 10 * 1000 * 1000};
+        nanosleep(&ts, NULL);
+    }
+    ck_assert_int_eq(count_entries(dir), before + 1);
+    struct timespec ts = {0, 200 * 1000 * 1000};
+    nanosleep(&ts, NULL);
+    ck_assert_int_eq(kill(pid, sig), 0);
+    int st;
+    ck_assert_int_eq(waitpid(pid, &st, 0), pid);
+    ck_assert_msg(WIFSIGNALED(st) || (WIFEXITED(st) && WEXITSTATUS(st) != 0),
+                  "the interrupted sweep exited with 0");
+    ck_assert_int_eq(count_entries(dir), before);
+    if (old) {
+        char *now = slurp(path);
+        ck_assert_ptr_nonnull(now);
+        ck_assert_str_eq(now, old);
+        free(now);
+    } else {
+        ck_assert_int_ne(access(path, F_OK), 0);
+    }
+}
+
+START_TEST(test_output_interrupted)
+{
+    interrupt_sweep(SIGINT, NULL);
+    interrupt_sweep(SIGTERM, NULL);
+    interrupt_sweep(SIGINT, "an older sweep\n");
+}
+END_TEST
+
+Suite *cli_suite(void)
+{
+    Suite *s = suite_create("cli");
+    TCase *tc = tcase_create("spintol");
+    tcase_add_checked_fixture(tc, setup, teardown);
+    tcase_set_timeout(tc, 60);
+    tcase_add_test(tc, test_binary);
+    tcase_add_test(tc, test_help);
+    tcase_add_test(tc, test_usage_errors);
+    tcase_add_test(tc, test_check);
+    tcase_add_test(tc, test_invalid_models);
+    tcase_add_test(tc, test_modes_csv);
+    tcase_add_test(tc, test_modes_text);
+    tcase_add_test(tc, test_sens);
+    tcase_add_test(tc, test_sweep_columns);
+    tcase_add_test(tc, test_sweep_closed_form);
+    tcase_add_test(tc, test_sweep_switch_tolerance);
+    tcase_add_test(tc, test_sweep_failure_goes_on);
+    tcase_add_test(tc, test_sweep_no_nan);
+    tcase_add_test(tc, test_output_file);
+    tcase_add_test(tc, test_output_interrupted);
+    suite_add_tcase(s, tc);
+    return s;
+}

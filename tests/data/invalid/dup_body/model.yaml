@@ -1,0 +1,12 @@
+name: dup_body
+parameters:
+  m: 3
+  L: 1
+bodies:
+  - name: shaft
+    joint: {name: spin, type: revolute, parent: ground, axis: [0, 0, 1], speed: Omega}
+  - name: shaft
+    joint: {name: theta, type: revolute, parent: shaft, axis: [0, 1, 0]}
+    rod: {mass: m, length: L, direction: [0, 0, -1]}
+tolerances:
+  L: 3%

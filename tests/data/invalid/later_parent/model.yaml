@@ -1,0 +1,15 @@
+name: later_parent
+parameters:
+  m: 3
+  L: 1
+bodies:
+  - name: shaft
+    joint: {name: spin, type: revolute, parent: ground, axis: [0, 0, 1], speed: Omega}
+  - name: bar
+    joint: {name: theta, type: revolute, parent: tip, axis: [0, 1, 0]}
+    rod: {mass: m, length: L, direction: [0, 0, -1]}
+  - name: tip
+    joint: {name: t2, parent: ground, axis: [0, 1, 0]}
+    point: {mass: 1}
+tolerances:
+  L: 3%

@@ -1,0 +1,3 @@
+name: nothing
+parameters:
+  m: 1

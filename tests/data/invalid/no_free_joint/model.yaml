@@ -1,0 +1,12 @@
+name: no_free_joint
+parameters:
+  m: 3
+  L: 1
+bodies:
+  - name: shaft
+    joint: {name: spin, type: revolute, parent: ground, axis: [0, 0, 1], speed: Omega}
+  - name: bar
+    joint: {name: theta, type: fixed, parent: shaft}
+    rod: {mass: m, length: L, direction: [0, 0, -1]}
+tolerances:
+  L: 3%

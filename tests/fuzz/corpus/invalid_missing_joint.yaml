@@ -1,0 +1,11 @@
+name: missing_joint
+parameters:
+  m: 3
+  L: 1
+bodies:
+  - name: shaft
+    joint: {name: spin, type: revolute, parent: ground, axis: [0, 0, 1], speed: Omega}
+  - name: bar
+    rod: {mass: m, length: L, direction: [0, 0, -1]}
+tolerances:
+  L: 3%
