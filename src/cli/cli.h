@@ -21,6 +21,11 @@ typedef struct {
     const char *omega;   /* --omega text */
     const char *output;  /* -o FILE */
     int csv, matrices;
+    const char *mc, *seed, *threads; /* --mc N --seed S --threads K */
+    const char *quadrature;          /* --quadrature K */
+    const char **orders;             /* --order K */
+    int norders;
+    const char *steps;               /* --steps N */
 } cli_opts;
 
 /* The options a subcommand accepts (cli_parse). */
@@ -31,7 +36,13 @@ enum {
     OPT_WRT = 1 << 3,      /* --wrt P */
     OPT_CSV = 1 << 4,      /* --csv */
     OPT_MATRICES = 1 << 5, /* --matrices */
-    OPT_OUTPUT = 1 << 6    /* -o, --output FILE */
+    OPT_OUTPUT = 1 << 6,   /* -o, --output FILE */
+    OPT_MC = 1 << 7,       /* --mc N, --seed S, --threads K */
+    OPT_QUAD = 1 << 8,     /* --quadrature K */
+    OPT_ORDER = 1 << 9,    /* --order K, --steps N */
+    OPT_SEED = 1 << 10,    /* (the values of --seed, --threads, --steps in getopt) */
+    OPT_THREADS = 1 << 11,
+    OPT_STEPS = 1 << 12
 };
 #define CLI_HELP_DONE (-1) /* cli_parse printed --help: exit 0 */
 
@@ -46,6 +57,7 @@ int cmd_check(int argc, char **argv);
 int cmd_modes(int argc, char **argv);
 int cmd_sens(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
+int cmd_critical(int argc, char **argv);
 
 /* Print "spintol: message" to stderr; returns status. */
 int cli_error(int status, const char *fmt, ...)
@@ -78,6 +90,15 @@ int cli_tolerances(const spt_model *m, const cli_opts *o, spt_tolerance **out, i
 /* A number at full precision (the shortest of %.15g, %.16g, %.17g that reads back
  * exactly); non-finite values print as `bad` (e.g. "" in CSV): never NaN or inf. */
 void cli_num(FILE *f, double v, const char *bad);
+
+/* A whole number >= lo from option `what`.  EXIT_OK or EXIT_USAGE. */
+int cli_count(const char *text, const char *what, long lo, long *value);
+
+/* The correlation matrix (ntol x ntol, malloc'ed into *R) of these tolerances from the
+ * model's `correlation:`; EXIT_MODEL (FILE:LINE:COL on stderr, FILE = path) if it is
+ * not positive semi-definite. */
+int cli_correlation(const spt_model *m, const char *path, int ntol, const spt_tolerance *tol,
+                    double **R);
 
 /* Solve the equilibrium at the speed; prints the failure and returns EXIT_NUMERIC. */
 int cli_solve(spt_data *d, double omega);

@@ -1,5 +1,6 @@
 /* spintol: the command.  main() dispatches to a subcommand; the helpers here are what
  * the subcommands share (model loading, --set, --tol, numbers). */
+#include <errno.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdarg.h>
@@ -22,8 +23,11 @@ static const char usage_text[] =
     "                                   parameters and tolerances\n"
     "  modes MODEL --omega W            equilibrium, eigenvalues, frequencies, mode shapes\n"
     "  sens  MODEL --omega W [--wrt P]  total derivatives of q*, lambda_j, freq_j\n"
-    "  sweep MODEL --omega A:B:STEP     CSV of frequencies, derivatives and first-order\n"
-    "                                   statistics over a speed range\n"
+    "  sweep MODEL --omega A:B:STEP     CSV of frequencies, derivatives and their\n"
+    "                                   statistics over a speed range (first order,\n"
+    "                                   Monte Carlo, quadrature)\n"
+    "  critical MODEL --omega A:B       speeds where a mode goes unstable or resonates\n"
+    "                                   with an engine order, with their scatter\n"
     "\n"
     "'spintol COMMAND --help' describes each command.  Output (data) goes to stdout,\n"
     "messages to stderr.  Exit status: 0 ok, 1 usage, 2 model error, 3 numerical failure.\n"
@@ -61,9 +65,20 @@ int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opt
         {"csv", no_argument, NULL, OPT_CSV},
         {"matrices", no_argument, NULL, OPT_MATRICES},
         {"output", required_argument, NULL, OPT_OUTPUT},
+        {"mc", required_argument, NULL, OPT_MC},
+        {"seed", required_argument, NULL, OPT_SEED},
+        {"threads", required_argument, NULL, OPT_THREADS},
+        {"quadrature", required_argument, NULL, OPT_QUAD},
+        {"order", required_argument, NULL, OPT_ORDER},
+        {"steps", required_argument, NULL, OPT_STEPS},
     };
     struct option longopts[sizeof all / sizeof *all + 2];
     int n = 0;
+    /* --seed and --threads come with --mc, --steps with --order */
+    if (allowed & OPT_MC)
+        allowed |= OPT_SEED | OPT_THREADS;
+    if (allowed & OPT_ORDER)
+        allowed |= OPT_STEPS;
     for (size_t i = 0; i < sizeof all / sizeof *all; i++)
         if (allowed & (unsigned)all[i].val)
             longopts[n++] = all[i];
@@ -100,6 +115,24 @@ int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opt
         case OPT_OUTPUT:
             o->output = optarg;
             break;
+        case OPT_MC:
+            o->mc = optarg;
+            break;
+        case OPT_SEED:
+            o->seed = optarg;
+            break;
+        case OPT_THREADS:
+            o->threads = optarg;
+            break;
+        case OPT_QUAD:
+            o->quadrature = optarg;
+            break;
+        case OPT_ORDER:
+            cli_push(&o->orders, &o->norders, optarg);
+            break;
+        case OPT_STEPS:
+            o->steps = optarg;
+            break;
         default: /* getopt_long has said what is wrong */
             fprintf(stderr, "see 'spintol %s --help'\n", argv[0]);
             return EXIT_USAGE;
@@ -123,6 +156,7 @@ void cli_opts_free(cli_opts *o)
     free(o->sets);
     free(o->tols);
     free(o->wrts);
+    free(o->orders);
     memset(o, 0, sizeof *o);
 }
 
@@ -300,6 +334,34 @@ void cli_num(FILE *f, double v, const char *bad)
     fputs(buf, f);
 }
 
+int cli_count(const char *text, const char *what, long lo, long *value)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(text, &end, 10);
+    if (end == text || *end || errno || v < lo)
+        return cli_error(EXIT_USAGE, "%s '%s': expected a whole number >= %ld", what, text,
+                         lo);
+    *value = v;
+    return EXIT_OK;
+}
+
+int cli_correlation(const spt_model *m, const char *path, int ntol, const spt_tolerance *tol,
+                    double **R)
+{
+    *R = malloc(((size_t)ntol * ntol + 1) * sizeof **R);
+    if (!*R)
+        return cli_error(EXIT_NUMERIC, "out of memory");
+    if (spt_correlation_matrix(m, ntol, tol, *R) != SPT_OK) {
+        int line, col;
+        spt_model_error_location(m, &line, &col);
+        fprintf(stderr, "%s:%d:%d: %s (with the tolerances of this run)\n", path, line, col,
+                spt_model_error(m));
+        return EXIT_MODEL;
+    }
+    return EXIT_OK;
+}
+
 int cli_solve(spt_data *d, double omega)
 {
     int rc = spt_set_omega(d, omega);
@@ -319,7 +381,8 @@ int main(int argc, char **argv)
         const char *name;
         int (*run)(int, char **);
     } commands[] = {
-        {"check", cmd_check}, {"modes", cmd_modes}, {"sens", cmd_sens}, {"sweep", cmd_sweep}};
+        {"check", cmd_check}, {"modes", cmd_modes},       {"sens", cmd_sens},
+        {"sweep", cmd_sweep}, {"critical", cmd_critical}};
     if (argc < 2)
         return cli_error(EXIT_USAGE, "no command\n%s", usage_text);
     const char *cmd = argv[1];

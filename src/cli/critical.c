@@ -1,0 +1,142 @@
+/* spintol critical: the speeds in a range where a mode goes unstable or resonates with
+ * an engine order, each with its first-order scatter from the tolerances. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "src/cli/cli.h"
+
+static const char help[] =
+    "usage: spintol critical MODEL --omega A:B [--order K]... [--tol P=T[%][:dist]]...\n"
+    "                        [--set P=V]... [--steps N] [--csv]\n"
+    "\n"
+    "Every speed in [A, B] (rad/s) where\n"
+    "  instability  a mode's eigenvalue crosses 0 on the branch continued from A (the\n"
+    "               mechanism leaves its low-speed equilibrium: a pitchfork or a flutter\n"
+    "               of the undamped model), and\n"
+    "  resonance    a natural frequency equals K times the speed, for each --order K\n"
+    "               (K = 1: the Campbell diagram's line omega = Omega).\n"
+    "Each is bracketed on a sweep of N steps (default 200), then found by Newton on the\n"
+    "speed with exact AD derivatives.  std is the first-order standard deviation of the\n"
+    "critical speed from the tolerances (the model's and --tol), by the implicit\n"
+    "function theorem.\n"
+    "\n"
+    "options:\n"
+    "  --omega A:B       speed range, rad/s\n"
+    "  --order K         engine order for resonances (repeatable; any positive number)\n"
+    "  --tol P=T         tolerance, as for sweep\n"
+    "  --set P=V         override a parameter\n"
+    "  --steps N         bracketing steps (default 200)\n"
+    "  --csv             CSV with columns kind,mode,order,Omega,std\n"
+    "  -h, --help        this text\n"
+    "\n"
+    "exit status: 0 ok, 1 usage, 2 model error, 3 numerical failure\n";
+
+static int parse_interval(const char *text, double *a, double *b)
+{
+    char buf[256];
+    if (strlen(text) >= sizeof buf)
+        return cli_error(EXIT_USAGE, "--omega: too long");
+    strcpy(buf, text);
+    char *colon = strchr(buf, ':');
+    if (!colon)
+        return cli_error(EXIT_USAGE, "--omega '%s': expected A:B, e.g. 0:6", text);
+    *colon = '\0';
+    if (cli_number(buf, "--omega A", a) || cli_number(colon + 1, "--omega B", b))
+        return EXIT_USAGE;
+    if (!(*a < *b))
+        return cli_error(EXIT_USAGE, "--omega '%s': need A < B", text);
+    return EXIT_OK;
+}
+
+static void print(const spt_critical *c, int count, int csv)
+{
+    if (csv)
+        puts("kind,mode,order,Omega,std");
+    else
+        printf("%-12s %4s %6s %22s %22s\n", "kind", "mode", "order", "Omega (rad/s)",
+               "std (rad/s)");
+    for (int i = 0; i < count; i++) {
+        const char *kind = c[i].kind == SPT_CRIT_INSTABILITY ? "instability" : "resonance";
+        if (csv) {
+            printf("%s,%d,", kind, c[i].mode);
+            cli_num(stdout, c[i].order, "");
+            putchar(',');
+            cli_num(stdout, c[i].omega, "");
+            putchar(',');
+            cli_num(stdout, c[i].std, "");
+            putchar('\n');
+        } else {
+            printf("%-12s %4d ", kind, c[i].mode);
+            if (c[i].kind == SPT_CRIT_RESONANCE)
+                printf("%6g ", c[i].order);
+            else
+                printf("%6s ", "-");
+            printf("%22.15g %22.6g\n", c[i].omega, c[i].std);
+        }
+    }
+    if (!csv && count == 0)
+        puts("(none in this range)");
+}
+
+int cmd_critical(int argc, char **argv)
+{
+    cli_opts o;
+    spt_model *m = NULL;
+    spt_data *d = NULL;
+    spt_tolerance *tol = NULL;
+    double *orders = NULL, a = 0, b = 0;
+    spt_critical *found = NULL;
+    int ntol = 0;
+    int rc = cli_parse(argc, argv, OPT_OMEGA | OPT_SET | OPT_TOL | OPT_ORDER | OPT_CSV, help,
+                       &o);
+    if (!rc)
+        rc = parse_interval(o.omega, &a, &b);
+    spt_critical_options co;
+    spt_critical_default_options(&co);
+    if (!rc && o.steps) {
+        long steps;
+        rc = cli_count(o.steps, "--steps", 1, &steps);
+        co.steps = (int)(steps > 1000000 ? 1000000 : steps);
+    }
+    if (!rc && !(orders = malloc(((size_t)o.norders + 1) * sizeof *orders)))
+        rc = cli_error(EXIT_NUMERIC, "out of memory");
+    for (int i = 0; !rc && i < o.norders; i++) {
+        rc = cli_number(o.orders[i], "--order", &orders[i]);
+        if (!rc && !(orders[i] > 0))
+            rc = cli_error(EXIT_USAGE, "--order '%s': must be positive", o.orders[i]);
+    }
+    if (!rc && !(m = cli_load(&o, &rc)))
+        goto done;
+    if (!rc && !(d = cli_data(m, &o, &rc)))
+        goto done;
+    if (!rc)
+        rc = cli_tolerances(m, &o, &tol, &ntol);
+    if (rc)
+        goto done;
+    int max = 256, count = 0;
+    found = malloc((size_t)max * sizeof *found);
+    if (!found) {
+        rc = cli_error(EXIT_NUMERIC, "out of memory");
+        goto done;
+    }
+    int status = spt_critical_speeds(d, a, b, o.norders, orders, ntol, tol, &co, found, max,
+                                     &count);
+    if (status) {
+        rc = cli_error(EXIT_NUMERIC, "%s", spt_data_error(d));
+        goto done;
+    }
+    if (count > max) {
+        cli_error(0, "%d critical speeds found, the first %d listed", count, max);
+        count = max;
+    }
+    print(found, count, o.csv);
+done:
+    free(found);
+    free(orders);
+    free(tol);
+    spt_data_free(d);
+    spt_model_free(m);
+    cli_opts_free(&o);
+    return rc == CLI_HELP_DONE ? EXIT_OK : rc;
+}
