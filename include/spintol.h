@@ -205,7 +205,11 @@ typedef struct {
                               to continue a branch (Monte Carlo's crossing count) */
     double escape_step;    /* first step along an unstable mode, rad or m (0.5) */
     double stability_tol;  /* λ < -stability_tol * max|λ| counts as unstable (1e-9) */
-    double steady_tol;     /* max|∂F/∂q_p| <= steady_tol * force scale (1e-9) */
+    double steady_tol;     /* F and K̂ may change by steady_tol * force scale when a
+                              prescribed joint turns (1e-9) */
+    int check_steady;      /* 1: check that a steady state exists (1); 0 skips it, for
+                              samples of a model already checked at its nominal values */
+    int gyro;              /* 1: form Ĉ (1); 0 leaves it 0, for samples */
 } spt_solve_options;
 
 void spt_solve_default_options(spt_solve_options *o);

@@ -159,7 +159,7 @@ START_TEST(test_check)
                           "prescribed joints (1): spin",
                           "L1 = 1",
                           "L1  +-3 %, normal, sigma = 0.01",
-                          "L2  +-0.03, uniform, sigma = 0.0173205080756887"};
+                          "L2  +-0.03, uniform, sigma = 0.01732050807568"};
     for (size_t i = 0; i < sizeof want / sizeof *want; i++)
         ck_assert_msg(strstr(out, want[i]), "no '%s' in:\n%s", want[i], out);
     free(out);
@@ -366,10 +366,12 @@ END_TEST
 START_TEST(test_sweep_columns)
 {
     csv c = run_csv("sweep examples/double_pendulum.yaml --omega 0:6:0.01", 0);
-    const char *header[] = {"Omega",      "q:theta1",   "q:theta2",   "lambda1",
-                            "lambda2",    "freq1",      "freq2",      "dfreq1/dL1",
-                            "dfreq1/dL2", "dfreq2/dL1", "dfreq2/dL2", "mean1",
-                            "mean2",      "std1",       "std2",       "gyro",
+    const char *header[] = {"Omega",       "q:theta1",    "q:theta2",    "lambda1",
+                            "lambda2",     "freq1",       "freq2",       "dfreq1/dL1",
+                            "dfreq1/dL2",  "dfreq2/dL1",  "dfreq2/dL2",  "mean1",
+                            "mean2",       "std1",        "std2",        "lambda_std1",
+                            "lambda_std2", "p_crossed1",  "p_crossed2",  "share1/L1",
+                            "share1/L2",   "share2/L1",   "share2/L2",   "gyro",
                             "status"};
     ck_assert_int_eq(c.ncol, (int)(sizeof header / sizeof *header));
     for (int k = 0; k < c.ncol; k++)
@@ -469,14 +471,16 @@ START_TEST(test_sweep_switch_tolerance)
     ck_assert_int_eq(a.nrow, b.nrow);
     for (int k = 0; k < a.ncol; k++) {
         const char *na = a.cell[k], *nb = b.cell[k];
-        if (strncmp(na, "dfreq", 5) == 0) {
-            ck_assert_ptr_nonnull(strstr(na, "/dL1"));
-            ck_assert_ptr_nonnull(strstr(nb, "/dm"));
+        if (strncmp(na, "dfreq", 5) == 0 || strncmp(na, "share", 5) == 0) {
+            ck_assert_ptr_nonnull(strstr(na, "/dL1") ? strstr(na, "/dL1") : strstr(na, "/L1"));
+            ck_assert_ptr_nonnull(strstr(nb, "/dm") ? strstr(nb, "/dm") : strstr(nb, "/m"));
             ck_assert_int_eq(strcspn(na, "/"), strcspn(nb, "/"));
             continue;
         }
         ck_assert_str_eq(na, nb);
-        if (strncmp(na, "std", 3) == 0)
+        /* the statistics depend on the tolerance, nothing else does */
+        if (strncmp(na, "std", 3) == 0 || strncmp(na, "lambda_std", 10) == 0 ||
+            strncmp(na, "p_crossed", 9) == 0)
             continue;
         for (int r = 0; r < a.nrow; r++) /* everything else is the same, digit for digit */
             ck_assert_str_eq(csv_at(&a, r, k), csv_at(&b, r, k));

@@ -91,7 +91,7 @@ static int print_correlations(const spt_model *m)
                 if (R[i + (size_t)nt * k] != 0) {
                     printf("%s  %s %s rho = ", pairs++ ? "" : "correlations:\n",
                            spt_param_name(m, t[i].param), spt_param_name(m, t[k].param));
-                    cli_num(stdout, R[i + (size_t)nt * k], "?");
+                    cli_show(stdout, R[i + (size_t)nt * k], "?");
                     printf("\n");
                 }
     if (nt > 1 && pairs == 0)
@@ -127,17 +127,17 @@ int cmd_check(int argc, char **argv)
     printf("\nparameters (%d):\n", spt_nparam(m) - 1);
     for (int i = 1; i < spt_nparam(m); i++) {
         printf("  %s = ", spt_param_name(m, i));
-        cli_num(stdout, spt_param_nominal(m, i), "?");
+        cli_show(stdout, spt_param_nominal(m, i), "?");
         printf("\n");
     }
     printf("tolerances (%d):\n", spt_ntolerance(m));
     for (int i = 0; i < spt_ntolerance(m); i++) {
         const spt_tolerance *t = spt_tolerance_at(m, i);
         printf("  %s  +-", spt_param_name(m, t->param));
-        cli_num(stdout, t->relative ? 100 * t->tol : t->tol, "?");
+        cli_show(stdout, t->relative ? 100 * t->tol : t->tol, "?");
         printf("%s, %s, sigma = ", t->relative ? " %" : "",
                t->dist == SPT_DIST_UNIFORM ? "uniform" : "normal");
-        cli_num(stdout, spt_tolerance_sigma(d, t), "?");
+        cli_show(stdout, spt_tolerance_sigma(d, t), "?");
         printf("\n");
     }
     rc = print_correlations(m);

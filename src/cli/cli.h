@@ -87,8 +87,8 @@ int cli_param(const spt_model *m, const char *name, const char *what, int allow_
  * *out: malloc'ed array (free it), *count its length.  EXIT_OK or EXIT_USAGE. */
 int cli_tolerances(const spt_model *m, const cli_opts *o, spt_tolerance **out, int *count);
 
-/* A number at full precision (the shortest of %.15g, %.16g, %.17g that reads back
- * exactly); non-finite values print as `bad` (e.g. "" in CSV): never NaN or inf. */
+/* A number at full precision (%.17g); non-finite values print as `bad` (e.g. "" in
+ * CSV): never NaN or inf. */
 void cli_num(FILE *f, double v, const char *bad);
 
 /* A whole number >= lo from option `what`.  EXIT_OK or EXIT_USAGE. */
@@ -99,6 +99,9 @@ int cli_count(const char *text, const char *what, long lo, long *value);
  * not positive semi-definite. */
 int cli_correlation(const spt_model *m, const char *path, int ntol, const spt_tolerance *tol,
                     double **R);
+
+/* A number for people to read (%.15g), in summaries such as `check`. */
+void cli_show(FILE *f, double v, const char *bad);
 
 /* Solve the equilibrium at the speed; prints the failure and returns EXIT_NUMERIC. */
 int cli_solve(spt_data *d, double omega);

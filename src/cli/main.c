@@ -319,19 +319,18 @@ int cli_tolerances(const spt_model *m, const cli_opts *o, spt_tolerance **out, i
 
 void cli_num(FILE *f, double v, const char *bad)
 {
-    if (!isfinite(v)) {
+    if (!isfinite(v))
         fputs(bad, f);
-        return;
-    }
-    /* The fewest digits that read back as the same double: full precision (at most
-     * %.17g) without the noise of 0.029999999999999999 for 0.03. */
-    char buf[32];
-    for (int digits = 15; digits <= 17; digits++) {
-        snprintf(buf, sizeof buf, "%.*g", digits, v);
-        if (strtod(buf, NULL) == v)
-            break;
-    }
-    fputs(buf, f);
+    else
+        fprintf(f, "%.17g", v); /* full precision: reads back as the same double */
+}
+
+void cli_show(FILE *f, double v, const char *bad)
+{
+    if (!isfinite(v))
+        fputs(bad, f);
+    else
+        fprintf(f, "%.15g", v); /* for people: 0.03, not 0.029999999999999999 */
 }
 
 int cli_count(const char *text, const char *what, long lo, long *value)

@@ -14,13 +14,18 @@
 
 static const char help[] =
     "usage: spintol sweep MODEL --omega A:B:STEP [--tol P=T[%][:dist]]... [--set P=V]...\n"
-    "                    [-o FILE]\n"
+    "                    [--mc N [--seed S] [--threads K]] [--quadrature K] [-o FILE]\n"
     "\n"
     "Speeds Omega = A + i*STEP, i = 0..round((B-A)/STEP) (A:A:1 is one speed), each solved\n"
     "from the previous equilibrium.  CSV on stdout (or FILE), one row per speed:\n"
     "  Omega, q:<joint> (each free joint), lambda<j>, freq<j> (rad/s),\n"
     "  dfreq<j>/d<P> (each design variable P, the tolerances), mean<j>, std<j> (first\n"
-    "  order, all tolerances together), gyro (|C^|/sqrt(|K^||M^|)), status\n"
+    "  order, all tolerances together), lambda_std<j> (first-order std of lambda_j,\n"
+    "  finite where dfreq/dP is not), p_crossed<j> (first-order fraction of parts past\n"
+    "  their own critical speed for mode j), share<j>/<P> (part of the variance of\n"
+    "  freq_j due to P), [Monte Carlo: mc_mean<j>, mc_std<j>, mc_se_std<j> (standard\n"
+    "  error of mc_std), mc_crossed<j>], [quadrature: quad_mean<j>, quad_std<j>],\n"
+    "  gyro (|C^|/sqrt(|K^||M^|)), status\n"
     "with modes j = 1..n in ascending order of frequency.  status is ok, unstable (a\n"
     "mode with lambda < 0; its freq is minus its growth rate), or the failure; the\n"
     "columns a failure leaves undefined are empty, and the sweep goes on.\n"
@@ -31,6 +36,14 @@ static const char help[] =
     "                    value; append :uniform (sigma = T/sqrt 3) or :normal (default,\n"
     "                    sigma = T/3).  Adds to or overrides the model's tolerances\n"
     "  --set P=V         override the value of parameter P (repeatable)\n"
+    "  --mc N            Monte Carlo with N samples at each speed (a full equilibrium and\n"
+    "                    eigen solve per sample); the same --seed gives the same output\n"
+    "                    for any --threads (default seed 1, threads 1)\n"
+    "  --quadrature K    the quadrature reference: Gauss-Hermite with K nodes per\n"
+    "                    tolerance (K^ntol solves); for one tolerance split at the part's\n"
+    "                    critical value (about 2K x 7 solves), exact across a critical\n"
+    "                    speed.  Empty cells and status 'quadrature not converged' where\n"
+    "                    several tolerances meet a critical speed and it has not converged\n"
     "  -o, --output FILE write the CSV to FILE (atomically: complete or not at all)\n"
     "  -h, --help        this text\n"
     "\n"
@@ -106,13 +119,46 @@ static void cell(FILE *f, int defined, double v, int *finite)
 
 typedef struct {
     const spt_model *m;
-    spt_data *d;
+    spt_data *d;   /* the stable equilibrium, continued along the sweep */
+    /* The branch continued from the lowest speed without the stable-branch escape:
+     * whether a part is past its own critical speed is the sign of its λ there. */
+    spt_data *low;
+    int low_same;  /* so far the low branch is the stable one (no escape yet) */
+    int low_ok;    /* low holds this speed's solution */
     int n, ntol;
     spt_tolerance *tol;
     int *params;   /* ntol: the design variables */
-    double *dw;    /* n x ntol */
-    double *mean, *std; /* n each */
+    double *R;     /* ntol x ntol correlation */
+    double *dl, *dw, *share; /* n x ntol */
+    double *prev;  /* n: the stable q of the previous speed */
+    double *mean, *std, *lstd, *pcross; /* n each */
+    /* Monte Carlo and quadrature */
+    long mc;
+    spt_mc_options mco;
+    double *mc_mean, *mc_std, *mc_se, *mc_cross; /* n each */
+    int quad;
+    double *q_mean, *q_std; /* n each */
+    double *block;          /* owns all the arrays above */
+    /* progress on a terminal */
+    int tty;
+    long index, count;
+    int shown;
 } sweep;
+
+static void progress(void *ctx, long done, long total)
+{
+    sweep *s = ctx;
+    int pct = (int)(100.0 * ((double)s->index + (double)done / total) / s->count);
+    if (pct == s->shown)
+        return;
+    s->shown = pct;
+    char bar[41];
+    for (int i = 0; i < 40; i++)
+        bar[i] = i < pct * 40 / 100 ? '#' : '.';
+    bar[40] = '\0';
+    fprintf(stderr, "\rMonte Carlo [%s] %3d%%  speed %ld/%ld", bar, pct, s->index + 1,
+            s->count);
+}
 
 static void header(FILE *f, const sweep *s)
 {
@@ -130,24 +176,97 @@ static void header(FILE *f, const sweep *s)
         fprintf(f, ",mean%d", j);
     for (int j = 1; j <= s->n; j++)
         fprintf(f, ",std%d", j);
+    for (int j = 1; j <= s->n; j++)
+        fprintf(f, ",lambda_std%d", j);
+    for (int j = 1; j <= s->n; j++)
+        fprintf(f, ",p_crossed%d", j);
+    for (int j = 1; j <= s->n; j++)
+        for (int v = 0; v < s->ntol; v++)
+            fprintf(f, ",share%d/%s", j, spt_param_name(s->m, s->params[v]));
+    static const char *const mc_cols[] = {"mc_mean", "mc_std", "mc_se_std", "mc_crossed"};
+    for (int c = 0; s->mc && c < 4; c++)
+        for (int j = 1; j <= s->n; j++)
+            fprintf(f, ",%s%d", mc_cols[c], j);
+    for (int c = 0; s->quad && c < 2; c++)
+        for (int j = 1; j <= s->n; j++)
+            fprintf(f, ",%s%d", c ? "quad_std" : "quad_mean", j);
     fprintf(f, ",gyro,status\n");
 }
 
-/* One speed: solve, differentiate, write the row.  Returns 0 or the failing status. */
+/* The equilibria at one speed: the stable one in s->d and the low-speed branch in
+ * s->low.  While they coincide one plain Newton solve serves both. */
+static int solve(sweep *s, double omega)
+{
+    spt_solve_options plain;
+    spt_solve_default_options(&plain);
+    plain.stable_branch = 0;
+    int n = s->n, status = spt_set_omega(s->d, omega);
+    if (status)
+        return status;
+    memcpy(s->prev, spt_q(s->d), (size_t)n * sizeof *s->prev);
+    if (s->low_same) {
+        status = spt_equilibrium(s->d, &plain);
+        if (status == SPT_OK && spt_n_unstable(s->d) == 0) {
+            s->low_ok = 1;
+            return SPT_OK;
+        }
+        /* the continued branch has gone unstable (or failed): the branches part here */
+        s->low_same = 0;
+        s->low_ok = status == SPT_OK && spt_data_copy_state(s->low, s->d) == SPT_OK &&
+                    spt_equilibrium(s->low, &plain) == SPT_OK;
+        memcpy(spt_q(s->d), s->prev, (size_t)n * sizeof *s->prev);
+        return spt_equilibrium(s->d, NULL);
+    }
+    status = spt_equilibrium(s->d, NULL);
+    s->low_ok = spt_set_omega(s->low, omega) == SPT_OK &&
+                spt_equilibrium(s->low, &plain) == SPT_OK;
+    return status;
+}
+
+/* First-order statistics; p_crossed on the low-speed branch when it parted. */
+static int first_order(sweep *s)
+{
+    int nv = s->ntol;
+    int status = spt_sensitivity(s->d, nv, s->params, NULL, s->dl, s->dw);
+    if (!status)
+        status = spt_first_order_stats(s->d, nv, s->tol, s->R, s->dl, s->mean, s->std,
+                                       s->lstd, s->pcross, s->share);
+    if (status || s->low_same || !s->low_ok)
+        return status;
+    /* scratch: dl_low in the share block is overwritten, so use mc_mean's room */
+    double *dl_low = s->share + (size_t)s->n * nv;
+    if (spt_sensitivity(s->low, nv, s->params, NULL, dl_low, NULL) == SPT_OK)
+        spt_first_order_stats(s->low, nv, s->tol, s->R, dl_low, NULL, NULL, NULL, s->pcross,
+                              NULL);
+    return SPT_OK;
+}
+
+/* One speed: solve, differentiate, sample, write the row.  Returns 0 or the failing
+ * status. */
 static int row(FILE *f, sweep *s, double omega)
 {
     int n = s->n, nv = s->ntol, finite = 1;
-    int solved = spt_set_omega(s->d, omega);
-    if (!solved)
-        solved = spt_equilibrium(s->d, NULL);
-    int sens = solved ? solved : spt_sensitivity(s->d, nv, s->params, NULL, NULL, s->dw);
-    if (!sens)
-        sens = spt_first_order(s->d, nv, s->tol, s->dw, s->mean, s->std);
+    int solved = solve(s, omega);
+    int sens = solved ? solved : first_order(s);
+    int mc = s->mc ? sens : 1, quad = s->quad ? sens : 1, quad_conv = 1;
+    if (!sens && s->mc) {
+        long failed = 0;
+        s->mco.branch_q = !s->low_same && s->low_ok ? spt_q(s->low) : NULL;
+        mc = spt_monte_carlo(s->d, nv, s->tol, s->R, &s->mco, s->mc_mean, s->mc_std,
+                             s->mc_se, s->mc_cross, &failed);
+        if (failed)
+            fprintf(stderr, "%sspintol: at Omega = %.17g: %ld of %ld Monte-Carlo samples "
+                    "failed to solve; left out\n", s->tty ? "\n" : "", omega, failed, s->mc);
+    }
+    if (!sens && s->quad)
+        quad = spt_quadrature(s->d, nv, s->tol, s->R, s->quad, s->q_mean, s->q_std,
+                              &quad_conv, NULL);
     const char *why = NULL;
-    if (sens) {
+    int failure = sens ? sens : mc > 0 && s->mc ? mc : quad > 0 && s->quad ? quad : 0;
+    if (failure) {
         why = spt_data_error(s->d);
         if (!why || !*why)
-            why = spt_strerror(sens);
+            why = spt_strerror(failure);
     }
 
     cli_num(f, omega, "");
@@ -162,26 +281,38 @@ static int row(FILE *f, sweep *s, double omega)
     for (int j = 0; j < n; j++)
         for (int v = 0; v < nv; v++)
             cell(f, !sens, s->dw[j + (size_t)n * v], &finite);
+    const double *fo[] = {s->mean, s->std, s->lstd, s->pcross};
+    for (int c = 0; c < 4; c++)
+        for (int j = 0; j < n; j++)
+            cell(f, !sens, fo[c][j], &finite);
     for (int j = 0; j < n; j++)
-        cell(f, !sens, s->mean[j], &finite);
-    for (int j = 0; j < n; j++)
-        cell(f, !sens, s->std[j], &finite);
+        for (int v = 0; v < nv; v++)
+            cell(f, !sens, s->share[j + (size_t)n * v], &finite);
+    const double *mcv[] = {s->mc_mean, s->mc_std, s->mc_se, s->mc_cross};
+    for (int c = 0; s->mc && c < 4; c++)
+        for (int j = 0; j < n; j++)
+            cell(f, !mc, mcv[c][j], &finite);
+    for (int c = 0; s->quad && c < 2; c++)
+        for (int j = 0; j < n; j++)
+            cell(f, !quad && quad_conv, c ? s->q_std[j] : s->q_mean[j], &finite);
     cell(f, !solved, spt_gyro_ratio(s->d), &finite);
     fputc(',', f);
     if (why) {
         put_status(f, why);
-        fprintf(stderr, "spintol: at Omega = %.17g: %s\n", omega, why);
+        fprintf(stderr, "%sspintol: at Omega = %.17g: %s\n", s->tty ? "\n" : "", omega, why);
     } else if (!finite) {
         /* e.g. dfreq/db at a zero frequency (exactly at a critical speed) */
         why = "not finite";
         fputs("not finite (zero frequency?)", f);
         fprintf(stderr, "spintol: at Omega = %.17g: a result is not finite (empty in the "
                 "row)\n", omega);
+    } else if (!quad_conv) {
+        fputs("quadrature not converged", f);
     } else {
         fputs(spt_n_unstable(s->d) > 0 ? "unstable" : "ok", f);
     }
     fputc('\n', f);
-    return why ? (sens ? sens : SPT_EDOMAIN) : 0;
+    return why ? (failure ? failure : SPT_EDOMAIN) : 0;
 }
 
 /* Open FILE's temporary sibling, with the permissions a new FILE would get. */
@@ -236,8 +367,11 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
     int have_good = 0;
     long failed = 0;
     header(f, s);
+    s->count = count;
+    s->shown = -1;
     for (long i = 0; i < count; i++) {
         double omega = a + (double)i * step;
+        s->index = i;
         if (row(f, s, omega)) {
             failed++;
             /* Restart the next speed from the last good equilibrium, not from the wreck. */
@@ -251,6 +385,8 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
         }
     }
     free(good);
+    if (s->tty && s->shown >= 0)
+        fputc('\n', stderr);
     int rc = failed ? EXIT_NUMERIC : EXIT_OK;
     if (failed)
         cli_error(0, "%ld of %ld speeds failed (see the status column)", failed, count);
@@ -270,6 +406,47 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
     return rc;
 }
 
+/* --mc, --seed, --threads, --quadrature. */
+static int options(sweep *s, const cli_opts *o)
+{
+    long v;
+    spt_mc_default_options(&s->mco);
+    if (o->mc) {
+        if (cli_count(o->mc, "--mc", 2, &v))
+            return EXIT_USAGE;
+        s->mc = s->mco.samples = v;
+        s->tty = isatty(STDERR_FILENO);
+        if (s->tty) {
+            s->mco.progress = progress;
+            s->mco.progress_ctx = s;
+        }
+    }
+    if (o->seed) {
+        char *end;
+        unsigned long long seed = strtoull(o->seed, &end, 10);
+        if (end == o->seed || *end)
+            return cli_error(EXIT_USAGE, "--seed '%s': expected a whole number", o->seed);
+        s->mco.seed = seed;
+    }
+    if (o->threads) {
+        if (cli_count(o->threads, "--threads", 0, &v))
+            return EXIT_USAGE;
+        s->mco.threads = (int)(v > 1024 ? 1024 : v);
+    }
+    if ((o->seed || o->threads) && !o->mc)
+        return cli_error(EXIT_USAGE, "--seed and --threads go with --mc N");
+    if (o->quadrature) {
+        if (cli_count(o->quadrature, "--quadrature", 1, &v) || v > 200)
+            return v > 200 ? cli_error(EXIT_USAGE, "--quadrature: at most 200 nodes")
+                           : EXIT_USAGE;
+        s->quad = (int)v;
+    }
+    if ((s->mc || s->quad) && s->ntol == 0)
+        return cli_error(EXIT_USAGE, "--mc and --quadrature need tolerances (--tol P=T or "
+                         "the model's tolerances:)");
+    return EXIT_OK;
+}
+
 int cmd_sweep(int argc, char **argv)
 {
     cli_opts o;
@@ -277,7 +454,8 @@ int cmd_sweep(int argc, char **argv)
     spt_model *m = NULL;
     double a = 0, step = 0;
     long count = 0;
-    int rc = cli_parse(argc, argv, OPT_OMEGA | OPT_SET | OPT_TOL | OPT_OUTPUT, help, &o);
+    int rc = cli_parse(argc, argv, OPT_OMEGA | OPT_SET | OPT_TOL | OPT_OUTPUT | OPT_MC | OPT_QUAD,
+                       help, &o);
     if (!rc)
         rc = parse_range(o.omega, &a, &step, &count);
     if (!rc && !(m = cli_load(&o, &rc)))
@@ -290,23 +468,34 @@ int cmd_sweep(int argc, char **argv)
         goto done;
     s.m = m;
     s.n = spt_nfree(m);
-    s.params = malloc((size_t)(s.ntol + 1) * sizeof *s.params);
-    s.dw = malloc(((size_t)s.n * s.ntol + 1) * sizeof *s.dw);
-    s.mean = malloc((size_t)s.n * sizeof *s.mean);
-    s.std = malloc((size_t)s.n * sizeof *s.std);
-    if (!s.params || !s.dw || !s.mean || !s.std) {
+    if ((rc = options(&s, &o)) || (rc = cli_correlation(m, o.model, s.ntol, s.tol, &s.R)))
+        goto done;
+    if (!(s.low = cli_data(m, &o, &rc)))
+        goto done;
+    s.low_same = 1;
+    size_t n = (size_t)s.n, nv = (size_t)s.ntol;
+    s.params = malloc((nv + 1) * sizeof *s.params);
+    s.block = malloc((4 * n * nv + 15 * n + 1) * sizeof *s.block);
+    if (!s.params || !s.block) {
         rc = cli_error(EXIT_NUMERIC, "out of memory");
         goto done;
     }
-    for (int v = 0; v < s.ntol; v++)
-        s.params[v] = s.tol[v].param;
+    /* one block: dl, dw, share (+ room for the low branch's dl), then n-vectors */
+    s.dl = s.block, s.dw = s.dl + n * nv, s.share = s.dw + n * nv;
+    double *v = s.share + 2 * n * nv;
+    double **vecs[] = {&s.prev, &s.mean, &s.std, &s.lstd, &s.pcross, &s.mc_mean,
+                       &s.mc_std, &s.mc_se, &s.mc_cross, &s.q_mean, &s.q_std};
+    for (size_t k = 0; k < sizeof vecs / sizeof *vecs; k++, v += n)
+        *vecs[k] = v;
+    for (int i = 0; i < s.ntol; i++)
+        s.params[i] = s.tol[i].param;
     rc = run(&s, &o, a, step, count);
 done:
     free(s.params);
-    free(s.dw);
-    free(s.mean);
-    free(s.std);
+    free(s.block);
+    free(s.R);
     free(s.tol);
+    spt_data_free(s.low);
     free(tmp_path);
     spt_data_free(s.d);
     spt_model_free(m);

@@ -67,10 +67,11 @@ spt_data *spt_data_create(const spt_model *m)
     d->vec2 = calloc((size_t)n, sizeof *d->vec2);
     d->vec3 = calloc((size_t)n, sizeof *d->vec3);
     d->ipiv = calloc((size_t)n, sizeof *d->ipiv);
+    d->pres_value = calloc((size_t)m->npres + 1, sizeof *d->pres_value);
     if (!ok || !d->param || !d->param_d || !d->param_h || !d->q || !d->fr_r || !d->fr_d ||
         !d->fr_h || !d->q_r || !d->q_d || !d->q_h || !d->F || !d->K || !d->M || !d->C ||
         !d->A || !d->B || !d->phi || !d->small || !d->lambda || !d->omega || !d->vec1 ||
-        !d->vec2 || !d->vec3 || !d->ipiv)
+        !d->vec2 || !d->vec3 || !d->ipiv || !d->pres_value)
         goto fail;
     /* full-coordinate vectors: q, q̇, q̈, τ in one block per type */
     d->q_lin = d->q + n;
@@ -116,7 +117,7 @@ void spt_data_free(spt_data *d)
     void *blocks[] = {d->param, d->param_d, d->param_h, d->q, d->fr_r, d->fr_d, d->fr_h,
                       d->q_r, d->q_d, d->q_h, d->F, d->K, d->M, d->C, d->A, d->B,
                       d->phi, d->small, d->lambda, d->omega, d->vec1, d->vec2, d->vec3,
-                      d->ipiv, d->work};
+                      d->ipiv, d->work, d->pres_value};
     for (size_t i = 0; i < sizeof blocks / sizeof *blocks; i++)
         free(blocks[i]);
     free(d);

@@ -10,7 +10,7 @@ struct spt_data {
     int nc;       /* all coordinates */
     double *param;    /* nparam; 0 = Omega */
     double *q;        /* n: q_R */
-    double prescribed_at; /* value of every prescribed coordinate in a pass (0) */
+    double *pres_value;   /* npres: the prescribed coordinates' values in a pass (0) */
 
     /* parameter-dependent values: in double, and promoted with zero tangents */
     params_real pr;
@@ -78,9 +78,9 @@ void eval_stiffness(spt_data *d, const double *q, double *F, double *K);
 void eval_mass(spt_data *d, const double *q, double *M);
 /* Ĉ = ∂F/∂q̇_R at q. */
 void eval_gyro(spt_data *d, const double *q, double *C);
-/* max |∂F/∂q_p| (and, with_stiffness, max |∂K̂/∂q_p|) over the prescribed
- * coordinates at q; *which: the prescribed coordinate where it is largest. */
-double eval_steady_defect(spt_data *d, const double *q, int with_stiffness, int *which);
+/* How much F changes when a prescribed joint turns, at q and near it; *which: the
+ * prescribed coordinate with the largest change.  Uses vec3 and A as scratch. */
+double eval_steady_defect(spt_data *d, const double *q, int *which);
 /* A force scale for relative tolerances on F: max |K̂_ii| + the largest weight torque. */
 double force_scale(const spt_data *d);
 
@@ -88,10 +88,10 @@ double force_scale(const spt_data *d);
  * n_unstable) from the given K, M.  SPT_EMASS or SPT_ELAPACK. */
 int modes_solve(spt_data *d, const double *K, const double *M, double stability_tol);
 
-/* K̂, M̂, Ĉ and the modes at d->q (after data_prepare). */
-int linearize_prepared(spt_data *d, double stability_tol);
+/* K̂, M̂, Ĉ (if gyro) and the modes at d->q (after data_prepare). */
+int linearize_prepared(spt_data *d, double stability_tol, int gyro);
 
-/* K̂, M̂, Ĉ and the modes at d->q (after data_prepare). */
-int linearize_prepared(spt_data *d, double stability_tol);
+/* K̂, M̂, Ĉ (if gyro) and the modes at d->q (after data_prepare). */
+int linearize_prepared(spt_data *d, double stability_tol, int gyro);
 
 #endif

@@ -23,6 +23,8 @@ void spt_solve_default_options(spt_solve_options *o)
     o->escape_step = 0.5;
     o->stability_tol = 1e-9;
     o->steady_tol = 1e-9;
+    o->check_steady = 1;
+    o->gyro = 1;
 }
 
 static double max_abs(const double *v, int n)
@@ -94,8 +96,8 @@ static int no_steady_state(spt_data *d, int which, double defect)
 {
     const spt_model *m = d->m;
     return data_fail(d, SPT_ENOSTEADY,
-                     "no steady state: the equations change as joint '%s' turns (max "
-                     "|dF/dq_p|, |dK/dq_p| = %g); is its axis parallel to gravity?",
+                     "no steady state: the equations change as joint '%s' turns (by %g); "
+                     "is its axis parallel to gravity?",
                      m->bodies[m->pres_body[which]].joint.name, defect);
 }
 
@@ -122,7 +124,7 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
         return data_fail(d, SPT_EDOMAIN, "the residual is not finite at the starting point");
     double scale = force_scale(d);
     int which;
-    double defect = eval_steady_defect(d, q, 0, &which);
+    double defect = o.check_steady ? eval_steady_defect(d, q, &which) : 0;
     if (defect > o.steady_tol * scale)
         return no_steady_state(d, which, defect);
 
@@ -182,7 +184,7 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
             continue;
 
         /* Converged in q: is the residual small, and is the equilibrium stable? */
-        status = linearize_prepared(d, o.stability_tol);
+        status = linearize_prepared(d, o.stability_tol, o.gyro);
         if (status)
             return status;
         if (o.stable_branch && d->n_unstable > 0)
@@ -190,7 +192,7 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
         scale = force_scale(d);
         if (max_abs(F, n) > o.residual_tol * scale)
             continue;
-        defect = eval_steady_defect(d, q, 1, &which);
+        defect = o.check_steady ? eval_steady_defect(d, q, &which) : 0;
         if (defect > o.steady_tol * scale)
             return no_steady_state(d, which, defect);
         return SPT_OK;

@@ -67,7 +67,8 @@ void data_seed_hdual(spt_data *d, int p)
             int c = bi->coord;                                                               \
             if (c < 0)                                                                       \
                 continue;                                                                    \
-            d->QV[c] = CONST(bi->free_index >= 0 ? q[bi->free_index] : d->prescribed_at);    \
+            d->QV[c] = CONST(bi->free_index >= 0 ? q[bi->free_index]                        \
+                                                  : d->pres_value[bi->pres_index]);          \
             d->QDV[c] = bi->pres_index >= 0 ? p->geom[b].speed : CONST(0.0);                \
             d->QDDV[c] = CONST(0.0);                                                         \
         }                                                                                    \
@@ -140,43 +141,31 @@ void eval_gyro(spt_data *d, const double *q, double *C)
     }
 }
 
-/* ∂F/∂q_p and ∂K̂/∂q_p at the prescribed value d->prescribed_at. */
-static double steady_defect_at(spt_data *d, const double *q, int with_stiffness, int *which)
+double eval_steady_defect(spt_data *d, const double *q, int *which)
 {
+    /* Turn each prescribed joint to a generic angle (not 0 or π, where a dependence even
+     * in the angle has zero derivatives) and compare F there with F at 0, at q and at a
+     * generic point near q (F can vanish at every shaft angle on a symmetric
+     * configuration, the straight pendulum on a tilted shaft, while nearby it does
+     * not).  Two residual evaluations per prescribed joint and point. */
     const spt_model *m = d->m;
-    double worst = 0;
-    for (int k = 0; k < m->npres; k++) {
-        int cp = m->bodies[m->pres_body[k]].coord;
-        data_load_dual(d, &d->pd, q);
-        d->q_d[cp].d = 1.0;
-        mech_inverse_dual(m, &d->pd, d->q_d, d->qd_d, d->qdd_d, 0, d->fr_d, d->tau_d);
-        for (int i = 0; i < d->n; i++)
-            if (fabs(d->tau_d[coord_of_free(m, i)].d) > worst)
-                worst = fabs(d->tau_d[coord_of_free(m, i)].d), *which = k;
-        /* F can vanish at every shaft angle (the straight pendulum on a tilted shaft)
-         * while K̂ still turns with it: ∂K̂/∂q_p = ∂²F/∂q_p∂q_R must vanish too. */
-        for (int l = 0; with_stiffness && l < d->n; l++) {
-            data_load_hdual(d, &d->ph, q);
-            d->q_h[cp].e1 = 1.0;
-            d->q_h[coord_of_free(m, l)].e2 = 1.0;
-            mech_inverse_hdual(m, &d->ph, d->q_h, d->qd_h, d->qdd_h, 0, d->fr_h, d->tau_h);
-            for (int i = 0; i < d->n; i++)
-                if (fabs(d->tau_h[coord_of_free(m, i)].e12) > worst)
-                    worst = fabs(d->tau_h[coord_of_free(m, i)].e12), *which = k;
+    int n = d->n;
+    double worst = 0, *F0 = d->vec3, *Ft = d->A, *qn = d->A + n;
+    *which = -1;
+    for (int i = 0; i < n; i++)
+        qn[i] = q[i] + 1e-3 * (1 + 0.3 * i) * (1 + fabs(q[i]));
+    for (int point = 0; point < 2; point++) {
+        const double *x = point ? qn : q;
+        eval_residual(d, x, F0);
+        for (int k = 0; k < m->npres; k++) {
+            d->pres_value[k] = 0.7309;
+            eval_residual(d, x, Ft);
+            d->pres_value[k] = 0.0;
+            for (int i = 0; i < n; i++)
+                if (fabs(Ft[i] - F0[i]) > worst)
+                    worst = fabs(Ft[i] - F0[i]), *which = k;
         }
     }
-    return worst;
-}
-
-double eval_steady_defect(spt_data *d, const double *q, int with_stiffness, int *which)
-{
-    /* At the reference angle 0 and at a generic one: at 0 a dependence that is even in
-     * the angle (K̂ ∝ cos q_p) has zero derivatives. */
-    *which = -1;
-    double worst = steady_defect_at(d, q, with_stiffness, which);
-    d->prescribed_at = 0.7309;
-    worst = fmax(worst, steady_defect_at(d, q, with_stiffness, which));
-    d->prescribed_at = 0.0;
     return worst;
 }
 

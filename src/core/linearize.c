@@ -57,12 +57,15 @@ static double frobenius(const double *A, int n)
 }
 
 /* K̂, M̂, Ĉ and the modes at d->q; assumes data_prepare was called. */
-int linearize_prepared(spt_data *d, double stability_tol)
+int linearize_prepared(spt_data *d, double stability_tol, int gyro)
 {
     int n = d->n;
     eval_stiffness(d, d->q, d->F, d->K);
     eval_mass(d, d->q, d->M);
-    eval_gyro(d, d->q, d->C);
+    if (gyro)
+        eval_gyro(d, d->q, d->C);
+    else
+        memset(d->C, 0, (size_t)n * n * sizeof *d->C);
     for (int i = 0; i < n * n; i++)
         if (!isfinite(d->K[i]) || !isfinite(d->M[i]) || !isfinite(d->C[i]))
             return data_fail(d, SPT_EDOMAIN, "the linearized matrices are not finite");
@@ -103,5 +106,5 @@ int spt_linearize(spt_data *d)
         return status;
     spt_solve_options o;
     spt_solve_default_options(&o);
-    return linearize_prepared(d, o.stability_tol);
+    return linearize_prepared(d, o.stability_tol, 1);
 }

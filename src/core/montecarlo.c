@@ -39,6 +39,8 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
 
     spt_solve_options plain, stable;
     spt_solve_default_options(&stable);
+    /* the nominal model was checked for a steady state; Ĉ is not in the statistics */
+    stable.check_steady = stable.gyro = 0;
     plain = stable;
     plain.stable_branch = 0;
     int status = spt_equilibrium(d, &plain);

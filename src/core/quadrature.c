@@ -222,6 +222,7 @@ int spt_quadrature(const spt_data *nom, int ntol, const spt_tolerance *tol, cons
     int n = nom->n;
     quad Q = {.nom = nom, .ntol = ntol, .tol = tol};
     spt_solve_default_options(&Q.stable);
+    Q.stable.check_steady = Q.stable.gyro = 0;
     Q.plain = Q.stable;
     Q.plain.stable_branch = 0;
     Q.d = spt_data_create(nom->m);

@@ -281,7 +281,7 @@ static int shift_for(spt_data *d, int p, const double *dq, const double **out)
     }
     spt_solve_options o;
     spt_solve_default_options(&o);
-    int status = linearize_prepared(d, o.stability_tol);
+    int status = linearize_prepared(d, o.stability_tol, 1);
     if (status)
         return status;
     partial_F(d, p, d->vec1);
