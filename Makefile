@@ -65,6 +65,10 @@ bench: $(BUILD)/bench_spintol
 $(BUILD)/bench_spintol: $(BENCH_SRC) $(BUILD)/libspintol.a $(HEADERS)
 	$(CC) $(CFLAGS) -Isrc -o $@ $(BENCH_SRC) $(BUILD)/libspintol.a $(LIBS)
 
+# The paper's figures and CPU-time tables, redrawn from this build (gnuplot).
+figures: all
+	docs/figures/make-figures.sh $(BUILD)
+
 install: all
 	install -d $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
 	install -m 644 include/spintol.h $(DESTDIR)$(PREFIX)/include/

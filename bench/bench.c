@@ -7,7 +7,12 @@
  *   bench_spintol point N                 time of one warm-started point (equilibrium
  *                                         + modes) and of the sensitivities of all
  *                                         modes for one design variable
+ *   bench_spintol paper MODEL P SAMPLES   the paper's sweep (0-6 rad/s, 601 speeds,
+ *                                         P ±3 %): first order vs Monte Carlo on 1 and
+ *                                         2 threads vs quadrature, times and errors
+ *                                         against the quadrature reference
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -98,8 +103,106 @@ static void check(int status, spt_data *d)
     }
 }
 
+/* Largest |x - ref| over the speeds, away from the critical speeds and near them. */
+typedef struct {
+    double far, near;
+} errors;
+
+static void track(errors *e, double x, double ref, int near)
+{
+    double d = fabs(x - ref);
+    if (near)
+        e->near = fmax(e->near, d);
+    else
+        e->far = fmax(e->far, d);
+}
+
+static int paper(const char *path, const char *param, long samples)
+{
+    int status;
+    char err[512];
+    spt_model *m = spt_load_model(path, &status, err, sizeof err);
+    if (!m) {
+        fprintf(stderr, "bench: %s\n", err);
+        return 1;
+    }
+    spt_data *d = spt_data_create(m);
+    int n = spt_nfree(m), p = spt_param_index(m, param);
+    spt_tolerance t = {.param = p, .tol = 0.03, .relative = 1, .dist = SPT_DIST_NORMAL};
+    enum { SPEEDS = 601 };
+    double *fo = malloc(2 * (size_t)n * SPEEDS * sizeof *fo), *mc1 = malloc(2 * (size_t)n * SPEEDS * sizeof *mc1);
+    double *mc2 = malloc(2 * (size_t)n * SPEEDS * sizeof *mc2), *qd = malloc(2 * (size_t)n * SPEEDS * sizeof *qd);
+    double *dl = malloc((size_t)n * sizeof *dl);
+    int *conv = calloc(SPEEDS, sizeof *conv);
+    double one = 1;
+    spt_critical crit[16];
+    int ncrit = 0;
+    check(spt_critical_speeds(d, 0, 6, 1, &one, 0, NULL, NULL, crit, 16, &ncrit), d);
+    double t_fo = 0, t_mc1 = 0, t_mc2 = 0, t_q = 0;
+    long solves = 0;
+    /* four passes over the sweep, each continuing from the previous speed */
+    for (int pass = 0; pass < 4; pass++) {
+        spt_reset_q(d);
+        double t0 = now();
+        for (int k = 0; k < SPEEDS; k++) {
+            double *out = pass == 0 ? fo : pass == 1 ? mc1 : pass == 2 ? mc2 : qd;
+            double *mean = out + 2 * (size_t)n * k, *std = mean + n;
+            spt_set_omega(d, 0.01 * k);
+            check(spt_equilibrium(d, NULL), d);
+            if (pass == 0) {
+                check(spt_sensitivity(d, 1, &p, NULL, dl, NULL), d);
+                check(spt_first_order_stats(d, 1, &t, NULL, dl, mean, std, NULL, NULL, NULL), d);
+            } else if (pass < 3) {
+                spt_mc_options o;
+                spt_mc_default_options(&o);
+                o.samples = samples;
+                o.threads = pass;
+                check(spt_monte_carlo(d, 1, &t, NULL, &o, mean, std, NULL, NULL, NULL), d);
+            } else {
+                long ns = 0;
+                check(spt_quadrature(d, 1, &t, NULL, 20, mean, std, &conv[k], &ns), d);
+                solves += ns;
+            }
+        }
+        double dt = now() - t0;
+        *(pass == 0 ? &t_fo : pass == 1 ? &t_mc1 : pass == 2 ? &t_mc2 : &t_q) = dt;
+    }
+    int identical = memcmp(mc1, mc2, 2 * (size_t)n * SPEEDS * sizeof *mc1) == 0;
+    errors e[2][2][8] = {{{{0}}}}; /* [fo|mc][mean|std][mode] */
+    for (int k = 0; k < SPEEDS; k++) {
+        double W = 0.01 * k;
+        int near = 0;
+        for (int c = 0; c < ncrit && c < 16; c++)
+            near |= fabs(W - crit[c].omega) <= 0.1;
+        for (int j = 0; j < n && j < 8; j++)
+            for (int s = 0; s < 2; s++) {
+                size_t at = 2 * (size_t)n * k + (size_t)s * n + j;
+                track(&e[0][s][j], fo[at], qd[at], near);
+                track(&e[1][s][j], mc1[at], qd[at], near);
+            }
+    }
+    printf("%s, design variable %s +-3 %% (normal), 601 speeds 0..6 rad/s, critical speeds:", path, param);
+    for (int c = 0; c < ncrit && c < 16; c++)
+        printf(" %.4f", crit[c].omega);
+    printf("\n  first order                %10.4f s\n", t_fo);
+    printf("  Monte Carlo %5ld, 1 thread %10.4f s   ratio to first order %8.0f\n", samples, t_mc1, t_mc1 / t_fo);
+    printf("  Monte Carlo %5ld, 2 threads%10.4f s   speed-up %.2f, output identical: %s\n", samples, t_mc2, t_mc1 / t_mc2, identical ? "yes" : "NO");
+    printf("  quadrature (20 nodes)      %10.4f s   %ld solves\n", t_q, solves);
+    printf("  largest error against quadrature: |x - quad| away from / within 0.1 rad/s of a critical speed\n");
+    for (int j = 0; j < n && j < 8; j++)
+        printf("    mode %d  mean: first order %.2e / %.2e, MC %.2e / %.2e;  std: first order %.2e / %.2e, MC %.2e / %.2e\n",
+               j + 1, e[0][0][j].far, e[0][0][j].near, e[1][0][j].far, e[1][0][j].near,
+               e[0][1][j].far, e[0][1][j].near, e[1][1][j].far, e[1][1][j].near);
+    free(fo), free(mc1), free(mc2), free(qd), free(dl), free(conv);
+    spt_data_free(d);
+    spt_model_free(m);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc >= 5 && strcmp(argv[1], "paper") == 0)
+        return paper(argv[2], argv[3], atol(argv[4]));
     if (argc >= 5 && strcmp(argv[1], "residual") == 0) {
         spt_model *m = chain(atoi(argv[3]));
         spt_data *d = spt_data_create(m);
