@@ -79,7 +79,7 @@ void eval_mass(spt_data *d, const double *q, double *M);
 /* Ĉ = ∂F/∂q̇_R at q. */
 void eval_gyro(spt_data *d, const double *q, double *C);
 /* How much F changes when a prescribed joint turns, at q and near it; *which: the
- * prescribed coordinate with the largest change.  Uses vec3 and A as scratch. */
+ * prescribed coordinate with the largest change.  Uses vec3, A and B as scratch. */
 double eval_steady_defect(spt_data *d, const double *q, int *which);
 /* A force scale for relative tolerances on F: max |K̂_ii| + the largest weight torque. */
 double force_scale(const spt_data *d);

@@ -150,7 +150,7 @@ double eval_steady_defect(spt_data *d, const double *q, int *which)
      * not).  Two residual evaluations per prescribed joint and point. */
     const spt_model *m = d->m;
     int n = d->n;
-    double worst = 0, *F0 = d->vec3, *Ft = d->A, *qn = d->A + n;
+    double worst = 0, *F0 = d->vec3, *Ft = d->A, *qn = d->B;
     *which = -1;
     for (int i = 0; i < n; i++)
         qn[i] = q[i] + 1e-3 * (1 + 0.3 * i) * (1 + fabs(q[i]));
