@@ -653,6 +653,72 @@ START_TEST(test_output_interrupted)
 }
 END_TEST
 
+
+/* critical --csv: the paper's three check values and the scatter of Ω_c = √(3g/2L)
+ * (dΩ_c/dL = -Ω_c/(2L), σ_L = 0.01). */
+START_TEST(test_critical)
+{
+    csv c = run_csv("critical examples/simple_pendulum.yaml --omega 0:6 --csv", 0);
+    const char *header[] = {"kind", "mode", "order", "Omega", "std"};
+    ck_assert_int_eq(c.ncol, 5);
+    for (int k = 0; k < 5; k++)
+        ck_assert_str_eq(c.cell[k], header[k]);
+    ck_assert_int_eq(c.nrow, 1);
+    ck_assert_str_eq(csv_at(&c, 0, 0), "instability");
+    double wc = sqrt(1.5 * G);
+    ck_assert_double_rel(csv_num(&c, 0, "Omega"), wc, 1e-10);
+    ck_assert_double_rel(csv_num(&c, 0, "std"), wc / 2 * 0.01, 1e-8);
+    csv_free(&c);
+    c = run_csv("critical examples/double_pendulum.yaml --omega 0:6 --order 1 --csv", 0);
+    ck_assert_int_eq(c.nrow, 2);
+    ck_assert_str_eq(csv_at(&c, 0, 0), "resonance");
+    ck_assert(fabs(csv_num(&c, 0, "Omega") - 1.8948) < 1e-4);
+    ck_assert_str_eq(csv_at(&c, 1, 0), "instability");
+    ck_assert(fabs(csv_num(&c, 1, "Omega") - 2.6797) < 1e-4);
+    csv_free(&c);
+    char *out, *err;
+    ck_assert_int_eq(run("critical examples/simple_pendulum.yaml --omega 6:0", &out, &err), 1);
+    ck_assert_ptr_nonnull(strstr(err, "A < B"));
+    free(out), free(err);
+}
+END_TEST
+
+/* --mc and --quadrature: their columns, the same bits for 1 and 2 threads, Monte Carlo
+ * within 4 standard errors of the quadrature reference, and the crossing fractions. */
+START_TEST(test_sweep_mc_quadrature)
+{
+    const char *base = "sweep examples/simple_pendulum.yaml --omega 3.6:4:0.2 --tol L=3% "
+                       "--mc 400 --seed 11 --quadrature 12";
+    char args[512], *one, *two;
+    snprintf(args, sizeof args, "%s --threads 1", base);
+    ck_assert_int_eq(run(args, &one, NULL), 0);
+    snprintf(args, sizeof args, "%s --threads 2", base);
+    ck_assert_int_eq(run(args, &two, NULL), 0);
+    ck_assert_str_eq(one, two);
+    free(two);
+    csv c = csv_parse(one);
+    ck_assert_int_eq(c.nrow, 3);
+    for (int r = 0; r < c.nrow; r++) {
+        double se = csv_num(&c, r, "mc_se_std1"), q = csv_num(&c, r, "quad_std1");
+        ck_assert_msg(fabs(csv_num(&c, r, "mc_std1") - q) <= 4 * se, "row %d", r);
+        double pc = csv_num(&c, r, "p_crossed1"), mc = csv_num(&c, r, "mc_crossed1");
+        ck_assert(pc >= 0 && pc <= 1 && mc >= 0 && mc <= 1);
+        ck_assert_double_rel(csv_num(&c, r, "share1/L"), 1, 1e-12);
+        ck_assert(csv_num(&c, r, "lambda_std1") > 0);
+        ck_assert_str_eq(csv_at(&c, r, c.ncol - 1), "ok");
+    }
+    /* 3.6 is below Ω_c = 3.835, 4.0 above: almost no part has crossed at the first,
+     * almost all at the last */
+    ck_assert(csv_num(&c, 0, "p_crossed1") < 1e-3 && csv_num(&c, 2, "p_crossed1") > 0.999);
+    ck_assert(csv_num(&c, 0, "mc_crossed1") < 0.01 && csv_num(&c, 2, "mc_crossed1") > 0.99);
+    csv_free(&c);
+    char *out, *err;
+    ck_assert_int_eq(run("sweep examples/simple_pendulum.yaml --omega 1:1:1 --seed 3", &out, &err), 1);
+    ck_assert_ptr_nonnull(strstr(err, "--mc"));
+    free(out), free(err);
+}
+END_TEST
+
 Suite *cli_suite(void)
 {
     Suite *s = suite_create("cli");
@@ -674,6 +740,8 @@ Suite *cli_suite(void)
     tcase_add_test(tc, test_sweep_no_nan);
     tcase_add_test(tc, test_output_file);
     tcase_add_test(tc, test_output_interrupted);
+    tcase_add_test(tc, test_critical);
+    tcase_add_test(tc, test_sweep_mc_quadrature);
     suite_add_tcase(s, tc);
     return s;
 }
