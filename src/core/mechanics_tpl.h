@@ -1,11 +1,11 @@
 /* The model's mechanics, written once for every number type (include-template).
  *
- * The includer defines
+ * The includer (src/core/mechanics_all.h, once per type) defines
  *   NUM        the number type: double, ad_dual or ad_hdual
  *   SUFFIX     its name suffix: real, dual or hdual
  *   NUM_CONST  the constructor of a constant NUM from a double
- * and, once, MECH_IMPL to get the function bodies (src/core/mechanics.c); without it
- * the file declares the types and prototypes (src/core/mechanics.h).
+ * and MECH_IMPL to get the function bodies (src/core/mechanics.c); without it the
+ * file declares the types and prototypes (src/core/mechanics.h).
  *
  * Arithmetic goes through the _Generic ad_* macros of ad/ad.h, so the same text is the
  * plain evaluation, the first derivative and the exact second derivative.
