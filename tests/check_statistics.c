@@ -321,6 +321,33 @@ START_TEST(correlation_not_psd)
 }
 END_TEST
 
+/* Two tolerances across a critical speed: no split rule; the quadrature must say it has
+ * not converged instead of returning a number, and converge where the response is
+ * smooth. */
+START_TEST(quadrature_reports_no_convergence)
+{
+    spt_model *m = paper_pendulum(2);
+    spt_data *d = spt_data_create(m);
+    spt_tolerance t[2] = {{.param = spt_param_index(m, "L1"), .tol = 0.03, .relative = 1},
+                          {.param = spt_param_index(m, "L2"), .tol = 0.03, .relative = 1}};
+    double mean[2], std[2];
+    int conv = -1;
+    long solves = 0;
+    spt_set_omega(d, 2.68);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    ck_assert_int_eq(spt_quadrature(d, 2, t, NULL, 8, mean, std, &conv, &solves), SPT_OK);
+    ck_assert_int_eq(conv, 0);
+    ck_assert_int_eq(solves, 8 * 8 + 15 * 15); /* K and 2K - 1 nodes per variable */
+    spt_set_omega(d, 1.0);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    ck_assert_int_eq(spt_quadrature(d, 2, t, NULL, 8, mean, std, &conv, &solves), SPT_OK);
+    ck_assert_int_eq(conv, 1);
+    ck_assert_int_eq(solves, 64);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
 Suite *statistics_suite(void)
 {
     Suite *s = suite_create("statistics");
@@ -334,6 +361,7 @@ Suite *statistics_suite(void)
     tcase_add_test(tc, first_order_near_critical);
     tcase_add_test(tc, shares_and_correlation);
     tcase_add_test(tc, correlation_not_psd);
+    tcase_add_test(tc, quadrature_reports_no_convergence);
     suite_add_tcase(s, tc);
     return s;
 }
