@@ -233,7 +233,7 @@ static int first_order(sweep *s)
                                        s->lstd, s->pcross, s->share);
     if (status || s->low_same || !s->low_ok)
         return status;
-    /* scratch: dl_low in the share block is overwritten, so use mc_mean's room */
+    /* the low branch's dλ/db: the room after share in the block */
     double *dl_low = s->share + (size_t)s->n * nv;
     if (spt_sensitivity(s->low, nv, s->params, NULL, dl_low, NULL) == SPT_OK)
         spt_first_order_stats(s->low, nv, s->tol, s->R, dl_low, NULL, NULL, NULL, s->pcross,
