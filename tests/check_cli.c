@@ -719,6 +719,20 @@ START_TEST(test_sweep_mc_quadrature)
 }
 END_TEST
 
+/* The rotor blade example: a coned blade couples flap and lag through Coriolis forces,
+ * so Ĉ is not zero; the flap frequency is a little above the spin speed. */
+START_TEST(test_rotor_blade)
+{
+    csv c = run_csv("modes examples/rotor_blade.yaml --omega 30 --csv", 0);
+    ck_assert_int_eq(c.nrow, 2);
+    ck_assert(csv_num(&c, 0, "gyro") > 1e-3);
+    double flap = csv_num(&c, 1, "freq");
+    ck_assert_msg(flap > 30 && flap < 1.1 * 30, "flap frequency %g", flap);
+    ck_assert(csv_num(&c, 0, "q:flap") < 0); /* gravity cones it down */
+    csv_free(&c);
+}
+END_TEST
+
 Suite *cli_suite(void)
 {
     Suite *s = suite_create("cli");
@@ -742,6 +756,7 @@ Suite *cli_suite(void)
     tcase_add_test(tc, test_output_interrupted);
     tcase_add_test(tc, test_critical);
     tcase_add_test(tc, test_sweep_mc_quadrature);
+    tcase_add_test(tc, test_rotor_blade);
     suite_add_tcase(s, tc);
     return s;
 }
