@@ -41,7 +41,7 @@ spt_data *spt_data_create(const spt_model *m)
     d->m = m;
     d->n = n;
     d->nc = nc;
-    int ok = ALLOC_PARAMS(d->pr, m) && ALLOC_PARAMS(d->pd, m) && ALLOC_PARAMS(d->ph, m) &&
+    int ok = ALLOC_PARAMS(d->pr, m) && ALLOC_PARAMS(d->pd, m) &&
              ALLOC_PARAMS(d->pd_seed, m) && ALLOC_PARAMS(d->ph_seed, m);
     d->param = malloc((size_t)m->nparam * sizeof *d->param);
     d->param_d = malloc((size_t)m->nparam * sizeof *d->param_d);
@@ -111,7 +111,6 @@ void spt_data_free(spt_data *d)
         return;
     FREE_PARAMS(d->pr);
     FREE_PARAMS(d->pd);
-    FREE_PARAMS(d->ph);
     FREE_PARAMS(d->pd_seed);
     FREE_PARAMS(d->ph_seed);
     void *blocks[] = {d->param, d->param_d, d->param_h, d->q, d->fr_r, d->fr_d, d->fr_h,

@@ -12,11 +12,11 @@ struct spt_data {
     double *q;        /* n: q_R */
     double *pres_value;   /* npres: the prescribed coordinates' values in a pass (0) */
 
-    /* parameter-dependent values: in double, and promoted with zero tangents */
+    /* parameter-dependent values: in double, as constant duals (for K̂ and Ĉ), and
+     * with a parameter seeded (scratch of the sensitivities) */
     params_real pr;
-    params_dual pd;   /* constant (no seed) */
-    params_hdual ph;  /* constant (no seed) */
-    params_dual pd_seed;  /* one parameter seeded (scratch) */
+    params_dual pd;
+    params_dual pd_seed;
     params_hdual ph_seed;
     ad_dual *param_d;     /* nparam, scratch for seeding */
     ad_hdual *param_h;
@@ -54,7 +54,7 @@ int data_fail(spt_data *d, int status, const char *fmt, ...)
     ;
 
 /* Evaluate the parameter-dependent values (tape, geometry) for d->param, in double and
- * as constant dual and hyper-dual numbers.  SPT_EDOMAIN if an expression is not finite. */
+ * as constant dual numbers.  SPT_EDOMAIN if an expression is not finite. */
 int data_prepare(spt_data *d);
 
 /* Evaluate the parameter-dependent values with parameter p seeded: as a dual (tangent

@@ -35,8 +35,6 @@ int data_prepare(spt_data *d)
     }
     mech_tape_dual(m, d->param_d, d->pd.tape);
     mech_geometry_dual(m, &d->pd);
-    mech_tape_hdual(m, d->param_h, d->ph.tape);
-    mech_geometry_hdual(m, &d->ph);
     return SPT_OK;
 }
 

@@ -322,12 +322,15 @@ int spt_partial_K_q(spt_data *d, double *T)
     double *ej = d->vec1, *ek = d->vec2, *col = d->vec3;
     memset(ej, 0, (size_t)n * sizeof *ej);
     memset(ek, 0, (size_t)n * sizeof *ek);
+    /* constant hyper-dual parameters: nothing seeded but q */
+    mech_tape_hdual(d->m, d->param_h, d->ph_seed.tape);
+    mech_geometry_hdual(d->m, &d->ph_seed);
     /* ∂K̂_ij/∂q_k = ∂²F_i/∂q_j∂q_k is symmetric in (j, k): n(n+1)/2 passes. */
     for (int j = 0; j < n; j++) {
         ej[j] = 1;
         for (int k = j; k < n; k++) {
             ek[k] = 1;
-            hdual_pass(d, &d->ph, ej, ek, col, NULL);
+            hdual_pass(d, &d->ph_seed, ej, ek, col, NULL);
             ek[k] = 0;
             for (int i = 0; i < n; i++)
                 T[i + (size_t)n * j + nn * k] = T[i + (size_t)n * k + nn * j] = col[i];
