@@ -361,8 +361,10 @@ int spt_monte_carlo(const spt_data *nominal, int ntol, const spt_tolerance *tol,
 /* The quadrature reference: Gauss-Hermite with `nodes` nodes per tolerance (tensor
  * product: nodes^ntol solves) in standard-normal variables.  For one tolerance, when
  * a mode's critical value of the parameter lies within the distribution, the
- * integral is split there and each side integrated with b = b_c ∓ u² and
- * Gauss-Legendre in u (2·nodes solves), which absorbs the square-root cusp.  With
+ * integral is split there: within 1 of it (in the standard-normal variable) each side
+ * is mapped by b = b_c ∓ u², which absorbs the square-root cusp, and integrated by
+ * Gauss-Legendre in u, the rest of |z| <= 9 by Gauss-Legendre on panels of width 2
+ * (about 10·nodes solves, plus a few to locate b_c).  With
  * several tolerances and a cusp, the rule is also run with 2·nodes - 1 nodes: if the
  * two disagree (relative 1e-6 in a std), *converged = 0 and the values must not be
  * used.  *solves: the number of equilibrium solves it took. */

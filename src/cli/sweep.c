@@ -41,7 +41,7 @@ static const char help[] =
     "                    for any --threads (default seed 1, threads 1)\n"
     "  --quadrature K    the quadrature reference: Gauss-Hermite with K nodes per\n"
     "                    tolerance (K^ntol solves); for one tolerance split at the part's\n"
-    "                    critical value (about 2K x 7 solves), exact across a critical\n"
+    "                    critical value (about 10 K solves), exact across a critical\n"
     "                    speed.  Empty cells and status 'quadrature not converged' where\n"
     "                    several tolerances meet a critical speed and it has not converged\n"
     "  -o, --output FILE write the CSV to FILE (atomically: complete or not at all)\n"
