@@ -244,7 +244,7 @@ $(table simple 1.328 1565.797 1179)
 $(table double 11.297 "15979 (4.4386 h)" 1414)
 
 The quadrature reference uses $QUAD_NODES Gauss-Hermite nodes per speed, and the split
-rule (about 2 x $QUAD_NODES x 7 solves, \`spintol sweep --help\`) where the critical value of
+rule (about 10 x $QUAD_NODES solves, \`spintol sweep --help\`) where the critical value of
 the design variable lies within its distribution; it is exact across the critical
 speed, where first order is not (see first_order_trust.png).
 EOF
