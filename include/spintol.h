@@ -353,7 +353,8 @@ void spt_mc_default_options(spt_mc_options *o);
  * Outputs n values each (or NULL): mean, std of ω_j, se_std (standard error of that
  * std), crossed (fraction of samples whose branch continued from o->branch_q has
  * λ_j < 0: past their own critical speed).  *failed: samples where the solver failed
- * (left out of the statistics).  SPT_ENOCONV if every sample failed. */
+ * (left out of the statistics).  SPT_ENOCONV if fewer than two samples solved; the
+ * message of a failure is in spt_data_error(nominal), the one thing written there. */
 int spt_monte_carlo(const spt_data *nominal, int ntol, const spt_tolerance *tol,
                     const double *R, const spt_mc_options *o, double *mean, double *std,
                     double *se_std, double *crossed, long *failed);
@@ -367,7 +368,8 @@ int spt_monte_carlo(const spt_data *nominal, int ntol, const spt_tolerance *tol,
  * (about 10·nodes solves, plus a few to locate b_c).  With
  * several tolerances and a cusp, the rule is also run with 2·nodes - 1 nodes: if the
  * two disagree (relative 1e-6 in a std), *converged = 0 and the values must not be
- * used.  *solves: the number of equilibrium solves it took. */
+ * used.  *solves: the number of equilibrium solves it took.  A failure's message is in
+ * spt_data_error(nominal). */
 int spt_quadrature(const spt_data *nominal, int ntol, const spt_tolerance *tol,
                    const double *R, int nodes, double *mean, double *std, int *converged,
                    long *solves);

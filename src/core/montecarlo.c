@@ -60,6 +60,14 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
     return status;
 }
 
+static int first_failure(const int *stat, long N)
+{
+    for (long s = 0; s < N; s++)
+        if (stat[s] != SPT_OK)
+            return stat[s];
+    return SPT_OK;
+}
+
 int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, const double *R,
                     const spt_mc_options *opts, double *mean, double *std, double *se_std,
                     double *crossed, long *failed)
@@ -85,8 +93,11 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
         status = SPT_ENOMEM;
         goto done;
     }
-    if ((status = sampling_factor(ntol, R, F)))
+    if ((status = sampling_factor(ntol, R, F))) {
+        data_fail((spt_data *)nom, status, "Monte Carlo: the correlation matrix is not "
+                                           "positive semi-definite");
         goto done;
+    }
 
     long done_count = 0;
     int threads = o.threads;
@@ -128,7 +139,7 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
         free(xi);
     }
     if (alloc_failed) {
-        status = SPT_ENOMEM;
+        status = data_fail((spt_data *)nom, SPT_ENOMEM, "Monte Carlo: out of memory");
         goto done;
     }
 
@@ -139,7 +150,9 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
     if (failed)
         *failed = N - good;
     if (good < 2) {
-        status = SPT_ENOCONV;
+        status = data_fail((spt_data *)nom, SPT_ENOCONV,
+                           "Monte Carlo: %ld of %ld samples failed to solve (first: %s)",
+                           N - good, N, spt_strerror(first_failure(stat, N)));
         goto done;
     }
     for (int j = 0; j < n; j++) {
