@@ -37,8 +37,8 @@ $(BUILD)/%.o: %.c $(HEADERS)
 $(BUILD)/libspintol.a: $(LIB_OBJ)
 	rm -f $@ && ar rcs $@ $^
 
-$(BUILD)/libspintol.so: $(LIB_OBJ)
-	$(CC) -shared -o $@ $^ $(LIBS)
+$(BUILD)/libspintol.so: $(LIB_OBJ) src/spintol.map
+	$(CC) -shared -Wl,--version-script=src/spintol.map -Wl,-soname,libspintol.so -o $@ $(LIB_OBJ) $(LIBS)
 
 $(BUILD)/spintol: $(CLI_OBJ) $(BUILD)/libspintol.a
 	$(CC) $(CFLAGS) -o $@ $(CLI_OBJ) $(BUILD)/libspintol.a $(LIBS)
