@@ -170,8 +170,10 @@ int spt_prescribed_body(const spt_model *m, int i);
 typedef struct spt_data spt_data;
 
 /* A workspace for one model: parameter values, coordinates, M̂ K̂ Ĉ, modes, scratch.
- * Allocated once; no call below allocates.  NULL if out of memory or the model is not
- * finalized. */
+ * Allocated once: the equilibrium, linearization and sensitivity calls do not
+ * allocate (Monte Carlo, quadrature and the critical-speed search allocate their own
+ * scratch, and workspaces for their threads).  NULL if out of memory or the model is
+ * not finalized. */
 spt_data *spt_data_create(const spt_model *m);
 void spt_data_free(spt_data *d);
 const spt_model *spt_data_model(const spt_data *d);
