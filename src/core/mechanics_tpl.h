@@ -26,6 +26,7 @@
 typedef struct {
     NUM at[3];     /* joint position in the parent frame */
     NUM place[9];  /* joint-frame orientation in the parent frame, column-major */
+    int placed;    /* 0: place is the identity (no rotation), skipped in the kinematics */
     NUM axis[3];   /* unit joint axis in the joint frame */
     NUM mass;      /* total mass */
     NUM moment[3]; /* first moment of mass about the body origin, body frame */
@@ -199,7 +200,8 @@ void FN(mech_geometry)(const spt_model *m, FN(params) *p)
         if (j->type != SPT_FIXED)
             FN(normalize)(g->axis);
         NUM angle = t[j->rotation_angle];
-        if (ad_value(angle) != 0) {
+        g->placed = ad_value(angle) != 0;
+        if (g->placed) {
             NUM u[3] = {t[j->rotation_axis[0]], t[j->rotation_axis[1]], t[j->rotation_axis[2]]};
             FN(normalize)(u);
             FN(rotation)(u, ad_cos(angle), ad_sin(angle), g->place);
@@ -267,7 +269,11 @@ static void FN(forward)(const spt_model *m, const FN(params) *p, const NUM *q, c
         const FN(frame) *pf = &fr[bi->joint.parent];
         FN(frame) *f = &fr[b];
         NUM Rj[9], rho[3], wxr[3];
-        FN(matmul)(pf->R, g->place, Rj);
+        if (g->placed)
+            FN(matmul)(pf->R, g->place, Rj);
+        else
+            for (int k = 0; k < 9; k++)
+                Rj[k] = pf->R[k];
         FN(matvec)(pf->R, g->at, rho);
         FN(matvec)(Rj, g->axis, f->s);
         int c = bi->coord;
@@ -317,17 +323,21 @@ static void FN(forward)(const spt_model *m, const FN(params) *p, const NUM *q, c
     }
 }
 
-/* Mass properties of body b in the world frame: first moment h = R h_b, inertia about
- * the origin J = R J_b Rᵀ. */
-static void FN(world_mass)(const FN(geom) *g, const FN(frame) *f, NUM *h, NUM *J)
+/* y = Rᵀ x. */
+static void FN(matvec_t)(const NUM *R, const NUM *x, NUM *y)
 {
-    NUM RJ[9], Rt[9];
-    FN(matvec)(f->R, g->moment, h);
-    FN(matmul)(f->R, g->inertia, RJ);
     for (int i = 0; i < 3; i++)
-        for (int k = 0; k < 3; k++)
-            Rt[i + 3 * k] = f->R[k + 3 * i];
-    FN(matmul)(RJ, Rt, J);
+        y[i] = FN(dot)(&R[3 * i], x);
+}
+
+/* The body's inertia acts in its own frame, where it is constant: J_w x = R J_b Rᵀ x,
+ * three matrix-vector products instead of forming R J_b Rᵀ. */
+static void FN(inertia_times)(const FN(geom) *g, const FN(frame) *f, const NUM *x, NUM *y)
+{
+    NUM xb[3], yb[3];
+    FN(matvec_t)(f->R, x, xb);
+    FN(matvec)(g->inertia, xb, yb);
+    FN(matvec)(f->R, yb, y);
 }
 
 void FN(mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, const NUM *qd,
@@ -343,15 +353,15 @@ void FN(mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, con
     for (int b = 1; b <= m->nbody; b++) {
         FN(frame) *f = &fr[b];
         const FN(geom) *g = &p->geom[b];
-        NUM h[3], J[9], dwxh[3], wxh[3], wxwxh[3], Jw[3], wxJw[3], hxa[3];
-        FN(world_mass)(g, f, h, J);
+        NUM h[3], dwxh[3], wxh[3], wxwxh[3], Jw[3], wxJw[3], hxa[3];
+        FN(matvec)(f->R, g->moment, h);
         FN(cross)(f->dw, h, dwxh);
         FN(cross)(f->w, h, wxh);
         FN(cross)(f->w, wxh, wxwxh);
-        FN(matvec)(J, f->w, Jw);
+        FN(inertia_times)(g, f, f->w, Jw);
         FN(cross)(f->w, Jw, wxJw);
         FN(cross)(h, f->a, hxa);
-        FN(matvec)(J, f->dw, f->n);
+        FN(inertia_times)(g, f, f->dw, f->n);
         for (int k = 0; k < 3; k++) {
             f->f[k] = ad_add(ad_mul(g->mass, f->a[k]), ad_add(dwxh[k], wxwxh[k]));
             f->n[k] = ad_add(f->n[k], ad_add(wxJw[k], hxa[k]));
@@ -399,15 +409,15 @@ NUM FN(mech_potential)(const spt_model *m, const FN(params) *p, const NUM *q,
         const body_info *bi = &m->bodies[b];
         const FN(geom) *g = &p->geom[b];
         const FN(frame) *f = &fr[b];
-        NUM h[3], J[9], Jw[3], wxh[3];
-        FN(world_mass)(g, f, h, J);
+        NUM h[3], Jw[3], wxh[3];
+        FN(matvec)(f->R, g->moment, h);
         /* weight: -g·(m o + h) */
         NUM mo[3];
         for (int k = 0; k < 3; k++)
             mo[k] = ad_add(ad_mul(g->mass, f->o[k]), h[k]);
         V = ad_sub(V, FN(dot)(p->gravity, mo));
         /* kinetic energy: ½ m v² + v·(w x h) + ½ wᵀ J w, subtracted */
-        FN(matvec)(J, f->w, Jw);
+        FN(inertia_times)(g, f, f->w, Jw);
         FN(cross)(f->w, h, wxh);
         NUM T = ad_add(ad_mul_real(ad_add(ad_mul(g->mass, FN(dot)(f->v, f->v)), FN(dot)(f->w, Jw)), 0.5),
                        FN(dot)(f->v, wxh));
