@@ -265,6 +265,12 @@ double spt_gyro_ratio(const spt_data *d);
 int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
                     double *dlambda, double *domega);
 
+/* 1 if mode j (1-based) is one of a cluster of repeated eigenvalues (within 1e-8 of the
+ * largest |λ|, or of Ω²).  Its derivatives are the cluster's (directional, ascending),
+ * but ω_j is not a smooth function of the parameters there (the sorted eigenvalues
+ * have a kink), so first-order statistics of it are not defined. */
+int spt_mode_repeated(const spt_data *d, int j);
+
 /* The derivatives behind it, at the current spt_q(d), for users who inspect them. */
 int spt_partial_F(spt_data *d, int param, double *dF);  /* ∂F/∂b (n) */
 int spt_partial_K(spt_data *d, int param, double *dK);  /* ∂K̂/∂b at fixed q (n x n) */

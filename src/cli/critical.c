@@ -1,5 +1,6 @@
 /* spintol critical: the speeds in a range where a mode goes unstable or resonates with
  * an engine order, each with its first-order scatter from the tolerances. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -72,7 +73,11 @@ static void print(const spt_critical *c, int count, int csv)
                 printf("%6g ", c[i].order);
             else
                 printf("%6s ", "-");
-            printf("%22.15g %22.6g\n", c[i].omega, c[i].std);
+            printf("%22.15g ", c[i].omega);
+            if (isfinite(c[i].std))
+                printf("%22.6g\n", c[i].std);
+            else
+                printf("%22s\n", "undefined");
         }
     }
     if (!csv && count == 0)
@@ -122,15 +127,14 @@ int cmd_critical(int argc, char **argv)
     }
     int status = spt_critical_speeds(d, a, b, o.norders, orders, ntol, tol, &co, found, max,
                                      &count);
-    if (status) {
-        rc = cli_error(EXIT_NUMERIC, "%s", spt_data_error(d));
-        goto done;
-    }
     if (count > max) {
         cli_error(0, "%d critical speeds found, the first %d listed", count, max);
         count = max;
     }
+    /* a search that stopped early still has its events below the stop */
     print(found, count, o.csv);
+    if (status)
+        rc = cli_error(EXIT_NUMERIC, "%s", spt_data_error(d));
 done:
     free(found);
     free(orders);

@@ -6,6 +6,7 @@
  * (parameter 0).  The implicit function theorem on g(Ω_c(b), b) = 0 gives the scatter:
  *   dΩ_c/db = -(dλ_j/db) / (dg/dΩ). */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -31,9 +32,13 @@ typedef struct {
     const spt_tolerance *tol;
     spt_critical *out;
     int max_out, count;
+    int stop_status;      /* the first solver failure, which ended a branch */
+    double stop_omega;
+    char stop_msg[SPT_MSG_LEN];
 } search;
 
-/* g and dg/dΩ of mode j for order K at speed W, solving from qstart. */
+/* g and dg/dΩ of mode j for order K at speed W, solving from qstart.  dg is NaN where
+ * the derivative is not defined (dq* / dΩ at a singular K̂ that the load pushes along). */
 static int event_value(search *s, int j, double K, double W, const double *qstart, double *g,
                        double *dg)
 {
@@ -42,13 +47,32 @@ static int event_value(search *s, int j, double K, double W, const double *qstar
     spt_set_omega(d, W);
     int omega = 0;
     int status = spt_equilibrium(d, &s->solve);
-    if (!status)
-        status = spt_sensitivity(d, 1, &omega, NULL, s->dlam, NULL);
     if (status)
         return status;
     *g = d->lambda[j] - K * K * W * W;
-    *dg = s->dlam[j] - 2 * K * K * W;
+    *dg = spt_sensitivity(d, 1, &omega, NULL, s->dlam, NULL) == SPT_OK
+              ? s->dlam[j] - 2 * K * K * W
+              : NAN;
     return SPT_OK;
+}
+
+/* The scatter of a critical speed W of mode j: dΩ_c/db = -(dλ_j/db)/(dg/dΩ).  NaN where
+ * it is not defined: a repeated eigenvalue (the sorted eigenvalues have a kink) or a
+ * derivative that does not exist. */
+static double critical_std(search *s, int j, double dg)
+{
+    spt_data *d = s->d;
+    if (s->ntol == 0)
+        return 0;
+    if (!isfinite(dg) || dg == 0 || spt_mode_repeated(d, j + 1) ||
+        spt_sensitivity(d, s->ntol, s->params, NULL, s->dlam, NULL) != SPT_OK)
+        return NAN;
+    double var = 0;
+    for (int i = 0; i < s->ntol; i++) {
+        double sd = -s->dlam[j + (size_t)d->n * i] / dg * spt_tolerance_sigma(d, &s->tol[i]);
+        var += sd * sd;
+    }
+    return sqrt(var);
 }
 
 /* Refine a root of g in [lo, hi] (g_lo, g_hi of opposite signs) and record it. */
@@ -56,37 +80,48 @@ static int refine(search *s, spt_critical_kind kind, int j, double K, double lo,
                   double hi, double g_hi)
 {
     spt_data *d = s->d;
-    double W = lo - g_lo * (hi - lo) / (g_hi - g_lo), g = 0, dg = 0;
-    int status = SPT_OK, converged = 0;
+    const double tol = s->opts->speed_tol;
+    double W = lo - g_lo * (hi - lo) / (g_hi - g_lo), g = 0, dg = NAN;
+    double W_ok = lo; /* the last speed solved: where the event is reported from */
+    int converged = 0;
     for (int it = 0; it < s->opts->max_iter && !converged; it++) {
-        if ((status = event_value(s, j, K, W, s->q_lo, &g, &dg)))
-            return status;
-        if ((g < 0) == (g_lo < 0))
-            lo = W, g_lo = g;
-        else
-            hi = W, g_hi = g;
-        double next = dg != 0 ? W - g / dg : 0.5 * (lo + hi);
-        if (!(next > lo && next < hi))
-            next = 0.5 * (lo + hi);
-        converged = fabs(next - W) <= s->opts->speed_tol || hi - lo <= s->opts->speed_tol;
+        double next;
+        if (event_value(s, j, K, W, s->q_lo, &g, &dg) != SPT_OK) {
+            /* No equilibrium at W (the branch runs away there, like a slider whose
+             * spring the centrifugal force overcomes): approach from below. */
+            hi = W;
+            next = 0.5 * (lo + W);
+        } else {
+            W_ok = W;
+            if ((g < 0) == (g_lo < 0))
+                lo = W, g_lo = g;
+            else
+                hi = W, g_hi = g;
+            /* Newton, or the secant of the bracket where dg/dΩ is not defined;
+             * bisection when the step would leave the bracket */
+            next = isfinite(dg) && dg != 0 ? W - g / dg : lo - g_lo * (hi - lo) / (g_hi - g_lo);
+            if (!(next > lo && next < hi))
+                next = 0.5 * (lo + hi);
+        }
+        converged = fabs(next - W) <= tol || hi - lo <= tol;
         W = next;
     }
-    if ((status = event_value(s, j, K, W, s->q_lo, &g, &dg)))
-        return status;
-    /* scatter of the critical speed */
-    double var = 0;
-    if (s->ntol > 0) {
-        if ((status = spt_sensitivity(d, s->ntol, s->params, NULL, s->dlam, NULL)))
-            return status;
-        for (int i = 0; i < s->ntol; i++) {
-            double dW = -s->dlam[j + (size_t)d->n * i] / dg;
-            double sd = dW * spt_tolerance_sigma(d, &s->tol[i]);
-            var += sd * sd;
-        }
+    if (event_value(s, j, K, W, s->q_lo, &g, &dg) != SPT_OK) {
+        W = W_ok;
+        if (event_value(s, j, K, W, s->q_lo, &g, &dg) != SPT_OK)
+            return data_fail(d, SPT_ENOCONV, "no equilibrium near the critical speed %g", W);
+    }
+    double std = critical_std(s, j, dg);
+    if (!isfinite(std) && !spt_mode_repeated(d, j + 1)) {
+        /* the derivatives may be undefined at the root itself and not just beside it,
+         * on the same branch */
+        double Wb = W - 1e-7 * (1 + fabs(W));
+        if (event_value(s, j, K, Wb, s->q_lo, &g, &dg) == SPT_OK)
+            std = critical_std(s, j, dg);
     }
     if (s->count < s->max_out)
         s->out[s->count] = (spt_critical){.kind = kind, .mode = j + 1, .order = K,
-                                          .omega = W, .std = sqrt(var)};
+                                          .omega = W, .std = std};
     s->count++;
     return SPT_OK;
 }
@@ -110,8 +145,15 @@ static int sweep(search *s, double a, double b, int norder, const double *orders
     for (int k = 1; k <= steps; k++) {
         double W = a + (b - a) * k / steps;
         spt_set_omega(d, W);
-        if ((status = spt_equilibrium(d, &s->solve)))
-            return status;
+        if ((status = spt_equilibrium(d, &s->solve))) {
+            /* the branch is lost (e.g. it runs away to infinity): what was found before
+             * stands, the search of this branch ends here */
+            if (!s->stop_status || W < s->stop_omega) {
+                s->stop_status = status, s->stop_omega = W;
+                snprintf(s->stop_msg, sizeof s->stop_msg, "%s", d->err);
+            }
+            return SPT_OK;
+        }
         /* keep this point: refining overwrites the workspace */
         memcpy(s->lam_now, d->lambda, bytes);
         memcpy(s->q_now, d->q, bytes);
@@ -184,9 +226,13 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
     s.solve.stable_branch = 1;
     if (!status && norder > 0)
         status = sweep(&s, a, b, norder, orders);
-    if (!status)
-        qsort(out, (size_t)(s.count < max_out ? s.count : max_out), sizeof *out, by_speed);
+    qsort(out, (size_t)(s.count < max_out ? s.count : max_out), sizeof *out, by_speed);
     *nout = s.count;
+    if (!status && s.stop_status)
+        status = data_fail(d, s.stop_status,
+                           "the search stopped at Omega = %g, where the solver failed (%s); "
+                           "the critical speeds below it are complete",
+                           s.stop_omega, s.stop_msg);
 done:
     free(s.dlam);
     free(s.q_lo);

@@ -122,7 +122,8 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
     eval_mass(d, q, d->M);
     if (!isfinite(max_abs(F, n)) || !isfinite(max_abs(d->K, n * n)))
         return data_fail(d, SPT_EDOMAIN, "the residual is not finite at the starting point");
-    double scale = force_scale(d);
+    /* forces grow with the configuration (F ~ K̂ q): far out, round-off does too */
+    double scale = force_scale(d) * (1 + max_abs(q, n));
     int which;
     double defect = o.check_steady ? eval_steady_defect(d, q, &which) : 0;
     if (defect > o.steady_tol * scale)
@@ -189,7 +190,7 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
             return status;
         if (o.stable_branch && d->n_unstable > 0)
             continue; /* a saddle: the next step leaves it along the unstable modes */
-        scale = force_scale(d);
+        scale = force_scale(d) * (1 + max_abs(q, n));
         if (max_abs(F, n) > o.residual_tol * scale)
             continue;
         defect = o.check_steady ? eval_steady_defect(d, q, &which) : 0;

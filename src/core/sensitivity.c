@@ -123,6 +123,29 @@ static int ready(spt_data *d)
     return SPT_OK;
 }
 
+/* The scale that says when two eigenvalues are the same: the largest |λ|, or Ω². */
+static double lambda_scale(const spt_data *d)
+{
+    double lscale = d->param[0] * d->param[0];
+    for (int j = 0; j < d->n; j++)
+        lscale = fmax(lscale, fabs(d->lambda[j]));
+    return lscale;
+}
+
+/* Eigenvalues a < b (0-based, ascending) in one cluster of repeated ones. */
+static int same_cluster(const spt_data *d, int a, int b)
+{
+    return d->lambda[b] - d->lambda[a] <= 1e-8 * lambda_scale(d);
+}
+
+int spt_mode_repeated(const spt_data *d, int j)
+{
+    if (!d || j < 1 || j > d->n)
+        return 0;
+    j--;
+    return (j > 0 && same_cluster(d, j - 1, j)) || (j + 1 < d->n && same_cluster(d, j, j + 1));
+}
+
 /* dλ/db for all modes and one parameter p, given dq* / db. */
 static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlambda)
 {
@@ -135,14 +158,11 @@ static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlamb
         hdual_pass(d, &d->ph_seed, phi, dq, &dKphi[(size_t)n * j], NULL);
         mass_pass(d, &d->pd_seed, dq, phi, &dMphi[(size_t)n * j]);
     }
-    double lscale = d->param[0] * d->param[0];
-    for (int j = 0; j < n; j++)
-        lscale = fmax(lscale, fabs(d->lambda[j]));
     /* Clusters of (numerically) repeated eigenvalues: the derivatives are the
      * eigenvalues of Φᵀ(dK̂/db - λ dM̂/db)Φ over the cluster (DESIGN Sec. 5). */
     for (int j0 = 0; j0 < n;) {
         int r = 1;
-        while (j0 + r < n && d->lambda[j0 + r] - d->lambda[j0] <= 1e-8 * lscale)
+        while (j0 + r < n && same_cluster(d, j0, j0 + r))
             r++;
         double lam = 0;
         for (int k = 0; k < r; k++)
