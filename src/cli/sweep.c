@@ -143,6 +143,7 @@ typedef struct {
     int tty;
     long index, count;
     int shown;
+    int said_repeated;
 } sweep;
 
 static void progress(void *ctx, long done, long total)
@@ -193,6 +194,25 @@ static void header(FILE *f, const sweep *s)
     fprintf(f, ",gyro,status\n");
 }
 
+/* The low-speed branch at the sweep's first speed: the stable equilibrium at rest
+ * (Ω = 0), continued to `omega` without the stable-branch escape, so that where a part
+ * is past its own critical speed does not depend on where the sweep starts, on its
+ * step or on the joints' initial values. */
+static int start_low_branch(sweep *s, double omega, const spt_solve_options *plain)
+{
+    int status = spt_set_omega(s->low, 0);
+    if (!status)
+        status = spt_equilibrium(s->low, NULL);
+    int steps = (int)ceil(fabs(omega) / 0.02);
+    steps = steps < 20 ? 20 : steps > 2000 ? 2000 : steps;
+    for (int k = 1; k <= steps && !status && omega != 0; k++) {
+        status = spt_set_omega(s->low, omega * k / steps);
+        if (!status)
+            status = spt_equilibrium(s->low, plain);
+    }
+    return status;
+}
+
 /* The equilibria at one speed: the stable one in s->d and the low-speed branch in
  * s->low.  While they coincide one plain Newton solve serves both. */
 static int solve(sweep *s, double omega)
@@ -203,6 +223,15 @@ static int solve(sweep *s, double omega)
     int n = s->n, status = spt_set_omega(s->d, omega);
     if (status)
         return status;
+    if (s->index == 0) {
+        status = spt_equilibrium(s->d, NULL);
+        s->low_ok = start_low_branch(s, omega, &plain) == SPT_OK;
+        const double *a = spt_q(s->d), *b = spt_q(s->low);
+        s->low_same = s->low_ok && status == SPT_OK;
+        for (int i = 0; i < n && s->low_same; i++)
+            s->low_same = fabs(a[i] - b[i]) <= 1e-9 * (1 + fabs(a[i]));
+        return status;
+    }
     memcpy(s->prev, spt_q(s->d), (size_t)n * sizeof *s->prev);
     if (s->low_same) {
         status = spt_equilibrium(s->d, &plain);
@@ -239,6 +268,21 @@ static int first_order(sweep *s)
         spt_first_order_stats(s->low, nv, s->tol, s->R, dl_low, NULL, NULL, NULL, s->pcross,
                               NULL);
     return SPT_OK;
+}
+
+/* Mode j (0-based) is one of repeated eigenvalues; says so on stderr once a sweep. */
+static int repeated(sweep *s, int j)
+{
+    if (!spt_mode_repeated(s->d, j + 1))
+        return 0;
+    if (!s->said_repeated) {
+        s->said_repeated = 1;
+        fprintf(stderr, "%sspintol: at Omega = %.17g: repeated natural frequencies (mode %d): "
+                "first-order std, lambda_std, p_crossed and share are not defined there "
+                "(left empty); use --mc or --quadrature\n", s->tty ? "\n" : "",
+                spt_get_param(s->d, 0), j + 1);
+    }
+    return 1;
 }
 
 /* One speed: solve, differentiate, sample, write the row.  Returns 0 or the failing
@@ -281,13 +325,14 @@ static int row(FILE *f, sweep *s, double omega)
     for (int j = 0; j < n; j++)
         for (int v = 0; v < nv; v++)
             cell(f, !sens, s->dw[j + (size_t)n * v], &finite);
+    /* a repeated eigenvalue has a kink in the parameters: no first-order statistics */
     const double *fo[] = {s->mean, s->std, s->lstd, s->pcross};
     for (int c = 0; c < 4; c++)
         for (int j = 0; j < n; j++)
-            cell(f, !sens, fo[c][j], &finite);
+            cell(f, !sens && (c == 0 || !repeated(s, j)), fo[c][j], &finite);
     for (int j = 0; j < n; j++)
         for (int v = 0; v < nv; v++)
-            cell(f, !sens, s->share[j + (size_t)n * v], &finite);
+            cell(f, !sens && !repeated(s, j), s->share[j + (size_t)n * v], &finite);
     const double *mcv[] = {s->mc_mean, s->mc_std, s->mc_se, s->mc_cross};
     for (int c = 0; s->mc && c < 4; c++)
         for (int j = 0; j < n; j++)
@@ -308,6 +353,9 @@ static int row(FILE *f, sweep *s, double omega)
                 "row)\n", omega);
     } else if (!quad_conv) {
         fputs("quadrature not converged", f);
+        fprintf(stderr, "%sspintol: at Omega = %.17g: the quadrature has not converged (several "
+                "tolerances across a critical speed): quad_ cells left empty; use --mc\n",
+                s->tty ? "\n" : "", omega);
     } else {
         fputs(spt_n_unstable(s->d) > 0 ? "unstable" : "ok", f);
     }
@@ -472,7 +520,6 @@ int cmd_sweep(int argc, char **argv)
         goto done;
     if (!(s.low = cli_data(m, &o, &rc)))
         goto done;
-    s.low_same = 1;
     size_t n = (size_t)s.n, nv = (size_t)s.ntol;
     s.params = malloc((nv + 1) * sizeof *s.params);
     s.block = malloc((4 * n * nv + 15 * n + 1) * sizeof *s.block);

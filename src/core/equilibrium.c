@@ -92,6 +92,18 @@ static int newton_step_modal(spt_data *d, const double *F, double escape, double
     return SPT_OK;
 }
 
+/* A revolute joint without a spring is periodic in its angle: report it in [-π, π]
+ * (a start at 2π or a long continuation must not leave 6π in the answer). */
+static void wrap_angles(spt_data *d)
+{
+    const spt_model *m = d->m;
+    for (int i = 0; i < d->n; i++) {
+        int b = m->free_body[i];
+        if (m->bodies[b].joint.type == SPT_REVOLUTE && d->pr.geom[b].stiffness == 0)
+            d->q[i] = remainder(d->q[i], 2 * 3.14159265358979323846) + 0.0; /* no -0 */
+    }
+}
+
 static int no_steady_state(spt_data *d, int which, double defect)
 {
     const spt_model *m = d->m;
@@ -185,6 +197,7 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
             continue;
 
         /* Converged in q: is the residual small, and is the equilibrium stable? */
+        wrap_angles(d);
         status = linearize_prepared(d, o.stability_tol, o.gyro);
         if (status)
             return status;

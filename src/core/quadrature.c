@@ -143,26 +143,29 @@ static int critical_value(quad *Q, int j, double *zc)
     int status = branch_at(Q, j, z, &g, &dg);
     if (status || dg == 0)
         return 1;
-    double sign0 = dg > 0 ? 1 : -1;
-    for (int it = 0; it < 80; it++) {
-        double step = -g / dg;
+    double sign0 = dg > 0 ? 1 : -1, last = HUGE_VAL;
+    for (int it = 0; it < 80 && g != 0; it++) {
+        double step = -g / dg, zn = z, gn = 0, dgn = 0;
         if (!isfinite(step) || fabs(z + step) > 2 * Z_MAX)
             return 1;
-        double zn = z + step, gn = 0, dgn = 0;
         int ok = 0;
-        for (int h = 0; h < 40 && !ok; h++, step *= 0.5) {
+        for (int h = 0; h < 40 && !ok; h++) {
             zn = z + step;
             ok = branch_at(Q, j, zn, &gn, &dgn) == SPT_OK && (dgn > 0 ? 1 : -1) == sign0;
+            if (!ok)
+                step *= 0.5;
         }
         if (!ok)
             return 1;
         z = zn, g = gn, dg = dgn;
-        if (fabs(step) <= 1e-14 * (1 + fabs(z)) || g == 0) {
-            *zc = z;
-            return 0;
-        }
+        /* converged, or Newton's steps no longer shrink: λ is at its round-off there */
+        if (fabs(step) <= 1e-13 * (1 + fabs(z)) ||
+            (fabs(step) <= 1e-9 * (1 + fabs(z)) && fabs(step) > 0.5 * last))
+            break;
+        last = fabs(step);
     }
-    return 1;
+    *zc = z;
+    return fabs(g) <= 1e-6 * fabs(dg) ? 0 : 1; /* within 1e-6 of the root in z */
 }
 
 /* Split rule for one variable with a cusp at zc: on each side, |z - zc| <= 1 by
@@ -214,11 +217,10 @@ static int split(quad *Q, int K, double zc, double *mean, double *std)
     return status;
 }
 
-int spt_quadrature(const spt_data *nom, int ntol, const spt_tolerance *tol, const double *R,
-                   int nodes, double *mean, double *std, int *converged, long *solves)
+static int quadrature_run(const spt_data *nom, int ntol, const spt_tolerance *tol,
+                          const double *R, int nodes, double *mean, double *std,
+                          int *converged, long *solves)
 {
-    if (!nom || ntol < 1 || !tol || nodes < 1 || nodes > 200 || !mean || !std)
-        return SPT_EINVAL;
     int n = nom->n;
     quad Q = {.nom = nom, .ntol = ntol, .tol = tol};
     spt_solve_default_options(&Q.stable);
@@ -287,5 +289,39 @@ done:
     spt_data_free(Q.d);
     free(F);
     free(scratch);
+    return status;
+}
+
+int spt_quadrature(const spt_data *nom, int ntol, const spt_tolerance *tol, const double *R,
+                   int nodes, double *mean, double *std, int *converged, long *solves)
+{
+    if (!nom || ntol < 1 || !tol || nodes < 1 || nodes > 200 || !mean || !std)
+        return SPT_EINVAL;
+    /* A zero tolerance is no variable: leave it out, or one exact parameter would
+     * cost a dimension of the tensor product and the split rule. */
+    spt_tolerance *act = malloc((size_t)ntol * sizeof *act);
+    double *Ra = malloc((size_t)ntol * ntol * sizeof *Ra);
+    int *keep = malloc((size_t)ntol * sizeof *keep), na = 0;
+    int status = act && Ra && keep ? SPT_OK : SPT_ENOMEM;
+    for (int i = 0; i < ntol && !status; i++)
+        if (spt_tolerance_sigma(nom, &tol[i]) > 0)
+            keep[na] = i, act[na++] = tol[i];
+    for (int a = 0; a < na && R; a++)
+        for (int b = 0; b < na; b++)
+            Ra[a + na * b] = R[keep[a] + ntol * keep[b]];
+    if (!status && na == 0) {
+        for (int j = 0; j < nom->n; j++)
+            mean[j] = nom->omega[j], std[j] = 0;
+        if (converged)
+            *converged = 1;
+        if (solves)
+            *solves = 0;
+    } else if (!status) {
+        status = quadrature_run(nom, na, act, R ? Ra : NULL, nodes, mean, std, converged,
+                                solves);
+    }
+    free(act);
+    free(Ra);
+    free(keep);
     return status;
 }
