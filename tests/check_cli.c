@@ -733,6 +733,113 @@ START_TEST(test_rotor_blade)
 }
 END_TEST
 
+/* A spring-restrained slider on a spinning arm: resonance at √(k/2m), and at √(k/m) the
+ * spring gives up and the equilibrium runs away.  The search keeps what it found. */
+static const char slider[] =
+    "parameters: {m: 2, k: 200, r0: 0.1, e: 0.05}\n"
+    "bodies:\n"
+    "  - name: shaft\n"
+    "    joint: {name: spin, parent: ground, speed: Omega}\n"
+    "  - name: slide\n"
+    "    joint: {name: x, type: prismatic, parent: shaft, at: [e, 0, 0], axis: [1, 0, 0],\n"
+    "            stiffness: k, rest: r0}\n"
+    "    point: {mass: m}\n"
+    "tolerances: {k: 5%}\n";
+
+/* Two arms on hinges offset from the shaft: a governor, no pitchfork at all. */
+static const char governor[] =
+    "parameters: {m: 1.5, r1: 0.3, r2: 0.3, e: 0.04}\n"
+    "bodies:\n"
+    "  - name: shaft\n"
+    "    joint: {name: spin, parent: ground, speed: Omega}\n"
+    "  - name: arm1\n"
+    "    joint: {name: a1, parent: shaft, at: [e, 0, 0], axis: [0, -1, 0]}\n"
+    "    point: {mass: m, at: [0, 0, -r1]}\n"
+    "  - name: arm2\n"
+    "    joint: {name: a2, parent: shaft, at: [-e, 0, 0], axis: [0, 1, 0]}\n"
+    "    point: {mass: m, at: [0, 0, -r2]}\n"
+    "tolerances: {r1: 3%, r2: 3%}\n";
+
+START_TEST(test_critical_branch_lost)
+{
+    char model[256], args[512], *out, *err;
+    write_file("slider.yaml", slider, model, sizeof model);
+    snprintf(args, sizeof args, "critical %s --omega 0:12 --order 1 --csv", model);
+    ck_assert_int_eq(run(args, &out, &err), 3);
+    ck_assert_ptr_nonnull(strstr(err, "stopped"));
+    csv c = csv_parse(out);
+    ck_assert_int_eq(c.nrow, 2);
+    ck_assert_double_rel(csv_num(&c, 0, "Omega"), 10 / sqrt(2.0), 1e-10);
+    ck_assert_double_rel(csv_num(&c, 1, "Omega"), 10, 1e-10);
+    /* Ω_c = √(k/m): dΩ_c/dk = Ω_c/(2k), σ_k = 0.05 k / 3 */
+    ck_assert_double_rel(csv_num(&c, 1, "std"), 10 * 0.05 / 6, 1e-6);
+    csv_free(&c);
+    free(err);
+}
+END_TEST
+
+/* Where a part is past its own critical speed must not depend on where the sweep
+ * starts, on the joints' initial values, or on the step. */
+START_TEST(test_p_crossed_from_rest)
+{
+    char model[256], args[512];
+    write_file("governor.yaml", governor, model, sizeof model);
+    snprintf(args, sizeof args, "sweep %s --omega 8:8:1 --mc 100", model);
+    csv c = run_csv(args, 0);
+    for (int j = 1; j <= 2; j++) {
+        char pc[32], mc[32], sd[32];
+        snprintf(pc, sizeof pc, "p_crossed%d", j);
+        snprintf(mc, sizeof mc, "mc_crossed%d", j);
+        snprintf(sd, sizeof sd, "std%d", j);
+        ck_assert_str_eq(csv_at(&c, 0, csv_col(&c, pc)), ""); /* repeated: undefined */
+        ck_assert(csv_num(&c, 0, mc) == 0);
+        ck_assert_str_eq(csv_at(&c, 0, csv_col(&c, sd)), "");
+    }
+    csv_free(&c);
+    /* the double pendulum started from its bent shape at 6 rad/s */
+    char *text = slurp("examples/double_pendulum.yaml");
+    ck_assert_ptr_nonnull(text);
+    char bent[8192];
+    const char *t1 = strstr(text, "axis: [0, 1, 0]}"), *t2 = strstr(t1 + 1, "axis: [0, 1, 0]}");
+    ck_assert(t1 && t2);
+    snprintf(bent, sizeof bent, "%.*saxis: [0, 1, 0], initial: 1.3467}%.*saxis: [0, 1, 0], "
+             "initial: 0.0587}%s", (int)(t1 - text), text, (int)(t2 - t1 - 16), t1 + 16, t2 + 16);
+    free(text);
+    write_file("bent.yaml", bent, model, sizeof model);
+    snprintf(args, sizeof args, "sweep %s --omega 0:2:1", model);
+    c = run_csv(args, 0);
+    for (int r = 0; r < c.nrow; r++) {
+        ck_assert(csv_num(&c, r, "p_crossed1") < 1e-9);
+        ck_assert(fabs(csv_num(&c, r, "q:theta2")) < 1e-9); /* straight, not at 2π k */
+    }
+    csv_free(&c);
+    snprintf(args, sizeof args, "critical %s --omega 0:6 --order 1 --csv", model);
+    c = run_csv(args, 0);
+    ck_assert_int_eq(c.nrow, 2);
+    ck_assert(fabs(csv_num(&c, 1, "Omega") - 2.6797) < 1e-4);
+    csv_free(&c);
+}
+END_TEST
+
+/* A zero tolerance is no design variable for the quadrature (one tolerance left: the
+ * split rule), and the split rule finds its critical value at every speed. */
+START_TEST(test_quadrature_robust)
+{
+    csv c = run_csv("sweep examples/double_pendulum.yaml --omega 2.6797:2.6797:1 "
+                    "--quadrature 8 --tol L2=0", 0);
+    ck_assert_str_eq(csv_at(&c, 0, c.ncol - 1), "ok");
+    ck_assert(csv_num(&c, 0, "quad_std1") > 0);
+    csv_free(&c);
+    c = run_csv("sweep examples/simple_pendulum.yaml --omega 3.8207:3.8327:0.001 "
+                "--quadrature 16", 0);
+    for (int r = 0; r < c.nrow; r++) {
+        ck_assert_str_eq(csv_at(&c, r, c.ncol - 1), "ok");
+        csv_num(&c, r, "quad_std1");
+    }
+    csv_free(&c);
+}
+END_TEST
+
 Suite *cli_suite(void)
 {
     Suite *s = suite_create("cli");
@@ -757,6 +864,9 @@ Suite *cli_suite(void)
     tcase_add_test(tc, test_critical);
     tcase_add_test(tc, test_sweep_mc_quadrature);
     tcase_add_test(tc, test_rotor_blade);
+    tcase_add_test(tc, test_critical_branch_lost);
+    tcase_add_test(tc, test_p_crossed_from_rest);
+    tcase_add_test(tc, test_quadrature_robust);
     suite_add_tcase(s, tc);
     return s;
 }
