@@ -183,6 +183,12 @@ int spt_set_param(spt_data *d, int index, double value);
 int spt_set_param_by_name(spt_data *d, const char *name, double value);
 int spt_set_omega(spt_data *d, double omega);
 double spt_get_param(const spt_data *d, int index);
+/* The model's checks (finite values, positive masses and lengths, non-zero axes,
+ * physical inertias) at this workspace's parameter values, as spt_model_finalize does
+ * at the nominal ones: SPT_OK, SPT_EMODEL or SPT_EDOMAIN with the body or joint named.
+ * For parameter values set by hand (the solvers do not repeat it). */
+int spt_validate(spt_data *d);
+
 /* Copy the parameter values and coordinates of another workspace of the same model. */
 int spt_data_copy_state(spt_data *dst, const spt_data *src);
 

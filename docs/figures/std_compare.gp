@@ -51,6 +51,10 @@ MAIN = "plot DATA using 'Omega':(column(s_mc) - 2*column(s_se)):(column(s_mc) + 
      ''  using 'Omega':(column(s_fo)) with lines ls 1 title 'first order (proposed)', \
      ''  using 'Omega':(column(s_q)) with lines ls 3 title 'quadrature reference (exact)'"
 @MAIN
+# the main graph's edges, in screen coordinates (for the inset's background below)
+gp_scale = exists("GPVAL_TERM_SCALE") ? GPVAL_TERM_SCALE : 1
+main_l = real(GPVAL_TERM_XMIN)*gp_scale/GPVAL_TERM_XSIZE; main_r = real(GPVAL_TERM_XMAX)*gp_scale/GPVAL_TERM_XSIZE
+main_b = real(GPVAL_TERM_YMIN)*gp_scale/GPVAL_TERM_YSIZE; main_t = real(GPVAL_TERM_YMAX)*gp_scale/GPVAL_TERM_YSIZE
 
 # --- difference panel: each method minus the exact std
 unset title; unset label 2
@@ -89,6 +93,20 @@ crit_xmin = ZOOM - ZOOM_W; crit_xmax = ZOOM + ZOOM_W
 set xtics auto; set mxtics default
 set origin real(word(INSET, 1)), real(word(INSET, 2))
 set size real(word(INSET, 3)), real(word(INSET, 4))
-set object 1 rectangle from graph -0.17, graph -0.3 to graph 1.04, graph 1.04 behind fc rgb "white" fs solid 1.0 noborder
+# An opaque background behind the whole inset (its graph, tick labels and x label, all
+# inside its origin/size box), kept just inside the main graph so as not to cover the
+# main panel's border and tick marks: the main panel's curves, grid and critical-speed
+# lines, which pass under the inset, stop at its edge.  In screen coordinates, because
+# gnuplot clips an object given in graph coordinates to the graph area, which left the
+# inset's tick labels and x label over whatever the main panel drew there.
+ins_pad = 0.012
+ins_l = real(word(INSET, 1)); ins_b = real(word(INSET, 2))
+ins_r = ins_l + real(word(INSET, 3)); ins_t = ins_b + real(word(INSET, 4))
+ins_l = (ins_l > main_l + ins_pad) ? ins_l : main_l + ins_pad
+ins_r = (ins_r < main_r - ins_pad) ? ins_r : main_r - ins_pad
+ins_b = (ins_b > main_b + ins_pad) ? ins_b : main_b + ins_pad
+ins_t = (ins_t < main_t - ins_pad) ? ins_t : main_t - ins_pad
+set object 1 rectangle from screen ins_l, screen ins_b to screen ins_r, screen ins_t behind \
+    fc rgb "white" fillstyle solid 1.0 border lc rgb "#bbbbbb" lw 0.8
 @MAIN
 unset multiplot

@@ -245,6 +245,12 @@ spt_data *cli_data(const spt_model *m, const cli_opts *o, int *exit_status)
             goto fail;
         }
     }
+    /* the values must make a valid model, as in the file */
+    if (o->nsets > 0 && spt_validate(d)) {
+        *exit_status = cli_error(EXIT_MODEL, "%s: with the --set values: %s", o->model,
+                                 spt_data_error(d));
+        goto fail;
+    }
     return d;
 fail:
     spt_data_free(d);

@@ -182,6 +182,18 @@ double force_scale(const spt_data *d)
     return scale > 0 ? scale : 1.0;
 }
 
+int spt_validate(spt_data *d)
+{
+    if (!d)
+        return SPT_EINVAL;
+    const spt_model *m = d->m;
+    mech_tape_real(m, d->param, d->pr.tape);
+    int status = model_validate_tape(m, d->pr.tape);
+    if (status)
+        return data_fail(d, status, "%s", spt_model_error(m));
+    return SPT_OK;
+}
+
 int spt_residual(spt_data *d, const double *q, double *F)
 {
     if (!d || !q || !F)

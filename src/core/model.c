@@ -577,6 +577,17 @@ int model_nonfinite(const spt_model *cm, const double *tape)
     return SPT_OK;
 }
 
+int model_validate_tape(const spt_model *cm, const double *tape)
+{
+    spt_model *m = (spt_model *)cm; /* only its error record changes */
+    int status = model_nonfinite(m, tape);
+    if (!status)
+        status = check_joints(m, tape);
+    if (!status)
+        status = check_masses(m, tape);
+    return status;
+}
+
 int spt_model_finalize(spt_model *m)
 {
     if (!building(m))
@@ -585,11 +596,7 @@ int spt_model_finalize(spt_model *m)
     if (!tape)
         return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     expr_eval_tape_real(m, m->param_nominal, tape);
-    int status = model_nonfinite(m, tape);
-    if (!status)
-        status = check_joints(m, tape);
-    if (!status)
-        status = check_masses(m, tape);
+    int status = model_validate_tape(m, tape);
     if (!status)
         status = correlation_validate(m);
     free(tape);

@@ -80,6 +80,10 @@ int model_fail(const spt_model *m, int status, int line, int col, const char *fm
  * this evaluation of the tape. */
 int model_nonfinite(const spt_model *m, const double *tape);
 
+/* The finalize checks of values (finite, positive masses and lengths, non-zero axes,
+ * physical inertias) on one evaluation of the tape; the error goes to the model. */
+int model_validate_tape(const spt_model *m, const double *tape);
+
 /* Check that the correlation matrix of the model's own tolerances is valid. */
 int correlation_validate(spt_model *m);
 
