@@ -484,9 +484,10 @@ static int options(sweep *s, const cli_opts *o)
     if ((o->seed || o->threads) && !o->mc)
         return cli_error(EXIT_USAGE, "--seed and --threads go with --mc N");
     if (o->quadrature) {
-        if (cli_count(o->quadrature, "--quadrature", 1, &v) || v > 200)
-            return v > 200 ? cli_error(EXIT_USAGE, "--quadrature: at most 200 nodes")
-                           : EXIT_USAGE;
+        if (cli_count(o->quadrature, "--quadrature", 1, &v))
+            return EXIT_USAGE;
+        if (v > 200)
+            return cli_error(EXIT_USAGE, "--quadrature: at most 200 nodes");
         s->quad = (int)v;
     }
     if ((s->mc || s->quad) && s->ntol == 0)

@@ -108,8 +108,9 @@ static int no_steady_state(spt_data *d, int which, double defect)
 {
     const spt_model *m = d->m;
     return data_fail(d, SPT_ENOSTEADY,
-                     "no steady state: the equations change as joint '%s' turns (by %g); "
-                     "is its axis parallel to gravity?",
+                     "no steady state: the equations change as prescribed joint '%s' "
+                     "moves (by %g); a steady spin needs its axis parallel to gravity, "
+                     "and a slide at constant speed never has one",
                      m->bodies[m->pres_body[which]].joint.name, defect);
 }
 
@@ -157,9 +158,7 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
                 if (status)
                     return status;
             } else if (newton_step_lu(d, d->K, F, dq) != 0) {
-                return data_fail(d, SPT_ENOCONV,
-                                 "Newton: the stiffness matrix is singular at Omega = %g",
-                                 d->param[0]);
+                return data_fail(d, SPT_ENOCONV, "Newton: the stiffness matrix is singular");
             }
         }
         /* Line search: the potential must fall (always, off the definite region, so
@@ -192,7 +191,7 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
         for (int i = 0; i < n; i++)
             q[i] += t * dq[i];
         if (!isfinite(max_abs(q, n)))
-            return data_fail(d, SPT_ENOCONV, "Newton diverged at Omega = %g", d->param[0]);
+            return data_fail(d, SPT_ENOCONV, "Newton diverged");
         if (t * max_abs(dq, n) > o.step_tol * (1 + max_abs(q, n)))
             continue;
 
@@ -214,9 +213,9 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
     d->linearized = 0;
     if (o.stable_branch && d->n_unstable > 0)
         return data_fail(d, SPT_ENOCONV,
-                         "no stable equilibrium reached in %d iterations at Omega = %g",
-                         o.max_iter, d->param[0]);
-    return data_fail(d, SPT_ENOCONV,
-                     "Newton did not converge in %d iterations at Omega = %g (max |F| = %g)",
-                     o.max_iter, d->param[0], max_abs(F, n));
+                         "no stable equilibrium reached in %d iterations (is the spin too "
+                         "fast for the springs and gravity to hold the mechanism?)",
+                         o.max_iter);
+    return data_fail(d, SPT_ENOCONV, "Newton did not converge in %d iterations (max |F| = %g)",
+                     o.max_iter, max_abs(F, n));
 }

@@ -1,5 +1,6 @@
 /* Model building: the expression tape, parameters, bodies, joints, mass elements,
  * tolerances; validation; introspection.  The model is read-only once finalized. */
+#include <ctype.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -73,6 +74,22 @@ static int grow(void **p, int *cap, int count, size_t size)
     *p = np;
     *cap = ncap;
     return 0;
+}
+
+static const char *const reserved[] = {"Omega", "pi",  "sin", "cos",  "tan",
+                                       "sqrt",  "exp", "log", "abs", "atan2"};
+
+int model_valid_name(const char *name)
+{
+    if (!name || !(isalpha((unsigned char)name[0]) || name[0] == '_'))
+        return 0;
+    for (const char *c = name; *c; c++)
+        if (!(isalnum((unsigned char)*c) || *c == '_'))
+            return 0;
+    for (size_t i = 0; i < sizeof reserved / sizeof *reserved; i++)
+        if (strcmp(name, reserved[i]) == 0)
+            return 0;
+    return 1;
 }
 
 static char *copy_string(const char *s)
@@ -167,6 +184,12 @@ spt_expr spt_param(spt_model *m, const char *name, double nominal)
         return -SPT_EINVAL;
     if (spt_param_index(m, name) >= 0)
         return -model_fail(m, SPT_ENAME, 0, 0, "duplicate parameter '%s'", name);
+    /* Omega is made by spt_model_create; every other name must be usable in text */
+    if (m->nparam > 0 && !model_valid_name(name))
+        return -model_fail(m, SPT_ENAME, 0, 0,
+                           "'%s' cannot name a parameter (a letter or _, then letters, "
+                           "digits, _; not Omega, pi or a function)",
+                           name);
     if (!isfinite(nominal))
         return -model_fail(m, SPT_EDOMAIN, 0, 0, "parameter '%s' is not finite", name);
     if (grow((void **)&m->param_names, &m->cap_param, m->nparam, sizeof *m->param_names))

@@ -69,6 +69,10 @@ struct spt_model {
     char err_msg[SPT_MSG_LEN];
 };
 
+/* A parameter name an expression can use: a letter or _, then letters, digits and _,
+ * and not a word of the expression language (Omega, pi, the functions). */
+int model_valid_name(const char *name);
+
 /* Record an error (printf-style message) and return status: `return model_fail(...)`. */
 int model_fail(const spt_model *m, int status, int line, int col, const char *fmt, ...)
 #if defined(__GNUC__)

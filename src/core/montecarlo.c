@@ -79,8 +79,9 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
         o = *opts;
     else
         spt_mc_default_options(&o);
-    if (o.samples < 2)
-        return SPT_EINVAL;
+    if (o.samples < 2 || o.threads < 0)
+        return data_fail((spt_data *)nom, SPT_EINVAL,
+                         "Monte Carlo: need at least 2 samples and threads >= 0");
     const spt_model *m = nom->m;
     int n = nom->n;
     long N = o.samples;

@@ -106,8 +106,8 @@ static int equilibrium_shift(spt_data *d, const double *dF, double *dq)
         if (fabs(d->lambda[j]) <= 1e-12 * lscale || d->lambda[j] == 0)
             return data_fail(d, SPT_ESINGULAR,
                              "the stiffness matrix is singular (mode %d, lambda = %g) where "
-                             "the equilibrium must move: dq* / db is undefined at Omega = %g",
-                             j + 1, d->lambda[j], d->param[0]);
+                             "the equilibrium must move: dq* / db is undefined",
+                             j + 1, d->lambda[j]);
         for (int i = 0; i < n; i++)
             dq[i] -= p[i] * g / d->lambda[j];
     }

@@ -38,6 +38,15 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
 {
     if (!d || ntol < 0 || (ntol > 0 && (!tol || !dlambda)))
         return SPT_EINVAL;
+    /* a correlation matrix: unit diagonal, symmetric, coefficients in [-1, 1] */
+    for (int i = 0; R && i < ntol; i++)
+        for (int k = 0; k < ntol; k++) {
+            double r = R[i + ntol * k];
+            if ((i == k && r != 1) || r != R[k + ntol * i] || !(fabs(r) <= 1))
+                return data_fail((spt_data *)d, SPT_EINVAL,
+                                 "the correlation matrix needs a unit diagonal, symmetry and "
+                                 "coefficients in [-1, 1]");
+        }
     int n = d->n;
     for (int j = 0; j < n; j++) {
         double lam = d->lambda[j];

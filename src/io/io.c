@@ -3,22 +3,12 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "src/core/model_internal.h"
 #include "src/io/io.h"
-
-static const char *const reserved[] = {"Omega", "pi",  "sin", "cos",  "tan",
-                                       "sqrt",  "exp", "log", "abs", "atan2"};
 
 int spt_io_valid_name(const char *name)
 {
-    if (!name || !(isalpha((unsigned char)name[0]) || name[0] == '_'))
-        return 0;
-    for (const char *c = name; *c; c++)
-        if (!(isalnum((unsigned char)*c) || *c == '_'))
-            return 0;
-    for (size_t i = 0; i < sizeof reserved / sizeof *reserved; i++)
-        if (strcmp(name, reserved[i]) == 0)
-            return 0;
-    return 1;
+    return model_valid_name(name);
 }
 
 /* The first name that is neither pi nor a function call: a constant cannot have one.
