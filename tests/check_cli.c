@@ -840,6 +840,32 @@ START_TEST(test_quadrature_robust)
 }
 END_TEST
 
+/* -o through a symbolic link writes its target and keeps the link. */
+START_TEST(test_output_link)
+{
+    char target[256], link[256], args[512], *out;
+    snprintf(target, sizeof target, "%s/target.csv", scratch);
+    snprintf(link, sizeof link, "%s/link.csv", scratch);
+    FILE *f = fopen(target, "w");
+    ck_assert_ptr_nonnull(f);
+    fputs("old\n", f);
+    fclose(f);
+    ck_assert_int_eq(symlink("target.csv", link), 0);
+    snprintf(args, sizeof args, "sweep examples/simple_pendulum.yaml --omega 0:1:1 -o %s", link);
+    ck_assert_int_eq(run(args, &out, NULL), 0);
+    free(out);
+    struct stat st;
+    ck_assert_int_eq(lstat(link, &st), 0);
+    ck_assert(S_ISLNK(st.st_mode));
+    char *text = slurp(target);
+    ck_assert_ptr_nonnull(text);
+    ck_assert(strncmp(text, "Omega,", 6) == 0);
+    free(text);
+    unlink(link);
+    unlink(target);
+}
+END_TEST
+
 Suite *cli_suite(void)
 {
     Suite *s = suite_create("cli");
@@ -867,6 +893,7 @@ Suite *cli_suite(void)
     tcase_add_test(tc, test_critical_branch_lost);
     tcase_add_test(tc, test_p_crossed_from_rest);
     tcase_add_test(tc, test_quadrature_robust);
+    tcase_add_test(tc, test_output_link);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -2,6 +2,8 @@
  * last good equilibrium; a failure at one speed fills that row's status and the sweep
  * goes on.  -o FILE is written to a temporary file beside it and renamed at the end, so
  * FILE is either complete or untouched, also when the sweep is interrupted. */
+/* realpath() is XSI */
+#define _XOPEN_SOURCE 700
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -389,10 +391,41 @@ static FILE *open_temp(const char *path)
     return f;
 }
 
+/* Where -o FILE really goes: through a symbolic link to its target (the link stays), and
+ * straight into anything that is not a regular file (a FIFO, /dev/stdout), which a
+ * rename would replace.  *resolved: malloc'ed path or NULL. */
+static const char *output_target(const char *path, char **resolved, int *direct)
+{
+    struct stat st;
+    *resolved = NULL;
+    *direct = stat(path, &st) == 0 && !S_ISREG(st.st_mode); /* follows links */
+    if (!*direct && lstat(path, &st) == 0 && S_ISLNK(st.st_mode)) {
+        *resolved = realpath(path, NULL);
+        if (!*resolved)
+            return NULL; /* a dangling link */
+        path = *resolved;
+    }
+    return path;
+}
+
 static int run(sweep *s, const cli_opts *o, double a, double step, long count)
 {
     FILE *f = stdout;
+    char *resolved = NULL;
+    int direct = 0;
+    const char *target = NULL;
     if (o->output && strcmp(o->output, "-") != 0) {
+        target = output_target(o->output, &resolved, &direct);
+        if (!target)
+            return cli_error(EXIT_USAGE, "-o %s: a link to nowhere", o->output);
+    }
+    if (target && direct) {
+        f = fopen(target, "w");
+        if (!f) {
+            free(resolved);
+            return cli_error(EXIT_USAGE, "-o %s: cannot write there", o->output);
+        }
+    } else if (target) {
         struct sigaction sa;
         memset(&sa, 0, sizeof sa);
         sa.sa_handler = on_signal;
@@ -400,16 +433,20 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
         sigaction(SIGINT, &sa, NULL);
         sigaction(SIGTERM, &sa, NULL);
         sigaction(SIGHUP, &sa, NULL);
-        f = open_temp(o->output);
-        if (!f)
+        f = open_temp(target);
+        if (!f) {
+            free(resolved);
             return cli_error(EXIT_USAGE, "-o %s: cannot create a file there", o->output);
+        }
     }
     double *good = malloc((size_t)s->n * sizeof *good);
     if (!good) {
         if (f != stdout) {
             fclose(f);
-            unlink(tmp_path);
+            if (!direct)
+                unlink(tmp_path);
         }
+        free(resolved);
         return cli_error(EXIT_NUMERIC, "out of memory");
     }
     int have_good = 0;
@@ -443,14 +480,21 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
             return cli_error(EXIT_USAGE, "cannot write the output");
         return rc;
     }
+    if (direct) { /* a FIFO or a device: no fsync, no rename */
+        int bad = fclose(f) != 0;
+        free(resolved);
+        return bad ? cli_error(EXIT_USAGE, "-o %s: cannot write", o->output) : rc;
+    }
     int bad = fflush(f) != 0 || fsync(fileno(f)) != 0;
     bad = fclose(f) != 0 || bad;
-    if (bad || rename(tmp_path, o->output) != 0) {
+    if (bad || rename(tmp_path, target) != 0) {
         unlink(tmp_path);
         tmp_live = 0;
+        free(resolved);
         return cli_error(EXIT_USAGE, "-o %s: cannot write the file", o->output);
     }
     tmp_live = 0;
+    free(resolved);
     return rc;
 }
 
