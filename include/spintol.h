@@ -334,9 +334,9 @@ int spt_correlation_matrix(const spt_model *m, int ntol, const spt_tolerance *to
  * dlambda: n x ntol (dλ_j/db_i, from spt_sensitivity); R: correlation (NULL:
  * independent).  Outputs (n values each, or NULL): mean and std of ω_j; lambda_std
  * (std of λ_j: finite where dω/db diverges); p_crossed = Φ(-λ_j/σ_λj), the share of
- * parts with λ_j < 0 on d's branch: for d on the branch continued from low speeds
- * (equal to the stable one below the critical speed), the share of parts past their
- * own critical speed for mode j; share (n x ntol, row j, column i:
+ * parts with λ_j < 0 on d's branch: for d on the branch continued from rest (the
+ * stable equilibrium at Ω = 0 followed without escape; the stable one below the
+ * critical speed), the share of parts past their own critical speed for mode j; share (n x ntol, row j, column i:
  * the part of Var ω_j due to tolerance i, summing to 1 over i). */
 int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
                           const double *R, const double *dlambda, double *mean,
@@ -354,7 +354,7 @@ typedef struct {
     int threads;             /* 1; 0 = OpenMP's default */
     /* the branch that tells whether a part is past its own critical speed: free
      * coordinates to continue from without the stable-branch escape, normally the
-     * branch continued from low speeds (NULL: the nominal q*) */
+     * branch continued from rest (NULL: the nominal q*) */
     const double *branch_q;
     /* called now and then from the calling thread with the samples done (NULL: none) */
     void (*progress)(void *ctx, long done, long total);
@@ -417,8 +417,9 @@ void spt_critical_default_options(spt_critical_options *o);
  * bracketed on a sweep, then found by Newton on Ω with dλ/dΩ from the AD sensitivity,
  * and gets std from dΩ_c/db = -(∂g/∂b)/(∂g/∂Ω) (implicit function theorem).
  * Results sorted by speed into out (at most max_out, *nout the number found, which may
- * exceed max_out).  Uses and overwrites d's parameters (Omega) and q.
- * Returns SPT_OK or the first solver failure (message in d). */
+ * exceed max_out); std is NaN where it is not defined (a repeated eigenvalue).  Uses
+ * and overwrites d's parameters (Omega) and q.  Returns SPT_OK, or the failure that
+ * ended a branch's search early (message in d): the events below it are still in out. */
 int spt_critical_speeds(spt_data *d, double a, double b, int norder, const double *orders,
                         int ntol, const spt_tolerance *tol, const spt_critical_options *opts,
                         spt_critical *out, int max_out, int *nout);

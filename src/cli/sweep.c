@@ -46,7 +46,9 @@ static const char help[] =
     "                    critical value (about 10 K solves), exact across a critical\n"
     "                    speed.  Empty cells and status 'quadrature not converged' where\n"
     "                    several tolerances meet a critical speed and it has not converged\n"
-    "  -o, --output FILE write the CSV to FILE (atomically: complete or not at all)\n"
+    "  -o, --output FILE write the CSV to FILE (atomically: complete or not at all;\n"
+    "                    through a symbolic link to its target; straight into a FIFO\n"
+    "                    or device)\n"
     "  -h, --help        this text\n"
     "\n"
     "exit status: 0 ok, 1 usage or output error, 2 model error, 3 if any speed failed\n";
