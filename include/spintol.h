@@ -382,8 +382,9 @@ int spt_monte_carlo(const spt_data *nominal, int ntol, const spt_tolerance *tol,
  * (about 10·nodes solves, plus a few to locate b_c).  With
  * several tolerances and a cusp, the rule is also run with 2·nodes - 1 nodes: if the
  * two disagree (relative 1e-6 in a std), *converged = 0 and the values must not be
- * used.  *solves: the number of equilibrium solves it took.  A failure's message is in
- * spt_data_error(nominal). */
+ * used.  *solves: the number of equilibrium solves it took.  SPT_EINVAL when the tensor
+ * product would take more than 10^6 solves (then Monte Carlo is cheaper).  A failure's
+ * message is in spt_data_error(nominal). */
 int spt_quadrature(const spt_data *nominal, int ntol, const spt_tolerance *tol,
                    const double *R, int nodes, double *mean, double *std, int *converged,
                    long *solves);

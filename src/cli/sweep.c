@@ -536,6 +536,10 @@ static int options(sweep *s, const cli_opts *o)
             return cli_error(EXIT_USAGE, "--quadrature: at most 200 nodes");
         s->quad = (int)v;
     }
+    if (s->quad && s->ntol > 1 && pow(2.0 * s->quad - 1, s->ntol) > 1e6)
+        return cli_error(EXIT_USAGE, "--quadrature %d with %d tolerances: up to %.3g solves "
+                         "per speed; use fewer nodes, fewer tolerances or --mc",
+                         s->quad, s->ntol, pow(2.0 * s->quad - 1, s->ntol));
     if ((s->mc || s->quad) && s->ntol == 0)
         return cli_error(EXIT_USAGE, "--mc and --quadrature need tolerances (--tol P=T or "
                          "the model's tolerances:)");

@@ -15,6 +15,7 @@
 #include "src/core/sampling.h"
 
 #define Z_MAX 9.0
+#define QUAD_MAX_SOLVES 1e6 /* per call: beyond, Monte Carlo is the cheaper reference */
 
 /* Gauss rule of K nodes by Golub-Welsch: hermite for the standard normal density
  * (weights sum to 1), else Legendre on [-1, 1] (weights sum to 2). */
@@ -317,8 +318,17 @@ int spt_quadrature(const spt_data *nom, int ntol, const spt_tolerance *tol, cons
         if (solves)
             *solves = 0;
     } else if (!status) {
-        status = quadrature_run(nom, na, act, R ? Ra : NULL, nodes, mean, std, converged,
-                                solves);
+        /* the tensor product grows as nodes^ntol (and (2 nodes - 1)^ntol to check it) */
+        double count = pow(2.0 * nodes - 1, na);
+        if (na > 1 && count > QUAD_MAX_SOLVES)
+            status = data_fail((spt_data *)nom, SPT_EINVAL,
+                               "quadrature: %d tolerances with %d nodes would need up to %.3g "
+                               "solves per speed (more than %g); use fewer nodes or Monte "
+                               "Carlo",
+                               na, nodes, count, (double)QUAD_MAX_SOLVES);
+        else
+            status = quadrature_run(nom, na, act, R ? Ra : NULL, nodes, mean, std, converged,
+                                    solves);
     }
     free(act);
     free(Ra);
