@@ -136,7 +136,7 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
     if (!isfinite(max_abs(F, n)) || !isfinite(max_abs(d->K, n * n)))
         return data_fail(d, SPT_EDOMAIN, "the residual is not finite at the starting point");
     /* forces grow with the configuration (F ~ K̂ q): far out, round-off does too */
-    double scale = force_scale(d) * (1 + max_abs(q, n));
+    double scale0 = force_scale(d), scale = scale0 * (1 + max_abs(q, n));
     int which;
     double defect = o.check_steady ? eval_steady_defect(d, q, &which) : 0;
     if (defect > o.steady_tol * scale)
@@ -186,8 +186,14 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
                 break;
             }
         }
-        if (!accepted)
-            t = fnorm == 0 ? 1 : 0x1p-60;
+        if (!accepted) {
+            /* no descent: fine at round-off level (take the step), a failure otherwise */
+            if (max_abs(dq, n) > 1e3 * o.step_tol * (1 + max_abs(q, n)) && fnorm != 0)
+                return data_fail(d, SPT_ENOCONV,
+                                 "Newton: the line search found no descent (max |F| = %g)",
+                                 max_abs(F, n));
+            t = 1;
+        }
         for (int i = 0; i < n; i++)
             q[i] += t * dq[i];
         if (!isfinite(max_abs(q, n)))
@@ -202,7 +208,9 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
             return status;
         if (o.stable_branch && d->n_unstable > 0)
             continue; /* a saddle: the next step leaves it along the unstable modes */
-        scale = force_scale(d) * (1 + max_abs(q, n));
+        /* The force scale where the solve started bounds the one here: a mechanism that
+         * ran away (q ~ 1e12 m, M̂ ~ q²) would otherwise accept any residual. */
+        scale = fmin(force_scale(d), 1e3 * scale0);
         if (max_abs(F, n) > o.residual_tol * scale)
             continue;
         defect = o.check_steady ? eval_steady_defect(d, q, &which) : 0;
