@@ -348,6 +348,42 @@ START_TEST(quadrature_reports_no_convergence)
 }
 END_TEST
 
+/* Every statistics call rejects a tolerance on a parameter that does not exist, a
+ * negative tolerance and a matrix that is no correlation matrix. */
+START_TEST(statistics_bad_arguments)
+{
+    spt_model *m = paper_pendulum(1);
+    spt_data *d = spt_data_create(m);
+    spt_set_omega(d, 2);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    spt_tolerance bad[3] = {{.param = 100, .tol = 0.03, .relative = 1},
+                            {.param = spt_param_index(m, "L"), .tol = -0.1},
+                            {.param = spt_param_index(m, "L"), .tol = 0.1, .dist = 7}};
+    double mean, std, R4 = 4, dl = 1;
+    spt_mc_options o;
+    spt_mc_default_options(&o);
+    o.samples = 10;
+    for (int k = 0; k < 3; k++) {
+        ck_assert_int_eq(spt_monte_carlo(d, 1, &bad[k], NULL, &o, &mean, &std, NULL, NULL, NULL),
+                         SPT_EINVAL);
+        ck_assert_int_eq(spt_quadrature(d, 1, &bad[k], NULL, 4, &mean, &std, NULL, NULL),
+                         SPT_EINVAL);
+        ck_assert_int_eq(spt_first_order_stats(d, 1, &bad[k], NULL, &dl, &mean, &std, NULL,
+                                               NULL, NULL),
+                         SPT_EINVAL);
+        ck_assert(strlen(spt_data_error(d)) > 0);
+    }
+    spt_tolerance good = tol_L(m, 0.03);
+    ck_assert_int_eq(spt_monte_carlo(d, 1, &good, &R4, &o, &mean, &std, NULL, NULL, NULL),
+                     SPT_EINVAL);
+    o.threads = -3;
+    ck_assert_int_eq(spt_monte_carlo(d, 1, &good, NULL, &o, &mean, &std, NULL, NULL, NULL),
+                     SPT_EINVAL);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
 Suite *statistics_suite(void)
 {
     Suite *s = suite_create("statistics");
@@ -362,6 +398,7 @@ Suite *statistics_suite(void)
     tcase_add_test(tc, shares_and_correlation);
     tcase_add_test(tc, correlation_not_psd);
     tcase_add_test(tc, quadrature_reports_no_convergence);
+    tcase_add_test(tc, statistics_bad_arguments);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "src/core/data_internal.h"
+#include "src/core/sampling.h"
 
 void spt_critical_default_options(spt_critical_options *o)
 {
@@ -194,10 +194,17 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
                         spt_critical *out, int max_out, int *nout)
 {
     if (!d || !nout || !(a < b) || !isfinite(a) || !isfinite(b) || norder < 0 ||
-        (norder > 0 && !orders) || ntol < 0 || (ntol > 0 && !tol) || max_out < 0 ||
-        (max_out > 0 && !out))
-        return d ? data_fail(d, SPT_EINVAL, "critical speeds: bad arguments (need a < b)")
+        (norder > 0 && !orders) || max_out < 0 || (max_out > 0 && !out) ||
+        (opts && (opts->steps < 1 || opts->max_iter < 1 || !(opts->speed_tol > 0))))
+        return d ? data_fail(d, SPT_EINVAL, "critical speeds: bad arguments (need a < b, "
+                                            "steps and max_iter >= 1, speed_tol > 0)")
                  : SPT_EINVAL;
+    for (int k = 0; k < norder; k++)
+        if (!(orders[k] > 0) || !isfinite(orders[k]))
+            return data_fail(d, SPT_EINVAL, "critical speeds: engine orders must be > 0");
+    int status = statistics_check(d, ntol, tol, NULL);
+    if (status)
+        return status;
     spt_critical_options defaults;
     spt_critical_default_options(&defaults);
     search s = {.d = d, .opts = opts ? opts : &defaults, .ntol = ntol, .tol = tol,
@@ -208,7 +215,6 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
     s.dlam = malloc((size_t)n * cols * sizeof *s.dlam);
     s.q_lo = malloc(5 * (size_t)n * sizeof *s.q_lo);
     s.params = malloc(cols * sizeof *s.params);
-    int status = SPT_OK;
     if (!s.dlam || !s.q_lo || !s.params) {
         status = data_fail(d, SPT_ENOMEM, "out of memory");
         goto done;

@@ -281,6 +281,8 @@ int spt_expr_value(const spt_model *m, spt_expr e, double omega, double *value)
 
 void spt_joint_init(spt_joint *j)
 {
+    if (!j)
+        return;
     memset(j, 0, sizeof *j);
     j->type = SPT_REVOLUTE;
     j->parent = SPT_GROUND;

@@ -72,8 +72,11 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
                     const spt_mc_options *opts, double *mean, double *std, double *se_std,
                     double *crossed, long *failed)
 {
-    if (!nom || ntol < 0 || (ntol > 0 && !tol))
+    if (!nom)
         return SPT_EINVAL;
+    int status = statistics_check(nom, ntol, tol, R);
+    if (status)
+        return status;
     spt_mc_options o;
     if (opts)
         o = *opts;
@@ -89,7 +92,6 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
     double *w = malloc((size_t)N * n * sizeof *w);
     unsigned char *cross = malloc((size_t)N * n);
     int *stat = malloc((size_t)N * sizeof *stat);
-    int status = SPT_OK;
     if (!F || !w || !cross || !stat) {
         status = SPT_ENOMEM;
         goto done;

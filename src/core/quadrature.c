@@ -298,12 +298,15 @@ int spt_quadrature(const spt_data *nom, int ntol, const spt_tolerance *tol, cons
 {
     if (!nom || ntol < 1 || !tol || nodes < 1 || nodes > 200 || !mean || !std)
         return SPT_EINVAL;
+    int status = statistics_check(nom, ntol, tol, R);
+    if (status)
+        return status;
     /* A zero tolerance is no variable: leave it out, or one exact parameter would
      * cost a dimension of the tensor product and the split rule. */
     spt_tolerance *act = malloc((size_t)ntol * sizeof *act);
     double *Ra = malloc((size_t)ntol * ntol * sizeof *Ra);
     int *keep = malloc((size_t)ntol * sizeof *keep), na = 0;
-    int status = act && Ra && keep ? SPT_OK : SPT_ENOMEM;
+    status = act && Ra && keep ? SPT_OK : SPT_ENOMEM;
     for (int i = 0; i < ntol && !status; i++)
         if (spt_tolerance_sigma(nom, &tol[i]) > 0)
             keep[na] = i, act[na++] = tol[i];

@@ -51,6 +51,34 @@ int correlation_validate(spt_model *m)
     return status;
 }
 
+int statistics_check(const spt_data *cd, int ntol, const spt_tolerance *tol, const double *R)
+{
+    spt_data *d = (spt_data *)cd; /* only its error record */
+    if (ntol < 0 || (ntol > 0 && !tol))
+        return data_fail(d, SPT_EINVAL, "tolerances: bad count or NULL");
+    for (int i = 0; i < ntol; i++) {
+        const spt_tolerance *t = &tol[i];
+        if (t->param < 0 || t->param >= d->m->nparam)
+            return data_fail(d, SPT_EINVAL, "tolerance %d: parameter index %d out of range", i,
+                             t->param);
+        if (!(t->tol >= 0) || !isfinite(t->tol) ||
+            (t->dist != SPT_DIST_NORMAL && t->dist != SPT_DIST_UNIFORM))
+            return data_fail(d, SPT_EINVAL,
+                             "tolerance on '%s': tol must be finite and >= 0, dist normal or "
+                             "uniform",
+                             d->m->param_names[t->param]);
+    }
+    for (int i = 0; R && i < ntol; i++)
+        for (int k = 0; k < ntol; k++) {
+            double r = R[i + ntol * k];
+            if ((i == k && r != 1) || r != R[k + ntol * i] || !(fabs(r) <= 1))
+                return data_fail(d, SPT_EINVAL,
+                                 "the correlation matrix needs a unit diagonal, symmetry and "
+                                 "coefficients in [-1, 1]");
+        }
+    return SPT_OK;
+}
+
 int sampling_factor(int ntol, const double *R, double *F)
 {
     for (int j = 0; j < ntol; j++)

@@ -8,6 +8,11 @@
 
 #include "src/core/data_internal.h"
 
+/* Arguments every statistics call shares: tolerances on existing parameters with a
+ * finite tol >= 0 and a known distribution, and (R not NULL) a correlation matrix with
+ * a unit diagonal, symmetric, coefficients in [-1, 1].  SPT_EINVAL with a message in d. */
+int statistics_check(const spt_data *d, int ntol, const spt_tolerance *tol, const double *R);
+
 /* F with F Fᵀ = R (R NULL: identity), ntol x ntol, from R's eigen-decomposition so a
  * semi-definite R works.  SPT_EMODEL if R is not positive semi-definite. */
 int sampling_factor(int ntol, const double *R, double *F);

@@ -140,7 +140,7 @@ static int same_cluster(const spt_data *d, int a, int b)
 
 int spt_mode_repeated(const spt_data *d, int j)
 {
-    if (!d || j < 1 || j > d->n)
+    if (!d || j < 1 || j > d->n || !d->linearized)
         return 0;
     j--;
     return (j > 0 && same_cluster(d, j - 1, j)) || (j + 1 < d->n && same_cluster(d, j, j + 1));

@@ -36,17 +36,11 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
                           const double *R, const double *dlambda, double *mean, double *std,
                           double *lambda_std, double *p_crossed, double *share)
 {
-    if (!d || ntol < 0 || (ntol > 0 && (!tol || !dlambda)))
+    if (!d || (ntol > 0 && !dlambda))
         return SPT_EINVAL;
-    /* a correlation matrix: unit diagonal, symmetric, coefficients in [-1, 1] */
-    for (int i = 0; R && i < ntol; i++)
-        for (int k = 0; k < ntol; k++) {
-            double r = R[i + ntol * k];
-            if ((i == k && r != 1) || r != R[k + ntol * i] || !(fabs(r) <= 1))
-                return data_fail((spt_data *)d, SPT_EINVAL,
-                                 "the correlation matrix needs a unit diagonal, symmetry and "
-                                 "coefficients in [-1, 1]");
-        }
+    int status = statistics_check(d, ntol, tol, R);
+    if (status)
+        return status;
     int n = d->n;
     for (int j = 0; j < n; j++) {
         double lam = d->lambda[j];
@@ -72,8 +66,11 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
 int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
                     const double *domega, double *mean, double *std)
 {
-    if (!d || ntol < 0 || (ntol > 0 && (!tol || !domega)) || !mean || !std)
+    if (!d || (ntol > 0 && !domega) || !mean || !std)
         return SPT_EINVAL;
+    int status = statistics_check(d, ntol, tol, NULL);
+    if (status)
+        return status;
     int n = d->n;
     for (int j = 0; j < n; j++) {
         mean[j] = d->omega[j];
