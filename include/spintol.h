@@ -321,7 +321,11 @@ int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
                     const double *domega, double *mean, double *std);
 
 /* Correlated tolerances: a coefficient between two parameters' tolerances (a model
- * file's `correlation:`); before finalize, which checks that the matrix over the
+ * file's `correlation:`).  It is the correlation of their normal scores (a Gaussian
+ * copula, which is what Monte Carlo and the quadrature sample): for two normal
+ * tolerances the parameters' own correlation; with a uniform one, first order uses the
+ * parameters' correlation it implies (ρ√(3/π), or (6/π)asin(ρ/2) for two uniforms).
+ * Before finalize, which checks that the matrix over the
  * model's tolerances is positive semi-definite (SPT_EMODEL, with the location set by
  * spt_set_location before the first spt_add_correlation). */
 int spt_add_correlation(spt_model *m, int param_a, int param_b, double rho);

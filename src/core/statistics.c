@@ -13,6 +13,20 @@ double spt_tolerance_sigma(const spt_data *d, const spt_tolerance *t)
     return t->dist == SPT_DIST_UNIFORM ? T / sqrt(3.0) : T / 3.0;
 }
 
+/* The correlation of two parameters whose normal scores have correlation rho (the
+ * meaning of `correlation:`, the Gaussian copula Monte Carlo and quadrature sample):
+ * the same for two normals, ρ√(3/π) for a normal and a uniform, (6/π) asin(ρ/2) for two
+ * uniforms. */
+static double parameter_correlation(double rho, spt_dist a, spt_dist b)
+{
+    const double pi = 3.14159265358979323846;
+    if (a == SPT_DIST_NORMAL && b == SPT_DIST_NORMAL)
+        return rho;
+    if (a == SPT_DIST_UNIFORM && b == SPT_DIST_UNIFORM)
+        return rho == 1 || rho == -1 ? rho : 6 / pi * asin(rho / 2);
+    return rho * sqrt(3 / pi);
+}
+
 /* xᵀ R x for x_i = g_i σ_i, and the contribution of each i (Euler allocation). */
 static double quadratic(const spt_data *d, int ntol, const spt_tolerance *tol, const double *R,
                         const double *g, size_t stride, double *part)
@@ -21,7 +35,9 @@ static double quadratic(const spt_data *d, int ntol, const spt_tolerance *tol, c
     for (int i = 0; i < ntol; i++) {
         double xi = g[stride * i] * spt_tolerance_sigma(d, &tol[i]), pi = 0;
         for (int k = 0; k < ntol; k++) {
-            double rho = R ? R[i + ntol * k] : i == k;
+            double rho = i == k ? 1
+                         : R   ? parameter_correlation(R[i + ntol * k], tol[i].dist, tol[k].dist)
+                               : 0;
             if (rho != 0)
                 pi += rho * xi * g[stride * k] * spt_tolerance_sigma(d, &tol[k]);
         }
