@@ -384,6 +384,38 @@ START_TEST(statistics_bad_arguments)
 }
 END_TEST
 
+/* A uniform tolerance: Gauss-Legendre in the uniform variable converges as fast as
+ * Gauss-Hermite does for a normal one.  Exact moments by Simpson over L in [L0 - T,
+ * L0 + T] (smooth at Ω = 2). */
+START_TEST(quadrature_uniform)
+{
+    spt_model *m = paper_pendulum(1);
+    spt_data *d = spt_data_create(m);
+    spt_tolerance t = {.param = spt_param_index(m, "L"), .tol = 0.03, .relative = 1,
+                       .dist = SPT_DIST_UNIFORM};
+    const int N = 20000;
+    double s1 = 0, s2 = 0, h = 0.06 / N;
+    for (int pass = 0; pass < 2; pass++)
+        for (int i = 0; i <= N; i++) {
+            double w = omega_exact(0.97 + i * h, 2.0), c = (i == 0 || i == N) ? 1 : i % 2 ? 4 : 2;
+            if (pass == 0)
+                s1 += c * w * h / 3 / 0.06;
+            else
+                s2 += c * (w - s1) * (w - s1) * h / 3 / 0.06;
+        }
+    spt_set_omega(d, 2.0);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    double mean, std;
+    int conv = 0;
+    ck_assert_int_eq(spt_quadrature(d, 1, &t, NULL, 6, &mean, &std, &conv, NULL), SPT_OK);
+    ck_assert_int_eq(conv, 1);
+    assert_rel(mean, s1, 1e-12, "uniform quad mean", 2.0);
+    assert_rel(std, sqrt(s2), 1e-9, "uniform quad std", 2.0);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
 Suite *statistics_suite(void)
 {
     Suite *s = suite_create("statistics");
@@ -399,6 +431,7 @@ Suite *statistics_suite(void)
     tcase_add_test(tc, correlation_not_psd);
     tcase_add_test(tc, quadrature_reports_no_convergence);
     tcase_add_test(tc, statistics_bad_arguments);
+    tcase_add_test(tc, quadrature_uniform);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -45,6 +45,7 @@ typedef struct {
     const double *F;   /* correlation factor */
     double *z;         /* ntol scratch */
     double *dl;        /* n scratch */
+    int independent;   /* no correlation: z = ξ, each variable its own rule */
     long solves;
     spt_solve_options stable, plain;
 } quad;
@@ -81,21 +82,46 @@ static void moments(int n, long count, const double *val, const double *wt, doub
 }
 
 /* Tensor-product Gauss-Hermite with K nodes per variable. */
-static int hermite(quad *Q, int K, double *mean, double *std)
+/* Φ⁻¹(p) by bisection to round-off (a few dozen erfc per node, not per sample). */
+static double phi_inverse(double p)
+{
+    double lo = -40, hi = 40;
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * (1 + fabs(lo)); it++) {
+        double mid = 0.5 * (lo + hi);
+        if (sampling_phi(mid) < p)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* Tensor-product Gauss rule with K nodes per variable: Gauss-Hermite in the normal score
+ * z, except for an independent uniform tolerance, whose response is smooth in the
+ * uniform variable u = 2Φ(z) - 1 but not in z (Φ flattens the tails): Gauss-Legendre in
+ * u there, z = Φ⁻¹((u + 1)/2). */
+static int tensor_rule(quad *Q, int K, double *mean, double *std)
 {
     int ntol = Q->ntol, n = Q->d->n, status;
     long count = 1;
     for (int i = 0; i < ntol; i++)
         count *= K;
-    double *x = malloc(2 * (size_t)K * sizeof *x), *val = malloc((size_t)count * n * sizeof *val);
+    double *x = malloc(4 * (size_t)K * sizeof *x), *val = malloc((size_t)count * n * sizeof *val);
     double *wt = malloc((size_t)count * sizeof *wt), *xi = malloc(((size_t)ntol + 1) * sizeof *xi);
     int *idx = calloc((size_t)ntol + 1, sizeof *idx);
     status = x && val && wt && xi && idx ? gauss_rule(1, K, x, x + K) : SPT_ENOMEM;
+    /* x[2K..3K): the Legendre nodes as normal scores, x[3K..4K): their weights (sum 1) */
+    if (!status && !(status = gauss_rule(0, K, x + 2 * K, x + 3 * K)))
+        for (int k = 0; k < K; k++) {
+            x[2 * K + k] = phi_inverse(0.5 * (x[2 * K + k] + 1));
+            x[3 * K + k] *= 0.5;
+        }
     for (long c = 0; c < count && !status; c++) {
         double weight = 1;
         for (int i = 0; i < ntol; i++) {
-            xi[i] = x[idx[i]];
-            weight *= x[K + idx[i]];
+            int legendre = Q->independent && Q->tol[i].dist == SPT_DIST_UNIFORM;
+            xi[i] = x[(legendre ? 2 * K : 0) + idx[i]];
+            weight *= x[(legendre ? 3 * K : K) + idx[i]];
         }
         if (!(status = solve_at(Q, xi, &Q->stable))) {
             memcpy(&val[(size_t)n * c], Q->d->omega, (size_t)n * sizeof *val);
@@ -223,7 +249,10 @@ static int quadrature_run(const spt_data *nom, int ntol, const spt_tolerance *to
                           int *converged, long *solves)
 {
     int n = nom->n;
-    quad Q = {.nom = nom, .ntol = ntol, .tol = tol};
+    int independent = 1;
+    for (int i = 0; R && i < ntol * ntol; i++)
+        independent &= R[i] == (i % (ntol + 1) == 0);
+    quad Q = {.nom = nom, .ntol = ntol, .tol = tol, .independent = independent};
     spt_solve_default_options(&Q.stable);
     Q.stable.check_steady = Q.stable.gyro = 0;
     Q.plain = Q.stable;
@@ -270,10 +299,10 @@ static int quadrature_run(const spt_data *nom, int ntol, const spt_tolerance *to
     if (found == 0 && fabs(zc) < Z_MAX) {
         status = split(&Q, nodes, zc, mean, std);
     } else {
-        status = hermite(&Q, nodes, mean, std);
+        status = tensor_rule(&Q, nodes, mean, std);
         if (!status && cusp >= 0) {
             /* a cusp the rule cannot absorb: trust it only if it has converged */
-            if (!(status = hermite(&Q, 2 * nodes - 1, m2, s2)))
+            if (!(status = tensor_rule(&Q, 2 * nodes - 1, m2, s2)))
                 for (int j = 0; j < n; j++)
                     if (fabs(s2[j] - std[j]) > 1e-6 * fmax(fabs(s2[j]), 1e-300) ||
                         fabs(m2[j] - mean[j]) > 1e-6 * fmax(fabs(m2[j]), 1e-300))
