@@ -435,6 +435,10 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
         sigaction(SIGINT, &sa, NULL);
         sigaction(SIGTERM, &sa, NULL);
         sigaction(SIGHUP, &sa, NULL);
+        sigaction(SIGQUIT, &sa, NULL);
+        sigaction(SIGPIPE, &sa, NULL);
+        sigaction(SIGXCPU, &sa, NULL);
+        sigaction(SIGXFSZ, &sa, NULL);
         f = open_temp(target);
         if (!f) {
             free(resolved);
