@@ -7,17 +7,10 @@
 
 #include "spintol.h"
 #include "suites.h"
+#include "testutil.h"
 #include "paper_models.h"
 
 #define G 9.80665
-
-static void assert_rel(double got, double want, double rel, const char *what, double at)
-{
-    double err = fabs(got - want), scale = fabs(want);
-    ck_assert_msg(isfinite(got) && err <= rel * (scale > 0 ? scale : 1),
-                  "%s at Omega = %g: got %.17g, want %.17g (rel err %.3g > %.1g)", what, at,
-                  got, want, err / (scale > 0 ? scale : 1), rel);
-}
 
 START_TEST(simple_closed_form)
 {
@@ -42,17 +35,17 @@ START_TEST(simple_closed_form)
             w = W * sqrt(1 - c * c);
             dwdL = W * c * c / (L * sqrt(1 - c * c));
             /* dθ* / dL from cos θ = 3g/(2LΩ²): dθ/dL = c / (L sin θ) */
-            assert_rel(dq, c / (L * sin(theta)), 1e-12, "dtheta/dL", W);
+            ck_assert_rel_at(dq, c / (L * sin(theta)), 1e-12, "dtheta/dL", W);
         }
         ck_assert_int_eq(spt_n_unstable(d), 0);
         /* the stable branch: never the straight-down θ = 0 above Ω_c; θ > 0 chosen */
         if (theta == 0)
             ck_assert_msg(fabs(spt_q(d)[0]) < 1e-12, "theta = %g", spt_q(d)[0]);
         else
-            assert_rel(spt_q(d)[0], theta, 1e-12, "theta*", W);
-        assert_rel(spt_omega_n(d)[0], w, 1e-12, "omega", W);
-        assert_rel(spt_lambda(d)[0], w * w, 1e-12, "lambda", W);
-        assert_rel(dw, dwdL, 1e-11, "domega/dL", W);
+            ck_assert_rel_at(spt_q(d)[0], theta, 1e-12, "theta*", W);
+        ck_assert_rel_at(spt_omega_n(d)[0], w, 1e-12, "omega", W);
+        ck_assert_rel_at(spt_lambda(d)[0], w * w, 1e-12, "lambda", W);
+        ck_assert_rel_at(dw, dwdL, 1e-11, "domega/dL", W);
         ck_assert(spt_gyro_norm(d) < 1e-12); /* planar pendulum: Ĉ = 0 */
     }
     spt_data_free(d);
@@ -90,7 +83,7 @@ START_TEST(double_below_critical)
         spt_set_omega(d, W);
         ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
         for (int j = 0; j < 2; j++)
-            assert_rel(spt_omega_n(d)[j], sqrt(mu[j] - W * W), 1e-12, "omega_j", W);
+            ck_assert_rel_at(spt_omega_n(d)[j], sqrt(mu[j] - W * W), 1e-12, "omega_j", W);
     }
     /* above: both angles leave 0 and grow toward π/2, the first more */
     spt_set_omega(d, 6);
@@ -125,8 +118,8 @@ START_TEST(critical_speeds)
     ck_assert_int_eq(nc, 1);
     ck_assert_int_eq(c[0].kind, SPT_CRIT_INSTABILITY);
     ck_assert(fabs(c[0].omega - 3.8354) < 1e-4);
-    assert_rel(c[0].omega, sqrt(1.5 * G), 1e-10, "Omega_c", 0);
-    assert_rel(c[0].std, sqrt(1.5 * G) / 2 * 0.01, 1e-8, "std Omega_c", 0);
+    ck_assert_rel_at(c[0].omega, sqrt(1.5 * G), 1e-10, "Omega_c", 0);
+    ck_assert_rel_at(c[0].std, sqrt(1.5 * G) / 2 * 0.01, 1e-8, "std Omega_c", 0);
     spt_data_free(d);
     spt_model_free(m);
 
@@ -142,8 +135,8 @@ START_TEST(critical_speeds)
     ck_assert_ptr_nonnull(res);
     ck_assert(fabs(inst->omega - 2.6797) < 1e-4);
     ck_assert(fabs(res->omega - 1.8948) < 1e-4);
-    assert_rel(inst->omega, sqrt(mu1), 1e-10, "Omega_c", 0);
-    assert_rel(res->omega, sqrt(mu1 / 2), 1e-10, "resonance", 0);
+    ck_assert_rel_at(inst->omega, sqrt(mu1), 1e-10, "Omega_c", 0);
+    ck_assert_rel_at(res->omega, sqrt(mu1 / 2), 1e-10, "resonance", 0);
     ck_assert(res->omega < inst->omega); /* sorted by speed */
     spt_data_free(d);
     spt_model_free(m);

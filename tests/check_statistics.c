@@ -8,17 +8,10 @@
 
 #include "paper_models.h"
 #include "suites.h"
+#include "testutil.h"
 
 #define G 9.80665
 #define PI 3.14159265358979323846
-
-static void assert_rel(double got, double want, double rel, const char *what, double at)
-{
-    double err = fabs(got - want), scale = fabs(want) > 0 ? fabs(want) : 1;
-    ck_assert_msg(isfinite(got) && err <= rel * scale,
-                  "%s at Omega = %g: got %.15g, want %.15g (rel err %.3g > %.1g)", what, at,
-                  got, want, err / scale, rel);
-}
 
 /* the closed form (DESIGN Sec. 7) */
 static double omega_exact(double L, double W)
@@ -102,8 +95,8 @@ START_TEST(quadrature_smooth)
         ck_assert_int_eq(spt_quadrature(d, 1, &t, NULL, 12, &qm, &qs, &conv, &solves), SPT_OK);
         ck_assert_int_eq(conv, 1);
         ck_assert_int_eq(solves, 12); /* smooth: plain Gauss-Hermite, one solve a node */
-        assert_rel(qm, mu, 1e-10, "quad mean", W);
-        assert_rel(qs, sd, 1e-10, "quad std", W);
+        ck_assert_rel_at(qm, mu, 1e-10, "quad mean", W);
+        ck_assert_rel_at(qs, sd, 1e-10, "quad std", W);
     }
     spt_data_free(d);
     spt_model_free(m);
@@ -125,8 +118,8 @@ START_TEST(quadrature_across_critical)
         ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
         ck_assert_int_eq(spt_quadrature(d, 1, &t, NULL, 20, &qm, &qs, &conv, NULL), SPT_OK);
         ck_assert_int_eq(conv, 1);
-        assert_rel(qm, mu, 1e-6, "split-rule mean", W);
-        assert_rel(qs, sd, 1e-6, "split-rule std", W);
+        ck_assert_rel_at(qm, mu, 1e-6, "split-rule mean", W);
+        ck_assert_rel_at(qs, sd, 1e-6, "split-rule std", W);
     }
     spt_data_free(d);
     spt_model_free(m);
@@ -244,9 +237,9 @@ START_TEST(first_order_near_critical)
                      SPT_OK);
     /* λ = 3g/(2L) - Ω² is linear in 1/L: σ_λ = 3g/(2L²) σ_L, p = Φ(-λ/σ_λ) */
     double lam = 1.5 * G - (wc - 0.01) * (wc - 0.01), sl = 1.5 * G * 0.01;
-    assert_rel(ls, sl, 1e-12, "lambda_std", wc - 0.01);
-    assert_rel(pc, 0.5 * erfc(lam / sl / sqrt(2.0)), 1e-10, "p_crossed", wc - 0.01);
-    assert_rel(fs, sl / (2 * sqrt(lam)), 1e-12, "std", wc - 0.01);
+    ck_assert_rel_at(ls, sl, 1e-12, "lambda_std", wc - 0.01);
+    ck_assert_rel_at(pc, 0.5 * erfc(lam / sl / sqrt(2.0)), 1e-10, "p_crossed", wc - 0.01);
+    ck_assert_rel_at(fs, sl / (2 * sqrt(lam)), 1e-12, "std", wc - 0.01);
     spt_data_free(d);
     spt_model_free(m);
 }
@@ -268,16 +261,16 @@ START_TEST(shares_and_correlation)
                      SPT_OK);
     for (int j = 0; j < 2; j++) {
         double w = spt_omega_n(d)[j], s1 = dl[j] / (2 * w) * 0.01, s2 = dl[2 + j] / (2 * w) * 0.05 / 3;
-        assert_rel(std[j], sqrt(s1 * s1 + s2 * s2), 1e-9, "std", 3.0);
-        assert_rel(share[j] + share[2 + j] + share[4 + j], 1, 1e-12, "shares", 3.0);
-        assert_rel(share[j], s1 * s1 / (std[j] * std[j]), 1e-9, "share L1", 3.0);
+        ck_assert_rel_at(std[j], sqrt(s1 * s1 + s2 * s2), 1e-9, "std", 3.0);
+        ck_assert_rel_at(share[j] + share[2 + j] + share[4 + j], 1, 1e-12, "shares", 3.0);
+        ck_assert_rel_at(share[j], s1 * s1 / (std[j] * std[j]), 1e-9, "share L1", 3.0);
         ck_assert(fabs(share[4 + j]) < 1e-12); /* equal masses scale out of ω */
         /* fully correlated: σ = |s1 + s2|; anti-correlated: |s1 - s2| */
         for (int sign = -1; sign <= 1; sign += 2) {
             double R[9] = {1, sign, 0, sign, 1, 0, 0, 0, 1}, sc[2];
             ck_assert_int_eq(spt_first_order_stats(d, 3, t, R, dl, NULL, sc, NULL, NULL, NULL),
                              SPT_OK);
-            assert_rel(sc[j], fabs(s1 + sign * s2), 1e-9, "correlated std", 3.0);
+            ck_assert_rel_at(sc[j], fabs(s1 + sign * s2), 1e-9, "correlated std", 3.0);
         }
     }
     spt_data_free(d);
@@ -409,8 +402,8 @@ START_TEST(quadrature_uniform)
     int conv = 0;
     ck_assert_int_eq(spt_quadrature(d, 1, &t, NULL, 6, &mean, &std, &conv, NULL), SPT_OK);
     ck_assert_int_eq(conv, 1);
-    assert_rel(mean, s1, 1e-12, "uniform quad mean", 2.0);
-    assert_rel(std, sqrt(s2), 1e-9, "uniform quad std", 2.0);
+    ck_assert_rel_at(mean, s1, 1e-12, "uniform quad mean", 2.0);
+    ck_assert_rel_at(std, sqrt(s2), 1e-9, "uniform quad std", 2.0);
     spt_data_free(d);
     spt_model_free(m);
 }

@@ -50,4 +50,14 @@ static inline double tu_max_rel_err(const double *got, const double *want, size_
         ck_assert_msg(e_ <= t_, "%s: normwise rel err %.3g > %.3g", (what), e_, t_);       \
     } while (0)
 
+/* Assert got = want to relative tolerance rel (absolute where want = 0) at a speed, for
+ * sweeps: `what` names the quantity, `at` the speed in the message. */
+#define ck_assert_rel_at(got, want, rel, what, at)                                        \
+    do {                                                                                   \
+        double g_ = (got), w_ = (want), r_ = (rel), s_ = fabs(w_) > 0 ? fabs(w_) : 1;      \
+        ck_assert_msg(isfinite(g_) && fabs(g_ - w_) <= r_ * s_,                            \
+                      "%s at Omega = %g: got %.17g, want %.17g (rel err %.3g > %.1g)",     \
+                      (what), (double)(at), g_, w_, fabs(g_ - w_) / s_, r_);               \
+    } while (0)
+
 #endif
