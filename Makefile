@@ -8,7 +8,10 @@ CFLAGS  += -std=c11 $(OPT) $(WARN) -fPIC -fopenmp -Iinclude -I. -D_POSIX_C_SOURC
 LIBS     = -llapacke -llapack -lblas -lyaml -lm -fopenmp
 CHECK_LIBS := $(shell pkg-config --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lpthread -lm)
 
-LIB_SRC  = $(wildcard src/core/*.c) $(wildcard src/io/*.c)
+# The library's stages, bottom up (docs/architecture.md); make check-layout keeps the
+# include rules between them.
+STAGES   = base model mech solve stats io
+LIB_SRC  = $(foreach s,$(STAGES),$(wildcard src/$(s)/*.c))
 CLI_SRC  = $(wildcard src/cli/*.c)
 TEST_SRC = $(wildcard tests/*.c)
 EX_SRC   = $(wildcard examples/*.c)
@@ -19,7 +22,7 @@ CLI_OBJ  = $(CLI_SRC:%.c=$(BUILD)/%.o)
 TEST_OBJ = $(TEST_SRC:%.c=$(BUILD)/%.o)
 HEADERS  = $(wildcard include/*.h ad/*.h src/*/*.h)
 
-.PHONY: all deps test test-asan examples bench install clean figures
+.PHONY: all deps test test-asan check-layout check-exports examples bench install clean figures
 all: $(BUILD)/libspintol.a $(BUILD)/libspintol.so $(BUILD)/spintol
 
 # Debian packages the build, the tests and the figures need (run as root, or with sudo).
@@ -54,6 +57,12 @@ test: $(BUILD)/check_spintol $(BUILD)/spintol
 test-asan:
 	$(MAKE) BUILD=build/asan OPT="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
 	LDFLAGS="-fsanitize=address,undefined" test
+
+# The include rules between the stages, and the symbols the libraries define.
+check-layout:
+	tests/layout/check-layout.sh
+check-exports: $(BUILD)/libspintol.a $(BUILD)/libspintol.so
+	tests/layout/check-exports.sh $(BUILD)
 
 examples: $(EX_SRC:examples/%.c=$(BUILD)/examples/%)
 $(BUILD)/examples/%: examples/%.c $(BUILD)/libspintol.a $(HEADERS)

@@ -19,7 +19,7 @@
 #include <time.h>
 
 #include "spintol.h"
-#include "src/core/data_internal.h"
+#include "src/solve/data.h"
 
 /* A spinning shaft, then N links hinged end to end, axes alternating between y and x
  * so the chain is not planar, each with a torsional spring; N = 0: the paper's double
@@ -64,27 +64,27 @@ static spt_model *chain(int N)
 __attribute__((noinline)) void bench_residual_real(spt_data *d, long count)
 {
     for (long i = 0; i < count; i++) {
-        data_load_real(d, &d->pr, d->q);
-        mech_inverse_real(d->m, &d->pr, d->q_r, d->qd_r, d->qdd_r, 0, d->fr_r, d->tau_r);
+        spti_data_load_real(d, &d->pr, d->q);
+        spti_mech_inverse_real(d->m, &d->pr, d->q_r, d->qd_r, d->qdd_r, 0, d->fr_r, d->tau_r);
     }
 }
 
 __attribute__((noinline)) void bench_residual_dual(spt_data *d, long count)
 {
     for (long i = 0; i < count; i++) {
-        data_load_dual(d, &d->pd, d->q);
+        spti_data_load_dual(d, &d->pd, d->q);
         d->q_d[1].d = 1;
-        mech_inverse_dual(d->m, &d->pd, d->q_d, d->qd_d, d->qdd_d, 0, d->fr_d, d->tau_d);
+        spti_mech_inverse_dual(d->m, &d->pd, d->q_d, d->qd_d, d->qdd_d, 0, d->fr_d, d->tau_d);
     }
 }
 
 __attribute__((noinline)) void bench_residual_hdual(spt_data *d, long count)
 {
     for (long i = 0; i < count; i++) {
-        data_load_hdual(d, &d->ph_seed, d->q);
+        spti_data_load_hdual(d, &d->ph_seed, d->q);
         d->q_h[1].e1 = 1;
         d->q_h[1].e2 = 1;
-        mech_inverse_hdual(d->m, &d->ph_seed, d->q_h, d->qd_h, d->qdd_h, 0, d->fr_h,
+        spti_mech_inverse_hdual(d->m, &d->ph_seed, d->q_h, d->qd_h, d->qdd_h, 0, d->fr_h,
                            d->tau_h);
     }
 }
@@ -216,9 +216,9 @@ int main(int argc, char **argv)
         spt_set_omega(d, 2.0);
         for (int i = 0; i < spt_nfree(m); i++)
             spt_q(d)[i] = 0.1 + 0.01 * i;
-        data_prepare(d);
-        mech_tape_hdual(m, d->param_h, d->ph_seed.tape); /* constant hyper-duals */
-        mech_geometry_hdual(m, &d->ph_seed);
+        spti_data_prepare(d);
+        spti_tape_hdual(m, m->nnodes, d->param_h, d->ph_seed.tape); /* constant hyper-duals */
+        spti_mech_geometry_hdual(m, &d->ph_seed);
         long count = atol(argv[4]);
         if (strcmp(argv[2], "real") == 0)
             bench_residual_real(d, count);

@@ -47,6 +47,18 @@ typedef enum {
 /* A short description of a status code (static string). */
 const char *spt_strerror(int status);
 
+/* What went wrong, where: the one error record of the model, the workspaces and the
+ * loader (as Jansson's json_error_t).  Fields, not a formatted string: a caller prints
+ * "source:line:column: text" itself, or tests the fields. */
+#define SPT_ERROR_TEXT 512
+#define SPT_ERROR_SOURCE 256
+typedef struct {
+    int status;                    /* the spt_status, SPT_OK if none */
+    int line, column;              /* 1-based position in the source, 0 if unknown */
+    char source[SPT_ERROR_SOURCE]; /* the file (or name given for a text), "" if none */
+    char text[SPT_ERROR_TEXT];     /* the message, without the location */
+} spt_error;
+
 /* -------------------------------------------------------- model building ---- */
 
 typedef struct spt_model spt_model;

@@ -10,7 +10,7 @@
 #include <unistd.h>
 
 #include "src/cli/cli.h"
-#include "src/io/io.h"
+#include "spintol_io.h"
 
 static const char usage_text[] =
     "usage: spintol COMMAND [OPTIONS] MODEL\n"

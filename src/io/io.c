@@ -3,12 +3,12 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "src/core/model_internal.h"
-#include "src/io/io.h"
+#include "src/model/model.h"
+#include "spintol_io.h"
 
 int spt_io_valid_name(const char *name)
 {
-    return model_valid_name(name);
+    return spti_model_valid_name(name);
 }
 
 /* The first name that is neither pi nor a function call: a constant cannot have one.

@@ -12,7 +12,7 @@
 #include <yaml.h>
 
 #include "spintol.h"
-#include "src/io/io.h"
+#include "spintol_io.h"
 
 #define MSG_LEN 640
 

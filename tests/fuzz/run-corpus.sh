@@ -10,7 +10,7 @@ out=${BUILD:-build}/fuzz
 mkdir -p "$out"
 "$cc" -std=c11 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all \
     -fno-omit-frame-pointer -fopenmp -D_POSIX_C_SOURCE=200809L -Iinclude -I. \
-    tests/fuzz/driver.c tests/fuzz/fuzz_loader.c src/core/*.c src/io/*.c \
+    tests/fuzz/driver.c tests/fuzz/fuzz_loader.c src/base/*.c src/model/*.c src/mech/*.c src/solve/*.c src/stats/*.c src/io/*.c \
     -llapacke -llapack -lblas -lyaml -lm -o "$out/replay"
 shopt -s nullglob
 files=(tests/fuzz/corpus/* examples/*.yaml tests/data/invalid/*/model.yaml)

@@ -9,7 +9,7 @@ out=${BUILD:-build}/fuzz
 mkdir -p "$out/corpus"
 clang -std=c11 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
     -fopenmp -D_POSIX_C_SOURCE=200809L -Iinclude -I. tests/fuzz/fuzz_loader.c \
-    src/core/*.c src/io/*.c -llapacke -llapack -lblas -lyaml -lm -o "$out/fuzz_loader"
+    src/base/*.c src/model/*.c src/mech/*.c src/solve/*.c src/stats/*.c src/io/*.c -llapacke -llapack -lblas -lyaml -lm -o "$out/fuzz_loader"
 "$out/fuzz_loader" -dict=tests/fuzz/yaml.dict -max_total_time="$seconds" -timeout=10 \
     -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$out/" \
     "$out/corpus" tests/fuzz/corpus examples tests/data/invalid

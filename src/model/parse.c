@@ -8,7 +8,7 @@
  *     primary = number | name | name "(" expr { "," expr } ")" | "(" expr ")"
  * Names: parameters, Omega (the spin speed), pi.  Functions: sin cos tan sqrt exp log
  * abs, atan2(y, x).  Numbers: digits [. digits] [e [+-] digits], or . digits.
- * Errors go through model_fail() with the 1-based column of the offending token. */
+ * Errors go through spti_model_fail() with the 1-based column of the offending token. */
 #include <ctype.h>
 #include <locale.h>
 #include <math.h>
@@ -17,7 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "src/core/model_internal.h"
+#include "src/model/model.h"
 
 #define PARSE_PI 3.14159265358979323846
 /* Deep enough for any formula a person writes, shallow enough for any stack. */
@@ -58,7 +58,7 @@ static int fail(parser *p, int status, size_t at, const char *fmt, ...)
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
     p->errcol = (int)at + 1;
-    model_fail(p->m, status, 0, p->errcol, "%s", msg);
+    spti_model_fail(p->m, status, 0, p->errcol, "%s", msg);
     return -status;
 }
 
@@ -170,7 +170,7 @@ static int parse_args(parser *p, const char *fname, int nargs, spt_expr *args, s
         skip_space(p);
         if (p->s[p->pos] == ')') {
             p->errcol = (int)at + 1;
-            model_fail(p->m, SPT_EMODEL, 0, p->errcol, "%s takes %d argument%s", fname,
+            spti_model_fail(p->m, SPT_EMODEL, 0, p->errcol, "%s takes %d argument%s", fname,
                        nargs, nargs == 1 ? "" : "s");
             return -SPT_EMODEL;
         }
@@ -182,7 +182,7 @@ static int parse_args(parser *p, const char *fname, int nargs, spt_expr *args, s
         if (p->s[p->pos] != want) {
             if (p->s[p->pos] == ',' || p->s[p->pos] == ')') {
                 p->errcol = (int)at + 1;
-                model_fail(p->m, SPT_EMODEL, 0, p->errcol, "%s takes %d argument%s", fname,
+                spti_model_fail(p->m, SPT_EMODEL, 0, p->errcol, "%s takes %d argument%s", fname,
                            nargs, nargs == 1 ? "" : "s");
                 return -SPT_EMODEL;
             }
@@ -217,7 +217,7 @@ static spt_expr parse_name(parser *p)
                                                         args[1]);
         }
         p->errcol = (int)start + 1;
-        model_fail(p->m, SPT_ENAME, 0, p->errcol,
+        spti_model_fail(p->m, SPT_ENAME, 0, p->errcol,
                    "unknown function '%.*s' (known: sin cos tan sqrt exp log abs atan2)",
                    (int)(len > 64 ? 64 : len), name);
         return -SPT_ENAME;
@@ -238,13 +238,13 @@ static spt_expr parse_name(parser *p)
     for (size_t f = 0; f < NFUNCTIONS; f++) {
         if (strlen(functions[f].name) == len && memcmp(functions[f].name, name, len) == 0) {
             p->errcol = (int)start + 1;
-            model_fail(p->m, SPT_EMODEL, 0, p->errcol, "function '%s' needs its argument "
+            spti_model_fail(p->m, SPT_EMODEL, 0, p->errcol, "function '%s' needs its argument "
                        "in parentheses", functions[f].name);
             return -SPT_EMODEL;
         }
     }
     p->errcol = (int)start + 1;
-    model_fail(p->m, SPT_ENAME, 0, p->errcol, "unknown parameter '%.*s'",
+    spti_model_fail(p->m, SPT_ENAME, 0, p->errcol, "unknown parameter '%.*s'",
                (int)(len > 64 ? 64 : len), name);
     return -SPT_ENAME;
 }
@@ -359,12 +359,12 @@ spt_expr spt_parse(spt_model *m, const char *text, int *errcol)
     if (!m)
         return -SPT_EINVAL;
     if (!text)
-        return -model_fail(m, SPT_EINVAL, 0, 0, "spt_parse: text is NULL");
+        return -spti_model_fail(m, SPT_EINVAL, 0, 0, "spt_parse: text is NULL");
     parser p = {m, text, 0, 0, 0};
     skip_space(&p);
     if (text[p.pos] == '\0') {
         p.errcol = 1;
-        model_fail(m, SPT_EMODEL, 0, 1, "empty expression");
+        spti_model_fail(m, SPT_EMODEL, 0, 1, "empty expression");
         if (errcol)
             *errcol = 1;
         return -SPT_EMODEL;

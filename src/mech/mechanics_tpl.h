@@ -1,17 +1,16 @@
 /* The model's mechanics, written once for every number type (include-template).
  *
- * The includer (src/core/mechanics_all.h, once per type) defines
+ * The includer (src/mech/mechanics_all.h, once per type) defines
  *   NUM        the number type: double, ad_dual or ad_hdual
  *   SUFFIX     its name suffix: real, dual or hdual
  *   NUM_CONST  the constructor of a constant NUM from a double
- * and MECH_IMPL to get the function bodies (src/core/mechanics.c); without it the
- * file declares the types and prototypes (src/core/mechanics.h).
+ * and MECH_IMPL to get the function bodies (src/mech/mechanics.c); without it the
+ * file declares the types and prototypes (src/mech/mechanics.h).
  *
  * Arithmetic goes through the _Generic ad_* macros of ad/ad.h, so the same text is the
  * plain evaluation, the first derivative and the exact second derivative.
  *
  * What is here (paper Sec. 2-3, DESIGN Sec. 2):
- *   tape       evaluate every expression node from the parameter values
  *   geometry   per body: joint placement, axis, mass properties about the body origin
  *   forward    world-frame kinematics of the tree from q, q̇, q̈
  *   inverse    recursive Newton-Euler: the joint forces τ(q, q̇, q̈) - Q, all joints
@@ -54,11 +53,10 @@ typedef struct {
     NUM gravity[3];
 } FN(params);
 
-void FN(mech_tape)(const spt_model *m, const NUM *param, NUM *tape);
-void FN(mech_geometry)(const spt_model *m, FN(params) *p);
-void FN(mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, const NUM *qd,
+void FN(spti_mech_geometry)(const spt_model *m, FN(params) *p);
+void FN(spti_mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, const NUM *qd,
                       const NUM *qdd, int inertial_only, FN(frame) *fr, NUM *tau);
-NUM FN(mech_potential)(const spt_model *m, const FN(params) *p, const NUM *q,
+NUM FN(spti_mech_potential)(const spt_model *m, const FN(params) *p, const NUM *q,
                        const NUM *qd, FN(frame) *fr);
 
 #ifdef MECH_IMPL
@@ -123,47 +121,6 @@ static void FN(rotation)(const NUM *u, NUM c, NUM s, NUM *R)
     R[1 + 3 * 2] = ad_sub(R[1 + 3 * 2], su[0]);
 }
 
-void FN(mech_tape)(const spt_model *m, const NUM *param, NUM *tape)
-{
-    for (int i = 0; i < m->nnodes; i++) {
-        const expr_node *nd = &m->nodes[i];
-        NUM a, b;
-        switch (nd->kind) {
-        case NODE_CONST:
-            tape[i] = NUM_CONST(nd->value);
-            break;
-        case NODE_PARAM:
-            tape[i] = param[nd->a];
-            break;
-        case NODE_UNARY:
-            a = tape[nd->a];
-            switch (nd->op) {
-            case SPT_OP_SIN: tape[i] = ad_sin(a); break;
-            case SPT_OP_COS: tape[i] = ad_cos(a); break;
-            case SPT_OP_TAN: tape[i] = ad_tan(a); break;
-            case SPT_OP_SQRT: tape[i] = ad_sqrt(a); break;
-            case SPT_OP_EXP: tape[i] = ad_exp(a); break;
-            case SPT_OP_LOG: tape[i] = ad_log(a); break;
-            case SPT_OP_ABS: tape[i] = ad_abs(a); break;
-            default: tape[i] = ad_neg(a); break;
-            }
-            break;
-        case NODE_BINARY:
-            a = tape[nd->a];
-            b = tape[nd->b];
-            switch (nd->op) {
-            case SPT_OP_ADD: tape[i] = ad_add(a, b); break;
-            case SPT_OP_SUB: tape[i] = ad_sub(a, b); break;
-            case SPT_OP_MUL: tape[i] = ad_mul(a, b); break;
-            case SPT_OP_DIV: tape[i] = ad_div(a, b); break;
-            case SPT_OP_POW: tape[i] = ad_pow(a, b); break;
-            default: tape[i] = ad_atan2(a, b); break;
-            }
-            break;
-        }
-    }
-}
-
 /* Add a mass element's mass, first moment and inertia about the body origin:
  * J_o = J_c + m (|c|² E - c cᵀ) for the centre of mass c. */
 static void FN(add_mass)(FN(geom) *g, NUM mass, const NUM *c, const NUM *Jc)
@@ -184,7 +141,7 @@ static void FN(add_mass)(FN(geom) *g, NUM mass, const NUM *c, const NUM *Jc)
     }
 }
 
-void FN(mech_geometry)(const spt_model *m, FN(params) *p)
+void FN(spti_mech_geometry)(const spt_model *m, FN(params) *p)
 {
     const NUM *t = p->tape;
     for (int k = 0; k < 3; k++)
@@ -340,7 +297,7 @@ static void FN(inertia_times)(const FN(geom) *g, const FN(frame) *f, const NUM *
     FN(matvec)(f->R, yb, y);
 }
 
-void FN(mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, const NUM *qd,
+void FN(spti_mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, const NUM *qd,
                       const NUM *qdd, int inertial_only, FN(frame) *fr, NUM *tau)
 {
     NUM a0[3];
@@ -398,7 +355,7 @@ void FN(mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, con
     }
 }
 
-NUM FN(mech_potential)(const spt_model *m, const FN(params) *p, const NUM *q,
+NUM FN(spti_mech_potential)(const spt_model *m, const FN(params) *p, const NUM *q,
                        const NUM *qd, FN(frame) *fr)
 {
     /* Kinematics at q̇ = qd (the prescribed speeds), q̈ = 0. */

@@ -2,7 +2,7 @@
 #ifndef SPT_DATA_INTERNAL_H
 #define SPT_DATA_INTERNAL_H
 
-#include "src/core/mechanics.h"
+#include "src/mech/mechanics.h"
 
 struct spt_data {
     const spt_model *m;
@@ -47,7 +47,7 @@ struct spt_data {
 };
 
 /* Record an error in the workspace (printf-style); returns status. */
-int data_fail(spt_data *d, int status, const char *fmt, ...)
+int spti_data_fail(spt_data *d, int status, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
 #endif
@@ -55,43 +55,43 @@ int data_fail(spt_data *d, int status, const char *fmt, ...)
 
 /* Evaluate the parameter-dependent values (tape, geometry) for d->param, in double and
  * as constant dual numbers.  SPT_EDOMAIN if an expression is not finite. */
-int data_prepare(spt_data *d);
+int spti_data_prepare(spt_data *d);
 
 /* Evaluate the parameter-dependent values with parameter p seeded: as a dual (tangent
  * 1) into d->pd_seed, or as a hyper-dual along ε2 into d->ph_seed. */
-void data_seed_dual(spt_data *d, int p);
-void data_seed_hdual(spt_data *d, int p);
+void spti_data_seed_dual(spt_data *d, int p);
+void spti_data_seed_hdual(spt_data *d, int p);
 
 /* Fill the full coordinate vectors from free values: q (n) and optional tangents.
  * Prescribed coordinates are 0 with speed from the geometry. */
-void data_load_real(spt_data *d, const params_real *p, const double *q);
-void data_load_dual(spt_data *d, const params_dual *p, const double *q);
-void data_load_hdual(spt_data *d, const params_hdual *p, const double *q);
+void spti_data_load_real(spt_data *d, const params_real *p, const double *q);
+void spti_data_load_dual(spt_data *d, const params_dual *p, const double *q);
+void spti_data_load_hdual(spt_data *d, const params_hdual *p, const double *q);
 
 /* F (n) at the free coordinates q, double. */
-void eval_residual(spt_data *d, const double *q, double *F);
+void spti_eval_residual(spt_data *d, const double *q, double *F);
 /* Effective potential V - T at q (the merit of the line search). */
-double eval_potential(spt_data *d, const double *q);
+double spti_eval_potential(spt_data *d, const double *q);
 /* K̂ (n x n) and F at q; n dual passes. */
-void eval_stiffness(spt_data *d, const double *q, double *F, double *K);
+void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K);
 /* M̂ at q; n passes of the inertial-only inverse dynamics. */
-void eval_mass(spt_data *d, const double *q, double *M);
+void spti_eval_mass(spt_data *d, const double *q, double *M);
 /* Ĉ = ∂F/∂q̇_R at q. */
-void eval_gyro(spt_data *d, const double *q, double *C);
+void spti_eval_gyro(spt_data *d, const double *q, double *C);
 /* How much F changes when a prescribed joint turns, at q and near it; *which: the
  * prescribed coordinate with the largest change.  Uses vec3, A and B as scratch. */
-double eval_steady_defect(spt_data *d, const double *q, int *which);
+double spti_eval_steady_defect(spt_data *d, const double *q, int *which);
 /* A force scale for relative tolerances on F: max |K̂_ii| + the largest weight torque. */
-double force_scale(const spt_data *d);
+double spti_force_scale(const spt_data *d);
 
 /* Generalized symmetric eigenproblem K φ = λ M φ into d->lambda, d->phi (and omega,
  * n_unstable) from the given K, M.  SPT_EMASS or SPT_ELAPACK. */
-int modes_solve(spt_data *d, const double *K, const double *M, double stability_tol);
+int spti_modes_solve(spt_data *d, const double *K, const double *M, double stability_tol);
 
-/* K̂, M̂, Ĉ (if gyro) and the modes at d->q (after data_prepare). */
-int linearize_prepared(spt_data *d, double stability_tol, int gyro);
+/* K̂, M̂, Ĉ (if gyro) and the modes at d->q (after spti_data_prepare). */
+int spti_linearize_prepared(spt_data *d, double stability_tol, int gyro);
 
-/* K̂, M̂, Ĉ (if gyro) and the modes at d->q (after data_prepare). */
-int linearize_prepared(spt_data *d, double stability_tol, int gyro);
+/* K̂, M̂, Ĉ (if gyro) and the modes at d->q (after spti_data_prepare). */
+int spti_linearize_prepared(spt_data *d, double stability_tol, int gyro);
 
 #endif

@@ -71,10 +71,10 @@ struct spt_model {
 
 /* A parameter name an expression can use: a letter or _, then letters, digits and _,
  * and not a word of the expression language (Omega, pi, the functions). */
-int model_valid_name(const char *name);
+int spti_model_valid_name(const char *name);
 
-/* Record an error (printf-style message) and return status: `return model_fail(...)`. */
-int model_fail(const spt_model *m, int status, int line, int col, const char *fmt, ...)
+/* Record an error (printf-style message) and return status: `return spti_model_fail(...)`. */
+int spti_model_fail(const spt_model *m, int status, int line, int col, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 5, 6)))
 #endif
@@ -82,16 +82,22 @@ int model_fail(const spt_model *m, int status, int line, int col, const char *fm
 
 /* SPT_EDOMAIN, naming the joint or body, if a value the model uses is not finite in
  * this evaluation of the tape. */
-int model_nonfinite(const spt_model *m, const double *tape);
+int spti_model_nonfinite(const spt_model *m, const double *tape);
 
 /* The finalize checks of values (finite, positive masses and lengths, non-zero axes,
  * physical inertias) on one evaluation of the tape; the error goes to the model. */
-int model_validate_tape(const spt_model *m, const double *tape);
+int spti_model_validate_tape(const spt_model *m, const double *tape);
 
 /* Check that the correlation matrix of the model's own tolerances is valid. */
-int correlation_validate(spt_model *m);
+int spti_correlation_validate(spt_model *m);
 
-/* Evaluate the tape in double at the given parameter values; out: nnodes values. */
-void expr_eval_tape_real(const spt_model *m, const double *param, double *out);
+/* The arguments every statistics call shares: tolerances on existing parameters with a
+ * finite tol >= 0 and a known distribution, and (R not NULL) a correlation matrix with a
+ * unit diagonal, symmetric, coefficients in [-1, 1].  SPT_EINVAL with the text in err. */
+int spti_tolerances_check(const spt_model *m, int ntol, const spt_tolerance *tol,
+                          const double *R, spt_error *err);
+
+/* σ of tolerance t for a parameter value (normal: T/3, uniform: T/√3). */
+double spti_tolerance_sigma(const spt_tolerance *t, double value);
 
 #endif

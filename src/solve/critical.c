@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "src/core/sampling.h"
+#include "src/solve/data.h"
 
 void spt_critical_default_options(spt_critical_options *o)
 {
@@ -69,7 +69,7 @@ static double critical_std(search *s, int j, double dg)
         return NAN;
     double var = 0;
     for (int i = 0; i < s->ntol; i++) {
-        double sd = -s->dlam[j + (size_t)d->n * i] / dg * spt_tolerance_sigma(d, &s->tol[i]);
+        double sd = -s->dlam[j + (size_t)d->n * i] / dg * spti_tolerance_sigma(&s->tol[i], d->param[s->tol[i].param]);
         var += sd * sd;
     }
     return sqrt(var);
@@ -109,7 +109,7 @@ static int refine(search *s, spt_critical_kind kind, int j, double K, double lo,
     if (event_value(s, j, K, W, s->q_lo, &g, &dg) != SPT_OK) {
         W = W_ok;
         if (event_value(s, j, K, W, s->q_lo, &g, &dg) != SPT_OK)
-            return data_fail(d, SPT_ENOCONV, "no equilibrium near the critical speed %g", W);
+            return spti_data_fail(d, SPT_ENOCONV, "no equilibrium near the critical speed %g", W);
     }
     double std = critical_std(s, j, dg);
     if (!isfinite(std) && !spt_mode_repeated(d, j + 1)) {
@@ -196,15 +196,16 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
     if (!d || !nout || !(a < b) || !isfinite(a) || !isfinite(b) || norder < 0 ||
         (norder > 0 && !orders) || max_out < 0 || (max_out > 0 && !out) ||
         (opts && (opts->steps < 1 || opts->max_iter < 1 || !(opts->speed_tol > 0))))
-        return d ? data_fail(d, SPT_EINVAL, "critical speeds: bad arguments (need a < b, "
+        return d ? spti_data_fail(d, SPT_EINVAL, "critical speeds: bad arguments (need a < b, "
                                             "steps and max_iter >= 1, speed_tol > 0)")
                  : SPT_EINVAL;
     for (int k = 0; k < norder; k++)
         if (!(orders[k] > 0) || !isfinite(orders[k]))
-            return data_fail(d, SPT_EINVAL, "critical speeds: engine orders must be > 0");
-    int status = statistics_check(d, ntol, tol, NULL);
+            return spti_data_fail(d, SPT_EINVAL, "critical speeds: engine orders must be > 0");
+    spt_error e;
+    int status = spti_tolerances_check(d->m, ntol, tol, NULL, &e);
     if (status)
-        return status;
+        return spti_data_fail(d, status, "%s", e.text);
     spt_critical_options defaults;
     spt_critical_default_options(&defaults);
     search s = {.d = d, .opts = opts ? opts : &defaults, .ntol = ntol, .tol = tol,
@@ -216,7 +217,7 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
     s.q_lo = malloc(5 * (size_t)n * sizeof *s.q_lo);
     s.params = malloc(cols * sizeof *s.params);
     if (!s.dlam || !s.q_lo || !s.params) {
-        status = data_fail(d, SPT_ENOMEM, "out of memory");
+        status = spti_data_fail(d, SPT_ENOMEM, "out of memory");
         goto done;
     }
     s.q_prev = s.q_lo + n, s.lam_prev = s.q_lo + 2 * n;
@@ -235,7 +236,7 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
     qsort(out, (size_t)(s.count < max_out ? s.count : max_out), sizeof *out, by_speed);
     *nout = s.count;
     if (!status && s.stop_status)
-        status = data_fail(d, s.stop_status,
+        status = spti_data_fail(d, s.stop_status,
                            "the search stopped at Omega = %g, where the solver failed (%s); "
                            "the critical speeds below it are complete",
                            s.stop_omega, s.stop_msg);

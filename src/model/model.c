@@ -7,35 +7,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <lapacke.h>
+#include "src/model/tape.h"
 
-#include "src/core/model_internal.h"
-
-static const char *const status_text[] = {
-    [SPT_OK] = "success",
-    [SPT_EINVAL] = "invalid argument",
-    [SPT_ENOMEM] = "out of memory",
-    [SPT_ENAME] = "unknown or duplicate name",
-    [SPT_EMODEL] = "invalid model",
-    [SPT_EDOMAIN] = "expression is not finite",
-    [SPT_ENOSTEADY] = "no steady state: the residual depends on the prescribed coordinates",
-    [SPT_ENOCONV] = "Newton did not converge",
-    [SPT_EMASS] = "mass matrix is not positive definite",
-    [SPT_EASYM] = "stiffness matrix is not symmetric",
-    [SPT_ESINGULAR] = "stiffness matrix is singular",
-    [SPT_ELAPACK] = "LAPACK failure",
-};
-
-const char *spt_strerror(int status)
-{
-    if (status < 0)
-        status = -status;
-    if (status >= (int)(sizeof status_text / sizeof *status_text))
-        return "unknown status";
-    return status_text[status];
-}
-
-int model_fail(const spt_model *cm, int status, int line, int col, const char *fmt, ...)
+int spti_model_fail(const spt_model *cm, int status, int line, int col, const char *fmt, ...)
 {
     /* The error record is the one mutable part of a model: a const call may fail. */
     spt_model *m = (spt_model *)cm;
@@ -79,7 +53,7 @@ static int grow(void **p, int *cap, int count, size_t size)
 static const char *const reserved[] = {"Omega", "pi",  "sin", "cos",  "tan",
                                        "sqrt",  "exp", "log", "abs", "atan2"};
 
-int model_valid_name(const char *name)
+int spti_model_valid_name(const char *name)
 {
     if (!name || !(isalpha((unsigned char)name[0]) || name[0] == '_'))
         return 0;
@@ -104,7 +78,7 @@ static char *copy_string(const char *s)
 static spt_expr push_node(spt_model *m, expr_node node)
 {
     if (grow((void **)&m->nodes, &m->cap_nodes, m->nnodes, sizeof *m->nodes))
-        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return -spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     m->nodes[m->nnodes] = node;
     return m->nnodes++;
 }
@@ -158,7 +132,7 @@ static int building(spt_model *m)
     if (!m)
         return 0;
     if (m->finalized) {
-        model_fail(m, SPT_EINVAL, 0, 0, "the model is finalized: it can no longer change");
+        spti_model_fail(m, SPT_EINVAL, 0, 0, "the model is finalized: it can no longer change");
         return 0;
     }
     return 1;
@@ -174,7 +148,7 @@ spt_expr spt_const(spt_model *m, double value)
     if (!building(m))
         return -SPT_EINVAL;
     if (!isfinite(value))
-        return -model_fail(m, SPT_EDOMAIN, 0, 0, "constant is not finite");
+        return -spti_model_fail(m, SPT_EDOMAIN, 0, 0, "constant is not finite");
     return push_node(m, (expr_node){.kind = NODE_CONST, .value = value});
 }
 
@@ -183,24 +157,24 @@ spt_expr spt_param(spt_model *m, const char *name, double nominal)
     if (!building(m) || !name || !*name)
         return -SPT_EINVAL;
     if (spt_param_index(m, name) >= 0)
-        return -model_fail(m, SPT_ENAME, 0, 0, "duplicate parameter '%s'", name);
+        return -spti_model_fail(m, SPT_ENAME, 0, 0, "duplicate parameter '%s'", name);
     /* Omega is made by spt_model_create; every other name must be usable in text */
-    if (m->nparam > 0 && !model_valid_name(name))
-        return -model_fail(m, SPT_ENAME, 0, 0,
+    if (m->nparam > 0 && !spti_model_valid_name(name))
+        return -spti_model_fail(m, SPT_ENAME, 0, 0,
                            "'%s' cannot name a parameter (a letter or _, then letters, "
                            "digits, _; not Omega, pi or a function)",
                            name);
     if (!isfinite(nominal))
-        return -model_fail(m, SPT_EDOMAIN, 0, 0, "parameter '%s' is not finite", name);
+        return -spti_model_fail(m, SPT_EDOMAIN, 0, 0, "parameter '%s' is not finite", name);
     if (grow((void **)&m->param_names, &m->cap_param, m->nparam, sizeof *m->param_names))
-        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return -spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     double *nv = realloc(m->param_nominal, (size_t)m->cap_param * sizeof *nv);
     if (!nv)
-        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return -spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     m->param_nominal = nv;
     char *copy = copy_string(name);
     if (!copy)
-        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return -spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     int index = m->nparam;
     spt_expr e = push_node(m, (expr_node){.kind = NODE_PARAM, .a = index});
     if (e < 0) {
@@ -219,7 +193,7 @@ spt_expr spt_param_ref(spt_model *m, const char *name)
         return -SPT_EINVAL;
     int index = spt_param_index(m, name);
     if (index < 0)
-        return -model_fail(m, SPT_ENAME, 0, 0, "unknown parameter '%s'", name);
+        return -spti_model_fail(m, SPT_ENAME, 0, 0, "unknown parameter '%s'", name);
     return push_node(m, (expr_node){.kind = NODE_PARAM, .a = index});
 }
 
@@ -238,7 +212,7 @@ spt_expr spt_unary(spt_model *m, spt_op op, spt_expr a)
     if (!building(m))
         return -SPT_EINVAL;
     if (!is_unary(op) || !valid_expr(m, a))
-        return -model_fail(m, SPT_EINVAL, 0, 0, "bad unary operation or operand");
+        return -spti_model_fail(m, SPT_EINVAL, 0, 0, "bad unary operation or operand");
     return push_node(m, (expr_node){.kind = NODE_UNARY, .op = op, .a = a});
 }
 
@@ -248,7 +222,7 @@ spt_expr spt_binary(spt_model *m, spt_op op, spt_expr a, spt_expr b)
         return -SPT_EINVAL;
     if (is_unary(op) || (int)op < 0 || op > SPT_OP_ATAN2 || !valid_expr(m, a) ||
         !valid_expr(m, b))
-        return -model_fail(m, SPT_EINVAL, 0, 0, "bad binary operation or operand");
+        return -spti_model_fail(m, SPT_EINVAL, 0, 0, "bad binary operation or operand");
     return push_node(m, (expr_node){.kind = NODE_BINARY, .op = op, .a = a, .b = b});
 }
 
@@ -261,19 +235,17 @@ int spt_expr_value(const spt_model *m, spt_expr e, double omega, double *value)
     if (!param || !tape) {
         free(param);
         free(tape);
-        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     }
     memcpy(param, m->param_nominal, (size_t)m->nparam * sizeof *param);
     param[0] = omega;
     /* The operands of node e all precede it: evaluating the prefix is enough. */
-    spt_model prefix = *m;
-    prefix.nnodes = e + 1;
-    expr_eval_tape_real(&prefix, param, tape);
+    spti_tape_real(m, e + 1, param, tape);
     *value = tape[e];
     free(param);
     free(tape);
     if (!isfinite(*value))
-        return model_fail(m, SPT_EDOMAIN, 0, 0,
+        return spti_model_fail(m, SPT_EDOMAIN, 0, 0,
                           "expression is not finite (division by zero or a function "
                           "outside its domain)");
     return SPT_OK;
@@ -325,27 +297,27 @@ int spt_body_add(spt_model *m, const char *name, const spt_joint *joint)
     if (!building(m))
         return -SPT_EINVAL;
     if (!name || !*name || !joint || !joint->name || !*joint->name)
-        return -model_fail(m, SPT_EINVAL, joint ? joint->line : 0, joint ? joint->col : 0,
+        return -spti_model_fail(m, SPT_EINVAL, joint ? joint->line : 0, joint ? joint->col : 0,
                            "a body and its joint need names");
     int line = joint->line, col = joint->col;
     if (strcmp(name, "ground") == 0 || find_body(m, name) >= 0)
-        return -model_fail(m, SPT_ENAME, line, col, "duplicate body name '%s'", name);
+        return -spti_model_fail(m, SPT_ENAME, line, col, "duplicate body name '%s'", name);
     if (find_joint(m, joint->name) >= 0)
-        return -model_fail(m, SPT_ENAME, line, col, "duplicate joint name '%s'", joint->name);
+        return -spti_model_fail(m, SPT_ENAME, line, col, "duplicate joint name '%s'", joint->name);
     if (joint->parent < 0 || joint->parent > m->nbody)
-        return -model_fail(m, SPT_EINVAL, line, col,
+        return -spti_model_fail(m, SPT_EINVAL, line, col,
                            "joint '%s': parent %d is not a body added before it",
                            joint->name, joint->parent);
     if (joint->type != SPT_REVOLUTE && joint->type != SPT_PRISMATIC &&
         joint->type != SPT_FIXED)
-        return -model_fail(m, SPT_EINVAL, line, col, "joint '%s': unknown type", joint->name);
+        return -spti_model_fail(m, SPT_EINVAL, line, col, "joint '%s': unknown type", joint->name);
     if (!joint_exprs_valid(m, joint))
-        return -model_fail(m, SPT_EINVAL, line, col, "joint '%s': bad expression handle",
+        return -spti_model_fail(m, SPT_EINVAL, line, col, "joint '%s': bad expression handle",
                            joint->name);
     /* The bodies array keeps index 0 for the ground. */
     int count = m->nbody + 1;
     if (grow((void **)&m->bodies, &m->cap_body, count + 1, sizeof *m->bodies))
-        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return -spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     body_info *b = &m->bodies[count];
     memset(b, 0, sizeof *b);
     b->name = copy_string(name);
@@ -353,7 +325,7 @@ int spt_body_add(spt_model *m, const char *name, const spt_joint *joint)
     if (!b->name || !jname) {
         free(b->name);
         free(jname);
-        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return -spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     }
     b->joint = *joint;
     b->joint.name = jname;
@@ -369,7 +341,7 @@ static int add_mass(spt_model *m, mass_element e)
     e.line = m->next_line;
     e.col = m->next_col;
     if (e.body < 1 || e.body > m->nbody)
-        return model_fail(m, SPT_EINVAL, e.line, e.col, "mass element on unknown body %d",
+        return spti_model_fail(m, SPT_EINVAL, e.line, e.col, "mass element on unknown body %d",
                           e.body);
     int ok = valid_expr(m, e.mass) && valid_expr(m, e.length);
     for (int k = 0; k < 3; k++)
@@ -377,9 +349,9 @@ static int add_mass(spt_model *m, mass_element e)
     for (int k = 0; k < 6; k++)
         ok = ok && valid_expr(m, e.inertia[k]);
     if (!ok)
-        return model_fail(m, SPT_EINVAL, e.line, e.col, "mass element: bad expression handle");
+        return spti_model_fail(m, SPT_EINVAL, e.line, e.col, "mass element: bad expression handle");
     if (grow((void **)&m->masses, &m->cap_mass, m->nmass, sizeof *m->masses))
-        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     m->masses[m->nmass++] = e;
     return SPT_OK;
 }
@@ -421,7 +393,7 @@ int spt_set_gravity(spt_model *m, const spt_expr g[3])
         return SPT_EINVAL;
     for (int k = 0; k < 3; k++)
         if (!valid_expr(m, g[k]))
-            return model_fail(m, SPT_EINVAL, 0, 0, "gravity: bad expression handle");
+            return spti_model_fail(m, SPT_EINVAL, 0, 0, "gravity: bad expression handle");
     memcpy(m->gravity, g, sizeof m->gravity);
     return SPT_OK;
 }
@@ -439,14 +411,14 @@ int spt_add_tolerance(spt_model *m, const spt_tolerance *t)
     if (!building(m) || !t)
         return SPT_EINVAL;
     if (t->param < 1 || t->param >= m->nparam)
-        return model_fail(m, SPT_EINVAL, m->next_line, m->next_col,
+        return spti_model_fail(m, SPT_EINVAL, m->next_line, m->next_col,
                           "tolerance on an unknown parameter");
     if (!(t->tol >= 0) || !isfinite(t->tol))
-        return model_fail(m, SPT_EINVAL, m->next_line, m->next_col,
+        return spti_model_fail(m, SPT_EINVAL, m->next_line, m->next_col,
                           "tolerance on '%s' must be finite and not negative",
                           m->param_names[t->param]);
     if (t->dist != SPT_DIST_NORMAL && t->dist != SPT_DIST_UNIFORM)
-        return model_fail(m, SPT_EINVAL, m->next_line, m->next_col,
+        return spti_model_fail(m, SPT_EINVAL, m->next_line, m->next_col,
                           "tolerance on '%s': unknown distribution", m->param_names[t->param]);
     for (int i = 0; i < m->ntol; i++)
         if (m->tols[i].param == t->param) {
@@ -454,7 +426,7 @@ int spt_add_tolerance(spt_model *m, const spt_tolerance *t)
             return SPT_OK;
         }
     if (grow((void **)&m->tols, &m->cap_tol, m->ntol, sizeof *m->tols))
-        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     m->tols[m->ntol++] = *t;
     return SPT_OK;
 }
@@ -465,12 +437,12 @@ int spt_add_correlation(spt_model *m, int param_a, int param_b, double rho)
         return SPT_EINVAL;
     int line = m->next_line, col = m->next_col;
     if (param_a < 1 || param_a >= m->nparam || param_b < 1 || param_b >= m->nparam)
-        return model_fail(m, SPT_EINVAL, line, col, "correlation of an unknown parameter");
+        return spti_model_fail(m, SPT_EINVAL, line, col, "correlation of an unknown parameter");
     if (param_a == param_b)
-        return model_fail(m, SPT_EMODEL, line, col,
+        return spti_model_fail(m, SPT_EMODEL, line, col,
                           "correlation of '%s' with itself", m->param_names[param_a]);
     if (!(fabs(rho) <= 1))
-        return model_fail(m, SPT_EMODEL, line, col,
+        return spti_model_fail(m, SPT_EMODEL, line, col,
                           "correlation of '%s' and '%s' must be in [-1, 1] (it is %g)",
                           m->param_names[param_a], m->param_names[param_b], rho);
     if (m->ncorr == 0)
@@ -483,7 +455,7 @@ int spt_add_correlation(spt_model *m, int param_a, int param_b, double rho)
         }
     }
     if (grow((void **)&m->corr, &m->cap_corr, m->ncorr, sizeof *m->corr))
-        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     m->corr[m->ncorr++] = (struct correlation){param_a, param_b, rho};
     return SPT_OK;
 }
@@ -498,132 +470,17 @@ const spt_tolerance *spt_tolerance_at(const spt_model *m, int i)
     return m && i >= 0 && i < m->ntol ? &m->tols[i] : NULL;
 }
 
-/* ------------------------------------------------------------ validation ---- */
-
-static double norm3(const double *v)
-{
-    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-}
-
-static int check_masses(spt_model *m, const double *tape)
-{
-    for (int i = 0; i < m->nmass; i++) {
-        const mass_element *e = &m->masses[i];
-        const char *body = m->bodies[e->body].name;
-        if (!(tape[e->mass] > 0))
-            return model_fail(m, SPT_EMODEL, e->line, e->col,
-                              "body '%s': mass must be positive (it is %g)", body,
-                              tape[e->mass]);
-        double v[3] = {tape[e->vec[0]], tape[e->vec[1]], tape[e->vec[2]]};
-        if (e->kind == MASS_ROD) {
-            if (!(tape[e->length] > 0))
-                return model_fail(m, SPT_EMODEL, e->line, e->col,
-                                  "body '%s': rod length must be positive (it is %g)", body,
-                                  tape[e->length]);
-            if (norm3(v) == 0)
-                return model_fail(m, SPT_EMODEL, e->line, e->col,
-                                  "body '%s': rod direction has zero length", body);
-        }
-        if (e->kind == MASS_INERTIA) {
-            const spt_expr *ie = e->inertia;
-            /* tensor components: the products enter as they are (I_xy = -∫xy dm) */
-            double J[9] = {tape[ie[0]], tape[ie[3]], tape[ie[4]], tape[ie[3]], tape[ie[1]],
-                           tape[ie[5]], tape[ie[4]], tape[ie[5]], tape[ie[2]]};
-            double p[3];
-            if (LAPACKE_dsyev(LAPACK_COL_MAJOR, 'N', 'U', 3, J, 3, p) != 0)
-                return model_fail(m, SPT_ELAPACK, e->line, e->col, "dsyev failed");
-            /* principal moments: non-negative, and none larger than the other two */
-            double tol = 1e-12 * (fabs(p[0]) + fabs(p[1]) + fabs(p[2]));
-            if (p[0] < -tol || p[2] > p[0] + p[1] + tol)
-                return model_fail(m, SPT_EMODEL, e->line, e->col,
-                                  "body '%s': inertia is not physical: principal moments "
-                                  "%g, %g, %g (negative, or one larger than the other two)",
-                                  body, p[0], p[1], p[2]);
-        }
-    }
-    return SPT_OK;
-}
-
-static int check_joints(spt_model *m, const double *tape)
-{
-    for (int b = 1; b <= m->nbody; b++) {
-        const spt_joint *j = &m->bodies[b].joint;
-        double axis[3] = {tape[j->axis[0]], tape[j->axis[1]], tape[j->axis[2]]};
-        double rot[3] = {tape[j->rotation_axis[0]], tape[j->rotation_axis[1]],
-                         tape[j->rotation_axis[2]]};
-        if (j->type != SPT_FIXED && norm3(axis) == 0)
-            return model_fail(m, SPT_EMODEL, j->line, j->col,
-                              "joint '%s': axis has zero length", j->name);
-        if (tape[j->rotation_angle] != 0 && norm3(rot) == 0)
-            return model_fail(m, SPT_EMODEL, j->line, j->col,
-                              "joint '%s': rotation axis has zero length", j->name);
-        if (j->prescribed && j->type == SPT_FIXED)
-            return model_fail(m, SPT_EMODEL, j->line, j->col,
-                              "joint '%s': a fixed joint cannot have a speed", j->name);
-    }
-    return SPT_OK;
-}
-
-static int all_finite(const double *tape, const spt_expr *e, int count)
-{
-    for (int i = 0; i < count; i++)
-        if (!isfinite(tape[e[i]]))
-            return 0;
-    return 1;
-}
-
-int model_nonfinite(const spt_model *cm, const double *tape)
-{
-    spt_model *m = (spt_model *)cm;
-    const char *what = "is not finite at these parameter values (division by zero, or a "
-                       "function outside its domain)";
-    if (!all_finite(tape, m->gravity, 3))
-        return model_fail(m, SPT_EDOMAIN, 0, 0, "gravity %s", what);
-    for (int b = 1; b <= m->nbody; b++) {
-        const spt_joint *j = &m->bodies[b].joint;
-        const spt_expr v[] = {j->at[0], j->at[1], j->at[2], j->rotation_axis[0],
-                              j->rotation_axis[1], j->rotation_axis[2], j->rotation_angle,
-                              j->axis[0], j->axis[1], j->axis[2], j->speed, j->stiffness,
-                              j->rest, j->damping, j->force, j->initial};
-        if (!all_finite(tape, v, (int)(sizeof v / sizeof *v)))
-            return model_fail(m, SPT_EDOMAIN, j->line, j->col, "joint '%s': a value %s",
-                              j->name, what);
-    }
-    for (int i = 0; i < m->nmass; i++) {
-        const mass_element *e = &m->masses[i];
-        const spt_expr v[] = {e->mass, e->length, e->vec[0], e->vec[1], e->vec[2],
-                              e->at[0], e->at[1], e->at[2], e->inertia[0], e->inertia[1],
-                              e->inertia[2], e->inertia[3], e->inertia[4], e->inertia[5]};
-        if (!all_finite(tape, v, (int)(sizeof v / sizeof *v)))
-            return model_fail(m, SPT_EDOMAIN, e->line, e->col,
-                              "body '%s': a mass element's value %s", m->bodies[e->body].name,
-                              what);
-    }
-    return SPT_OK;
-}
-
-int model_validate_tape(const spt_model *cm, const double *tape)
-{
-    spt_model *m = (spt_model *)cm; /* only its error record changes */
-    int status = model_nonfinite(m, tape);
-    if (!status)
-        status = check_joints(m, tape);
-    if (!status)
-        status = check_masses(m, tape);
-    return status;
-}
-
 int spt_model_finalize(spt_model *m)
 {
     if (!building(m))
         return SPT_EINVAL;
     double *tape = malloc((size_t)m->nnodes * sizeof *tape);
     if (!tape)
-        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
-    expr_eval_tape_real(m, m->param_nominal, tape);
-    int status = model_validate_tape(m, tape);
+        return spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    spti_tape_real(m, m->nnodes, m->param_nominal, tape);
+    int status = spti_model_validate_tape(m, tape);
     if (!status)
-        status = correlation_validate(m);
+        status = spti_correlation_validate(m);
     free(tape);
     if (status)
         return status;
@@ -640,12 +497,12 @@ int spt_model_finalize(spt_model *m)
             bi->free_index = m->nfree++;
     }
     if (m->nfree == 0)
-        return model_fail(m, SPT_EMODEL, 0, 0,
+        return spti_model_fail(m, SPT_EMODEL, 0, 0,
                           "the model has no free joint: nothing to solve for");
     m->free_body = malloc((size_t)m->nfree * sizeof *m->free_body);
     m->pres_body = malloc((size_t)(m->npres ? m->npres : 1) * sizeof *m->pres_body);
     if (!m->free_body || !m->pres_body)
-        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     for (int b = 1; b <= m->nbody; b++) {
         if (m->bodies[b].free_index >= 0)
             m->free_body[m->bodies[b].free_index] = b;

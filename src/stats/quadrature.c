@@ -12,7 +12,7 @@
 
 #include <lapacke.h>
 
-#include "src/core/sampling.h"
+#include "src/stats/sampling.h"
 
 #define Z_MAX 9.0
 #define QUAD_MAX_SOLVES 1e6 /* per call: beyond, Monte Carlo is the cheaper reference */
@@ -55,7 +55,7 @@ static int solve_at(quad *Q, const double *xi, const spt_solve_options *o)
 {
     spt_data *d = Q->d;
     memcpy(d->param, Q->nom->param, (size_t)d->m->nparam * sizeof *d->param);
-    sampling_apply(d, Q->nom->param, Q->ntol, Q->tol, Q->F, xi, Q->z);
+    spti_sampling_apply(d, Q->nom->param, Q->ntol, Q->tol, Q->F, xi, Q->z);
     memcpy(d->q, Q->nom->q, (size_t)d->n * sizeof *d->q);
     Q->solves++;
     return spt_equilibrium(d, o);
@@ -88,7 +88,7 @@ static double phi_inverse(double p)
     double lo = -40, hi = 40;
     for (int it = 0; it < 200 && hi - lo > 1e-15 * (1 + fabs(lo)); it++) {
         double mid = 0.5 * (lo + hi);
-        if (sampling_phi(mid) < p)
+        if (spti_sampling_phi(mid) < p)
             lo = mid;
         else
             hi = mid;
@@ -150,7 +150,7 @@ static int branch_at(quad *Q, int j, double z, double *g, double *dg)
         status = spt_sensitivity(Q->d, 1, &p, NULL, dlam, NULL);
     if (status)
         return status;
-    /* db/dz of the map in sampling_apply */
+    /* db/dz of the map in spti_sampling_apply */
     const spt_tolerance *t = &Q->tol[0];
     double b0 = Q->nom->param[p], T = t->relative ? t->tol * fabs(b0) : t->tol;
     double dbdz = t->dist == SPT_DIST_UNIFORM
@@ -263,7 +263,7 @@ static int quadrature_run(const spt_data *nom, int ntol, const spt_tolerance *to
     int status = Q.d && F && scratch ? SPT_OK : SPT_ENOMEM;
     int ok = 1;
     if (!status)
-        status = sampling_factor(ntol, R, F);
+        status = spti_psd_factor(ntol, R, F);
     Q.F = F;
     if (status)
         goto done;
@@ -315,7 +315,7 @@ done:
     if (solves)
         *solves = Q.solves;
     if (status && Q.d && nom != Q.d)
-        data_fail((spt_data *)nom, status, "quadrature: %s", spt_data_error(Q.d));
+        spti_data_fail((spt_data *)nom, status, "quadrature: %s", spt_data_error(Q.d));
     spt_data_free(Q.d);
     free(F);
     free(scratch);
@@ -327,7 +327,7 @@ int spt_quadrature(const spt_data *nom, int ntol, const spt_tolerance *tol, cons
 {
     if (!nom || ntol < 1 || !tol || nodes < 1 || nodes > 200 || !mean || !std)
         return SPT_EINVAL;
-    int status = statistics_check(nom, ntol, tol, R);
+    int status = spti_statistics_check(nom, ntol, tol, R);
     if (status)
         return status;
     /* A zero tolerance is no variable: leave it out, or one exact parameter would
@@ -353,7 +353,7 @@ int spt_quadrature(const spt_data *nom, int ntol, const spt_tolerance *tol, cons
         /* the tensor product grows as nodes^ntol (and (2 nodes - 1)^ntol to check it) */
         double count = pow(2.0 * nodes - 1, na);
         if (na > 1 && count > QUAD_MAX_SOLVES)
-            status = data_fail((spt_data *)nom, SPT_EINVAL,
+            status = spti_data_fail((spt_data *)nom, SPT_EINVAL,
                                "quadrature: %d tolerances with %d nodes would need up to %.3g "
                                "solves per speed (more than %g); use fewer nodes or Monte "
                                "Carlo",

@@ -13,7 +13,7 @@
 
 #include <lapacke.h>
 
-#include "src/core/data_internal.h"
+#include "src/solve/data.h"
 
 static int coord_of_free(const spt_model *m, int i)
 {
@@ -26,13 +26,13 @@ static void hdual_pass(spt_data *d, const params_hdual *P, const double *e1, con
                        double *out12, double *out1)
 {
     const spt_model *m = d->m;
-    data_load_hdual(d, P, d->q);
+    spti_data_load_hdual(d, P, d->q);
     for (int k = 0; k < d->n; k++) {
         ad_hdual *x = &d->q_h[coord_of_free(m, k)];
         x->e1 = e1 ? e1[k] : 0;
         x->e2 = e2 ? e2[k] : 0;
     }
-    mech_inverse_hdual(m, P, d->q_h, d->qd_h, d->qdd_h, 0, d->fr_h, d->tau_h);
+    spti_mech_inverse_hdual(m, P, d->q_h, d->qd_h, d->qdd_h, 0, d->fr_h, d->tau_h);
     for (int i = 0; i < d->n; i++) {
         ad_hdual t = d->tau_h[coord_of_free(m, i)];
         if (out12)
@@ -48,7 +48,7 @@ static void mass_pass(spt_data *d, const params_dual *P, const double *tan, cons
                       double *out)
 {
     const spt_model *m = d->m;
-    data_load_dual(d, P, d->q);
+    spti_data_load_dual(d, P, d->q);
     for (int c = 0; c < d->nc; c++)
         d->qd_d[c] = dual_const(0);
     for (int k = 0; k < d->n; k++) {
@@ -56,7 +56,7 @@ static void mass_pass(spt_data *d, const params_dual *P, const double *tan, cons
         d->q_d[c].d = tan ? tan[k] : 0;
         d->qdd_d[c] = dual_const(acc[k]);
     }
-    mech_inverse_dual(m, P, d->q_d, d->qd_d, d->qdd_d, 1, d->fr_d, d->tau_d);
+    spti_mech_inverse_dual(m, P, d->q_d, d->qd_d, d->qdd_d, 1, d->fr_d, d->tau_d);
     for (int i = 0; i < d->n; i++)
         out[i] = d->tau_d[coord_of_free(m, i)].d;
 }
@@ -64,7 +64,7 @@ static void mass_pass(spt_data *d, const params_dual *P, const double *tan, cons
 static int check_param(spt_data *d, int p)
 {
     if (p < 0 || p >= d->m->nparam)
-        return data_fail(d, SPT_EINVAL, "parameter index %d out of range", p);
+        return spti_data_fail(d, SPT_EINVAL, "parameter index %d out of range", p);
     return SPT_OK;
 }
 
@@ -72,9 +72,9 @@ static int check_param(spt_data *d, int p)
 static void partial_F(spt_data *d, int p, double *dF)
 {
     const spt_model *m = d->m;
-    data_seed_dual(d, p);
-    data_load_dual(d, &d->pd_seed, d->q);
-    mech_inverse_dual(m, &d->pd_seed, d->q_d, d->qd_d, d->qdd_d, 0, d->fr_d, d->tau_d);
+    spti_data_seed_dual(d, p);
+    spti_data_load_dual(d, &d->pd_seed, d->q);
+    spti_mech_inverse_dual(m, &d->pd_seed, d->q_d, d->qd_d, d->qdd_d, 0, d->fr_d, d->tau_d);
     for (int i = 0; i < d->n; i++)
         dF[i] = d->tau_d[coord_of_free(m, i)].d;
 }
@@ -104,7 +104,7 @@ static int equilibrium_shift(spt_data *d, const double *dF, double *dq)
         if (fabs(g) <= 1e-13 * fnorm * sqrt(pn) || g == 0)
             continue;
         if (fabs(d->lambda[j]) <= 1e-12 * lscale || d->lambda[j] == 0)
-            return data_fail(d, SPT_ESINGULAR,
+            return spti_data_fail(d, SPT_ESINGULAR,
                              "the stiffness matrix is singular (mode %d, lambda = %g) where "
                              "the equilibrium must move: dq* / db is undefined",
                              j + 1, d->lambda[j]);
@@ -117,7 +117,7 @@ static int equilibrium_shift(spt_data *d, const double *dF, double *dq)
 static int ready(spt_data *d)
 {
     if (!d->linearized || memcmp(d->q, d->q_lin, (size_t)d->n * sizeof *d->q) != 0)
-        return data_fail(d, SPT_EINVAL,
+        return spti_data_fail(d, SPT_EINVAL,
                          "no linearization for the current state: call spt_equilibrium or "
                          "spt_linearize first");
     return SPT_OK;
@@ -151,8 +151,8 @@ static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlamb
 {
     int n = d->n;
     double *dKphi = d->A, *dMphi = d->B; /* n x n scratch: a column per mode */
-    data_seed_hdual(d, p);
-    data_seed_dual(d, p);
+    spti_data_seed_hdual(d, p);
+    spti_data_seed_dual(d, p);
     for (int j = 0; j < n; j++) {
         const double *phi = &d->phi[(size_t)n * j];
         hdual_pass(d, &d->ph_seed, phi, dq, &dKphi[(size_t)n * j], NULL);
@@ -187,7 +187,7 @@ static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlamb
             int info = LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'U', r, D, r,
                                           &dlambda[j0], d->work, d->lwork);
             if (info != 0)
-                return data_fail(d, SPT_ELAPACK, "dsyev failed on a repeated eigenvalue "
+                return spti_data_fail(d, SPT_ELAPACK, "dsyev failed on a repeated eigenvalue "
                                                  "cluster (info %d)",
                                  info);
         }
@@ -217,7 +217,7 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
             return status;
         for (int j = 0; j < n; j++) {
             if (!isfinite(dl[j]) || !isfinite(v[j]))
-                return data_fail(d, SPT_EDOMAIN, "a sensitivity is not finite");
+                return spti_data_fail(d, SPT_EDOMAIN, "a sensitivity is not finite");
             if (dq)
                 dq[j + (size_t)n * i] = v[j];
             if (dlambda)
@@ -238,7 +238,7 @@ static int begin(spt_data *d, int p)
     if (!d)
         return SPT_EINVAL;
     int status = check_param(d, p);
-    return status ? status : data_prepare(d);
+    return status ? status : spti_data_prepare(d);
 }
 
 int spt_partial_F(spt_data *d, int param, double *dF)
@@ -254,7 +254,7 @@ static void stiffness_derivative(spt_data *d, int p, const double *dq, double *d
 {
     int n = d->n;
     double *e = d->vec3;
-    data_seed_hdual(d, p);
+    spti_data_seed_hdual(d, p);
     memset(e, 0, (size_t)n * sizeof *e);
     for (int k = 0; k < n; k++) {
         e[k] = 1;
@@ -267,7 +267,7 @@ static void mass_derivative(spt_data *d, int p, const double *dq, double *dM)
 {
     int n = d->n;
     double *e = d->vec3;
-    data_seed_dual(d, p);
+    spti_data_seed_dual(d, p);
     memset(e, 0, (size_t)n * sizeof *e);
     for (int k = 0; k < n; k++) {
         e[k] = 1;
@@ -301,7 +301,7 @@ static int shift_for(spt_data *d, int p, const double *dq, const double **out)
     }
     spt_solve_options o;
     spt_solve_default_options(&o);
-    int status = linearize_prepared(d, o.stability_tol, 1);
+    int status = spti_linearize_prepared(d, o.stability_tol, 1);
     if (status)
         return status;
     partial_F(d, p, d->vec1);
@@ -334,7 +334,7 @@ int spt_total_M(spt_data *d, int param, const double *dq, double *dM)
 
 int spt_partial_K_q(spt_data *d, double *T)
 {
-    int status = !d || !T ? SPT_EINVAL : data_prepare(d);
+    int status = !d || !T ? SPT_EINVAL : spti_data_prepare(d);
     if (status)
         return status;
     int n = d->n;
@@ -343,8 +343,8 @@ int spt_partial_K_q(spt_data *d, double *T)
     memset(ej, 0, (size_t)n * sizeof *ej);
     memset(ek, 0, (size_t)n * sizeof *ek);
     /* constant hyper-dual parameters: nothing seeded but q */
-    mech_tape_hdual(d->m, d->param_h, d->ph_seed.tape);
-    mech_geometry_hdual(d->m, &d->ph_seed);
+    spti_tape_hdual(d->m, d->m->nnodes, d->param_h, d->ph_seed.tape);
+    spti_mech_geometry_hdual(d->m, &d->ph_seed);
     /* ∂K̂_ij/∂q_k = ∂²F_i/∂q_j∂q_k is symmetric in (j, k): n(n+1)/2 passes. */
     for (int j = 0; j < n; j++) {
         ej[j] = 1;
@@ -362,7 +362,7 @@ int spt_partial_K_q(spt_data *d, double *T)
 
 int spt_partial_M_q(spt_data *d, double *T)
 {
-    int status = !d || !T ? SPT_EINVAL : data_prepare(d);
+    int status = !d || !T ? SPT_EINVAL : spti_data_prepare(d);
     if (status)
         return status;
     int n = d->n;

@@ -2,15 +2,13 @@
  * statistics and the crossing probability that stay meaningful near critical speeds. */
 #include <math.h>
 
-#include "src/core/sampling.h"
+#include "src/stats/sampling.h"
 
 double spt_tolerance_sigma(const spt_data *d, const spt_tolerance *t)
 {
     if (!d || !t || t->param < 0 || t->param >= d->m->nparam)
         return 0;
-    double T = t->relative ? t->tol * fabs(d->param[t->param]) : t->tol;
-    /* normal: ±T holds 99.73 % of parts (3σ); uniform on [-T, T]: σ = T/√3 */
-    return t->dist == SPT_DIST_UNIFORM ? T / sqrt(3.0) : T / 3.0;
+    return spti_tolerance_sigma(t, d->param[t->param]);
 }
 
 /* The correlation of two parameters whose normal scores have correlation rho (the
@@ -54,7 +52,7 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
 {
     if (!d || (ntol > 0 && !dlambda))
         return SPT_EINVAL;
-    int status = statistics_check(d, ntol, tol, R);
+    int status = spti_statistics_check(d, ntol, tol, R);
     if (status)
         return status;
     int n = d->n;
@@ -71,7 +69,7 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
         if (lambda_std)
             lambda_std[j] = sl;
         if (p_crossed)
-            p_crossed[j] = sl > 0 ? sampling_phi(-lam / sl) : lam < 0;
+            p_crossed[j] = sl > 0 ? spti_sampling_phi(-lam / sl) : lam < 0;
         if (share)
             for (int i = 0; i < ntol; i++)
                 share[j + (size_t)n * i] = varl > 0 ? share[j + (size_t)n * i] / varl : 0;
@@ -84,7 +82,7 @@ int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
 {
     if (!d || (ntol > 0 && !domega) || !mean || !std)
         return SPT_EINVAL;
-    int status = statistics_check(d, ntol, tol, NULL);
+    int status = spti_statistics_check(d, ntol, tol, NULL);
     if (status)
         return status;
     int n = d->n;

@@ -11,7 +11,7 @@
 #include <omp.h>
 #endif
 
-#include "src/core/sampling.h"
+#include "src/stats/sampling.h"
 
 void spt_mc_default_options(spt_mc_options *o)
 {
@@ -30,11 +30,11 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
                       double *xi, double *z, double *omega, unsigned char *crossed)
 {
     int n = d->n;
-    sampling_rng rng = sampling_stream(seed, (uint64_t)s);
+    sampling_rng rng = spti_sampling_stream(seed, (uint64_t)s);
     for (int i = 0; i < ntol; i++)
-        xi[i] = sampling_normal(&rng);
+        xi[i] = spti_sampling_normal(&rng);
     memcpy(d->param, nom->param, (size_t)d->m->nparam * sizeof *d->param);
-    sampling_apply(d, nom->param, ntol, tol, F, xi, z);
+    spti_sampling_apply(d, nom->param, ntol, tol, F, xi, z);
     memcpy(d->q, branch_q, (size_t)n * sizeof *d->q);
 
     spt_solve_options plain, stable;
@@ -74,7 +74,7 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
 {
     if (!nom)
         return SPT_EINVAL;
-    int status = statistics_check(nom, ntol, tol, R);
+    int status = spti_statistics_check(nom, ntol, tol, R);
     if (status)
         return status;
     spt_mc_options o;
@@ -83,7 +83,7 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
     else
         spt_mc_default_options(&o);
     if (o.samples < 2 || o.threads < 0)
-        return data_fail((spt_data *)nom, SPT_EINVAL,
+        return spti_data_fail((spt_data *)nom, SPT_EINVAL,
                          "Monte Carlo: need at least 2 samples and threads >= 0");
     const spt_model *m = nom->m;
     int n = nom->n;
@@ -96,8 +96,8 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
         status = SPT_ENOMEM;
         goto done;
     }
-    if ((status = sampling_factor(ntol, R, F))) {
-        data_fail((spt_data *)nom, status, "Monte Carlo: the correlation matrix is not "
+    if ((status = spti_psd_factor(ntol, R, F))) {
+        spti_data_fail((spt_data *)nom, status, "Monte Carlo: the correlation matrix is not "
                                            "positive semi-definite");
         goto done;
     }
@@ -142,7 +142,7 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
         free(xi);
     }
     if (alloc_failed) {
-        status = data_fail((spt_data *)nom, SPT_ENOMEM, "Monte Carlo: out of memory");
+        status = spti_data_fail((spt_data *)nom, SPT_ENOMEM, "Monte Carlo: out of memory");
         goto done;
     }
 
@@ -153,7 +153,7 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
     if (failed)
         *failed = N - good;
     if (good < 2) {
-        status = data_fail((spt_data *)nom, SPT_ENOCONV,
+        status = spti_data_fail((spt_data *)nom, SPT_ENOCONV,
                            "Monte Carlo: %ld of %ld samples failed to solve (first: %s)",
                            N - good, N, spt_strerror(first_failure(stat, N)));
         goto done;

@@ -7,9 +7,9 @@
 
 #include <lapacke.h>
 
-#include "src/core/data_internal.h"
+#include "src/solve/data.h"
 
-int data_fail(spt_data *d, int status, const char *fmt, ...)
+int spti_data_fail(spt_data *d, int status, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -132,9 +132,9 @@ int spt_set_param(spt_data *d, int index, double value)
     if (!d)
         return SPT_EINVAL;
     if (index < 0 || index >= d->m->nparam)
-        return data_fail(d, SPT_EINVAL, "parameter index %d out of range", index);
+        return spti_data_fail(d, SPT_EINVAL, "parameter index %d out of range", index);
     if (!isfinite(value))
-        return data_fail(d, SPT_EINVAL, "parameter '%s': value is not finite",
+        return spti_data_fail(d, SPT_EINVAL, "parameter '%s': value is not finite",
                          d->m->param_names[index]);
     d->param[index] = value;
     d->linearized = 0;
@@ -147,7 +147,7 @@ int spt_set_param_by_name(spt_data *d, const char *name, double value)
         return SPT_EINVAL;
     int index = spt_param_index(d->m, name);
     if (index < 0)
-        return data_fail(d, SPT_ENAME, "unknown parameter '%s'", name);
+        return spti_data_fail(d, SPT_ENAME, "unknown parameter '%s'", name);
     return spt_set_param(d, index, value);
 }
 

@@ -12,7 +12,7 @@
 
 #include <lapacke.h>
 
-#include "src/core/data_internal.h"
+#include "src/solve/data.h"
 
 void spt_solve_default_options(spt_solve_options *o)
 {
@@ -70,7 +70,7 @@ static int newton_step_lu(spt_data *d, const double *K, const double *F, double 
 static int newton_step_modal(spt_data *d, const double *F, double escape, double *dq)
 {
     int n = d->n;
-    int status = modes_solve(d, d->K, d->M, 0.0);
+    int status = spti_modes_solve(d, d->K, d->M, 0.0);
     if (status)
         return status;
     double lmax = 0;
@@ -107,7 +107,7 @@ static void wrap_angles(spt_data *d)
 static int no_steady_state(spt_data *d, int which, double defect)
 {
     const spt_model *m = d->m;
-    return data_fail(d, SPT_ENOSTEADY,
+    return spti_data_fail(d, SPT_ENOSTEADY,
                      "no steady state: the equations change as prescribed joint '%s' "
                      "moves (by %g); a steady spin needs its axis parallel to gravity, "
                      "and a slide at constant speed never has one",
@@ -123,7 +123,7 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
         o = *opts;
     else
         spt_solve_default_options(&o);
-    int status = data_prepare(d);
+    int status = spti_data_prepare(d);
     if (status)
         return status;
     int n = d->n;
@@ -131,21 +131,21 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
     d->linearized = 0;
     d->iterations = 0;
 
-    eval_stiffness(d, q, F, d->K);
-    eval_mass(d, q, d->M);
+    spti_eval_stiffness(d, q, F, d->K);
+    spti_eval_mass(d, q, d->M);
     if (!isfinite(max_abs(F, n)) || !isfinite(max_abs(d->K, n * n)))
-        return data_fail(d, SPT_EDOMAIN, "the residual is not finite at the starting point");
+        return spti_data_fail(d, SPT_EDOMAIN, "the residual is not finite at the starting point");
     /* forces grow with the configuration (F ~ K̂ q): far out, round-off does too */
-    double scale0 = force_scale(d), scale = scale0 * (1 + max_abs(q, n));
+    double scale0 = spti_force_scale(d), scale = scale0 * (1 + max_abs(q, n));
     int which;
-    double defect = o.check_steady ? eval_steady_defect(d, q, &which) : 0;
+    double defect = o.check_steady ? spti_eval_steady_defect(d, q, &which) : 0;
     if (defect > o.steady_tol * scale)
         return no_steady_state(d, which, defect);
 
     for (int it = 0; it < o.max_iter; it++) {
         d->iterations = it + 1;
         if (it > 0)
-            eval_stiffness(d, q, F, d->K);
+            spti_eval_stiffness(d, q, F, d->K);
         for (int j = 0; j < n; j++)
             for (int i = 0; i < j; i++)
                 d->K[i + n * j] = d->K[j + n * i] =
@@ -153,18 +153,18 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
         int definite = newton_step_spd(d, d->K, F, dq) == 0;
         if (!definite) {
             if (o.stable_branch) {
-                eval_mass(d, q, d->M);
+                spti_eval_mass(d, q, d->M);
                 status = newton_step_modal(d, F, o.escape_step, dq);
                 if (status)
                     return status;
             } else if (newton_step_lu(d, d->K, F, dq) != 0) {
-                return data_fail(d, SPT_ENOCONV, "Newton: the stiffness matrix is singular");
+                return spti_data_fail(d, SPT_ENOCONV, "Newton: the stiffness matrix is singular");
             }
         }
         /* Line search: the potential must fall (always, off the definite region, so
          * that no saddle can attract), or, near a minimum where V is flat to round-off,
          * the residual must. */
-        double V = o.stable_branch ? eval_potential(d, q) : 0;
+        double V = o.stable_branch ? spti_eval_potential(d, q) : 0;
         double slope = dot(F, dq, n), fnorm = sqrt(dot(F, F, n));
         double t = 1;
         int accepted = 0;
@@ -172,7 +172,7 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
             for (int i = 0; i < n; i++)
                 qt[i] = q[i] + t * dq[i];
             if (o.stable_branch) {
-                double Vt = eval_potential(d, qt);
+                double Vt = spti_eval_potential(d, qt);
                 if (isfinite(Vt) && Vt <= V + 1e-4 * t * fmin(slope, 0)) {
                     accepted = 1;
                     break;
@@ -180,7 +180,7 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
                 if (!definite)
                     continue;
             }
-            eval_residual(d, qt, Ft);
+            spti_eval_residual(d, qt, Ft);
             if (sqrt(dot(Ft, Ft, n)) <= (1 - 1e-4 * t) * fnorm) {
                 accepted = 1;
                 break;
@@ -189,7 +189,7 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
         if (!accepted) {
             /* no descent: fine at round-off level (take the step), a failure otherwise */
             if (max_abs(dq, n) > 1e3 * o.step_tol * (1 + max_abs(q, n)) && fnorm != 0)
-                return data_fail(d, SPT_ENOCONV,
+                return spti_data_fail(d, SPT_ENOCONV,
                                  "Newton: the line search found no descent (max |F| = %g)",
                                  max_abs(F, n));
             t = 1;
@@ -197,33 +197,33 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
         for (int i = 0; i < n; i++)
             q[i] += t * dq[i];
         if (!isfinite(max_abs(q, n)))
-            return data_fail(d, SPT_ENOCONV, "Newton diverged");
+            return spti_data_fail(d, SPT_ENOCONV, "Newton diverged");
         if (t * max_abs(dq, n) > o.step_tol * (1 + max_abs(q, n)))
             continue;
 
         /* Converged in q: is the residual small, and is the equilibrium stable? */
         wrap_angles(d);
-        status = linearize_prepared(d, o.stability_tol, o.gyro);
+        status = spti_linearize_prepared(d, o.stability_tol, o.gyro);
         if (status)
             return status;
         if (o.stable_branch && d->n_unstable > 0)
             continue; /* a saddle: the next step leaves it along the unstable modes */
         /* The force scale where the solve started bounds the one here: a mechanism that
          * ran away (q ~ 1e12 m, M̂ ~ q²) would otherwise accept any residual. */
-        scale = fmin(force_scale(d), 1e3 * scale0);
+        scale = fmin(spti_force_scale(d), 1e3 * scale0);
         if (max_abs(F, n) > o.residual_tol * scale)
             continue;
-        defect = o.check_steady ? eval_steady_defect(d, q, &which) : 0;
+        defect = o.check_steady ? spti_eval_steady_defect(d, q, &which) : 0;
         if (defect > o.steady_tol * scale)
             return no_steady_state(d, which, defect);
         return SPT_OK;
     }
     d->linearized = 0;
     if (o.stable_branch && d->n_unstable > 0)
-        return data_fail(d, SPT_ENOCONV,
+        return spti_data_fail(d, SPT_ENOCONV,
                          "no stable equilibrium reached in %d iterations (is the spin too "
                          "fast for the springs and gravity to hold the mechanism?)",
                          o.max_iter);
-    return data_fail(d, SPT_ENOCONV, "Newton did not converge in %d iterations (max |F| = %g)",
+    return spti_data_fail(d, SPT_ENOCONV, "Newton did not converge in %d iterations (max |F| = %g)",
                      o.max_iter, max_abs(F, n));
 }

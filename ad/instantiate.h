@@ -1,0 +1,39 @@
+/* Instantiate a number-type-generic template once per AD type.
+ *
+ * The includer defines AD_TEMPLATE as the template's path (a string) and includes this
+ * file; the template is then read three times with
+ *   NUM        the number type: double, ad_dual or ad_hdual
+ *   SUFFIX     its name suffix: real, dual or hdual
+ *   NUM_CONST  the constructor of a constant NUM from a double
+ * This is the one list of the number types: a template never keeps a copy per type.
+ * No include guard: each template includes it once for its declarations and once more
+ * for its definitions. */
+#include "ad/ad.h"
+
+#ifndef AD_TEMPLATE
+#error "define AD_TEMPLATE before including ad/instantiate.h"
+#endif
+
+#define NUM double
+#define SUFFIX real
+#define NUM_CONST real_const
+#include AD_TEMPLATE
+#undef NUM
+#undef SUFFIX
+#undef NUM_CONST
+
+#define NUM ad_dual
+#define SUFFIX dual
+#define NUM_CONST dual_const
+#include AD_TEMPLATE
+#undef NUM
+#undef SUFFIX
+#undef NUM_CONST
+
+#define NUM ad_hdual
+#define SUFFIX hdual
+#define NUM_CONST hdual_const
+#include AD_TEMPLATE
+#undef NUM
+#undef SUFFIX
+#undef NUM_CONST

@@ -1,0 +1,29 @@
+/* The error record: status, location and text as fields. */
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "src/base/error.h"
+
+int spti_error_set(spt_error *e, int status, int line, int column, const char *fmt, ...)
+{
+    if (!e)
+        return status;
+    e->status = status;
+    e->line = line;
+    e->column = column;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(e->text, sizeof e->text, fmt, ap);
+    va_end(ap);
+    return status;
+}
+
+void spti_error_clear(spt_error *e)
+{
+    if (e) {
+        e->status = SPT_OK;
+        e->line = e->column = 0;
+        e->text[0] = '\0';
+    }
+}

@@ -1,0 +1,3 @@
+/* Instantiates the expression tape (tape_tpl.h) for the three number types. */
+#define TAPE_IMPL
+#include "src/model/tape.h"
