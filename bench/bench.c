@@ -64,28 +64,28 @@ static spt_model *chain(int N)
 __attribute__((noinline)) void bench_residual_real(spt_data *d, long count)
 {
     for (long i = 0; i < count; i++) {
-        spti_data_load_real(d, &d->pr, d->q);
-        spti_mech_inverse_real(d->m, &d->pr, d->q_r, d->qd_r, d->qdd_r, 0, d->fr_r, d->tau_r);
+        spti_mech_load_real(d->m, &d->pr, d->q, d->pres_value, &d->sr);
+        spti_mech_inverse_real(d->m, &d->pr, d->sr.q, d->sr.qd, d->sr.qdd, 0, d->sr.fr, d->sr.tau);
     }
 }
 
 __attribute__((noinline)) void bench_residual_dual(spt_data *d, long count)
 {
     for (long i = 0; i < count; i++) {
-        spti_data_load_dual(d, &d->pd, d->q);
-        d->q_d[1].d = 1;
-        spti_mech_inverse_dual(d->m, &d->pd, d->q_d, d->qd_d, d->qdd_d, 0, d->fr_d, d->tau_d);
+        spti_mech_load_dual(d->m, &d->pd, d->q, d->pres_value, &d->sd);
+        d->sd.q[1].d = 1;
+        spti_mech_inverse_dual(d->m, &d->pd, d->sd.q, d->sd.qd, d->sd.qdd, 0, d->sd.fr, d->sd.tau);
     }
 }
 
 __attribute__((noinline)) void bench_residual_hdual(spt_data *d, long count)
 {
     for (long i = 0; i < count; i++) {
-        spti_data_load_hdual(d, &d->ph_seed, d->q);
-        d->q_h[1].e1 = 1;
-        d->q_h[1].e2 = 1;
-        spti_mech_inverse_hdual(d->m, &d->ph_seed, d->q_h, d->qd_h, d->qdd_h, 0, d->fr_h,
-                           d->tau_h);
+        spti_mech_load_hdual(d->m, &d->ph_seed, d->q, d->pres_value, &d->sh);
+        d->sh.q[1].e1 = 1;
+        d->sh.q[1].e2 = 1;
+        spti_mech_inverse_hdual(d->m, &d->ph_seed, d->sh.q, d->sh.qd, d->sh.qdd, 0, d->sh.fr,
+                           d->sh.tau);
     }
 }
 

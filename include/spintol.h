@@ -230,13 +230,29 @@ typedef struct {
     int check_steady;      /* 1: check that a steady state exists (1); 0 skips it, for
                               samples of a model already checked at its nominal values */
     int gyro;              /* 1: form Ĉ (1); 0 leaves it 0, for samples */
+    /* the line search: a step t is accepted when the potential falls by at least
+     * armijo · t · |Fᵀdq| (or, near a minimum, the residual norm by armijo · t);
+     * at most max_halvings halvings of t (1e-4, 60) */
+    double armijo;
+    int max_halvings;
+    /* K̂ counts as symmetric when max |K̂ - K̂ᵀ| <= symmetry_tol · max(|K̂|, 1e-3 · the
+     * force scale) (1e-8); beyond, SPT_EASYM */
+    double symmetry_tol;
+    /* eigenvalues within cluster_tol · max(|λ|, Ω²) of each other are one repeated
+     * eigenvalue (1e-8): their derivatives are the cluster's (DESIGN Sec. 5) */
+    double cluster_tol;
+    /* |λ| <= singular_tol · max(|λ|, Ω²) is a zero eigenvalue: dq* / db is undefined
+     * where the load pushes along it (SPT_ESINGULAR) (1e-12) */
+    double singular_tol;
 } spt_solve_options;
 
 void spt_solve_default_options(spt_solve_options *o);
 
 /* Solve F(q_R) = 0 from spt_q(d) (Newton with the exact AD Jacobian, line search on
  * the effective potential, escape from unstable equilibria), then linearize and solve
- * the eigenproblem: everything below is then valid.  opts NULL = defaults.
+ * the eigenproblem: everything below is then valid.  opts NULL = defaults; the options
+ * are kept in d for the calls that follow (spt_linearize, spt_sensitivity,
+ * spt_mode_repeated) until the next spt_equilibrium.
  * Returns SPT_OK, SPT_ENOSTEADY, SPT_ENOCONV (q left at the last iterate), SPT_EMASS,
  * SPT_EASYM, SPT_EDOMAIN, SPT_ELAPACK.  With stable_branch (the default) the result is
  * never an unstable equilibrium (SPT_ENOCONV if no stable one is reached); without it,
@@ -283,8 +299,8 @@ double spt_gyro_ratio(const spt_data *d);
 int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
                     double *dlambda, double *domega);
 
-/* 1 if mode j (1-based) is one of a cluster of repeated eigenvalues (within 1e-8 of the
- * largest |λ|, or of Ω²).  Its derivatives are the cluster's (directional, ascending),
+/* 1 if mode j (1-based) is one of a cluster of repeated eigenvalues (within cluster_tol
+ * of the solve options, 1e-8, of the largest |λ|, or of Ω²).  Its derivatives are the cluster's (directional, ascending),
  * but ω_j is not a smooth function of the parameters there (the sorted eigenvalues
  * have a kink), so first-order statistics of it are not defined. */
 int spt_mode_repeated(const spt_data *d, int j);

@@ -11,6 +11,8 @@
  * plain evaluation, the first derivative and the exact second derivative.
  *
  * What is here (paper Sec. 2-3, DESIGN Sec. 2):
+ *   state      one evaluation's scratch (frames, full-coordinate q, q̇, q̈, τ) and the
+ *              load of the free and prescribed coordinates into it
  *   geometry   per body: joint placement, axis, mass properties about the body origin
  *   forward    world-frame kinematics of the tree from q, q̇, q̈
  *   inverse    recursive Newton-Euler: the joint forces τ(q, q̇, q̈) - Q, all joints
@@ -53,6 +55,25 @@ typedef struct {
     NUM gravity[3];
 } FN(params);
 
+/* One evaluation's scratch: per-body frames and the full-coordinate vectors. */
+typedef struct {
+    FN(frame) *fr;               /* nbody + 1 */
+    NUM *q, *qd, *qdd, *tau;     /* ncoord each, one block */
+} FN(state);
+
+/* Allocate (zeroed) or free parameter values and evaluation scratch for model m.
+ * Allocation returns 0, or -1 when out of memory (then free what it has). */
+int FN(spti_mech_params_alloc)(const spt_model *m, FN(params) *p);
+void FN(spti_mech_params_free)(FN(params) *p);
+int FN(spti_mech_state_alloc)(const spt_model *m, FN(state) *s);
+void FN(spti_mech_state_free)(FN(state) *s);
+
+/* Load the state for an evaluation at the free coordinates q (n, double: seed tangents
+ * afterwards) and the prescribed ones at pres (npres), which move at their speed; every
+ * other rate and acceleration 0. */
+void FN(spti_mech_load)(const spt_model *m, const FN(params) *p, const double *q,
+                        const double *pres, FN(state) *s);
+
 void FN(spti_mech_geometry)(const spt_model *m, FN(params) *p);
 void FN(spti_mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, const NUM *qd,
                       const NUM *qdd, int inertial_only, FN(frame) *fr, NUM *tau);
@@ -60,6 +81,54 @@ NUM FN(spti_mech_potential)(const spt_model *m, const FN(params) *p, const NUM *
                        const NUM *qd, FN(frame) *fr);
 
 #ifdef MECH_IMPL
+
+int FN(spti_mech_params_alloc)(const spt_model *m, FN(params) *p)
+{
+    p->tape = calloc((size_t)m->nnodes, sizeof *p->tape);
+    p->geom = calloc((size_t)m->nbody + 1, sizeof *p->geom);
+    return p->tape && p->geom ? 0 : -1;
+}
+
+void FN(spti_mech_params_free)(FN(params) *p)
+{
+    free(p->tape);
+    free(p->geom);
+    p->tape = NULL;
+    p->geom = NULL;
+}
+
+int FN(spti_mech_state_alloc)(const spt_model *m, FN(state) *s)
+{
+    size_t nc = (size_t)m->ncoord;
+    s->fr = calloc((size_t)m->nbody + 1, sizeof *s->fr);
+    s->q = calloc(4 * nc + 1, sizeof *s->q);
+    if (!s->fr || !s->q)
+        return -1;
+    s->qd = s->q + nc, s->qdd = s->q + 2 * nc, s->tau = s->q + 3 * nc;
+    return 0;
+}
+
+void FN(spti_mech_state_free)(FN(state) *s)
+{
+    free(s->fr);
+    free(s->q);
+    s->fr = NULL;
+    s->q = s->qd = s->qdd = s->tau = NULL;
+}
+
+void FN(spti_mech_load)(const spt_model *m, const FN(params) *p, const double *q,
+                        const double *pres, FN(state) *s)
+{
+    for (int b = 1; b <= m->nbody; b++) {
+        const body_info *bi = &m->bodies[b];
+        int c = bi->coord;
+        if (c < 0)
+            continue;
+        s->q[c] = NUM_CONST(bi->free_index >= 0 ? q[bi->free_index] : pres[bi->pres_index]);
+        s->qd[c] = bi->pres_index >= 0 ? p->geom[b].speed : NUM_CONST(0.0);
+        s->qdd[c] = NUM_CONST(0.0);
+    }
+}
 
 static void FN(cross)(const NUM *a, const NUM *b, NUM *c)
 {

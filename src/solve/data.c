@@ -5,8 +5,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <lapacke.h>
-
 #include "src/solve/data.h"
 
 int spti_data_fail(spt_data *d, int status, const char *fmt, ...)
@@ -23,12 +21,6 @@ const char *spt_data_error(const spt_data *d)
     return d ? d->err : "no workspace";
 }
 
-/* Allocation of the three parameter sets of one type. */
-#define ALLOC_PARAMS(P, m)                                                                   \
-    ((P).tape = calloc((size_t)(m)->nnodes, sizeof *(P).tape),                               \
-     (P).geom = calloc((size_t)(m)->nbody + 1, sizeof *(P).geom),                           \
-     (P).tape && (P).geom)
-
 spt_data *spt_data_create(const spt_model *m)
 {
     if (!m || !m->finalized)
@@ -36,87 +28,61 @@ spt_data *spt_data_create(const spt_model *m)
     spt_data *d = calloc(1, sizeof *d);
     if (!d)
         return NULL;
-    int n = m->nfree, nc = m->ncoord, nb = m->nbody + 1;
+    int n = m->nfree;
     size_t nn = (size_t)n * (size_t)n;
     d->m = m;
     d->n = n;
-    d->nc = nc;
-    int ok = ALLOC_PARAMS(d->pr, m) && ALLOC_PARAMS(d->pd, m) &&
-             ALLOC_PARAMS(d->pd_seed, m) && ALLOC_PARAMS(d->ph_seed, m);
+    d->nc = m->ncoord;
+    spt_solve_default_options(&d->opts);
+    int ok = spti_mech_params_alloc_real(m, &d->pr) == 0 &&
+             spti_mech_params_alloc_dual(m, &d->pd) == 0 &&
+             spti_mech_params_alloc_dual(m, &d->pd_seed) == 0 &&
+             spti_mech_params_alloc_hdual(m, &d->ph_seed) == 0 &&
+             spti_mech_state_alloc_real(m, &d->sr) == 0 &&
+             spti_mech_state_alloc_dual(m, &d->sd) == 0 &&
+             spti_mech_state_alloc_hdual(m, &d->sh) == 0 &&
+             spti_newton_ws_alloc(&d->newton, n) == 0 && spti_modes_ws_alloc(&d->modes, n) == 0 &&
+             spti_sens_ws_alloc(&d->sens, n) == 0 && spti_steady_ws_alloc(&d->steady, n) == 0;
     d->param = malloc((size_t)m->nparam * sizeof *d->param);
     d->param_d = malloc((size_t)m->nparam * sizeof *d->param_d);
     d->param_h = malloc((size_t)m->nparam * sizeof *d->param_h);
     d->q = calloc(2 * (size_t)n, sizeof *d->q);
-    d->fr_r = calloc((size_t)nb, sizeof *d->fr_r);
-    d->fr_d = calloc((size_t)nb, sizeof *d->fr_d);
-    d->fr_h = calloc((size_t)nb, sizeof *d->fr_h);
-    d->q_r = calloc(4 * (size_t)nc, sizeof *d->q_r);
-    d->q_d = calloc(4 * (size_t)nc, sizeof *d->q_d);
-    d->q_h = calloc(4 * (size_t)nc, sizeof *d->q_h);
     d->F = calloc((size_t)n, sizeof *d->F);
     d->K = calloc(nn, sizeof *d->K);
     d->M = calloc(nn, sizeof *d->M);
     d->C = calloc(nn, sizeof *d->C);
-    d->A = calloc(nn, sizeof *d->A);
-    d->B = calloc(nn, sizeof *d->B);
     d->phi = calloc(nn, sizeof *d->phi);
-    d->small = calloc(nn, sizeof *d->small);
     d->lambda = calloc((size_t)n, sizeof *d->lambda);
     d->omega = calloc((size_t)n, sizeof *d->omega);
-    d->vec1 = calloc((size_t)n, sizeof *d->vec1);
-    d->vec2 = calloc((size_t)n, sizeof *d->vec2);
-    d->vec3 = calloc((size_t)n, sizeof *d->vec3);
-    d->ipiv = calloc((size_t)n, sizeof *d->ipiv);
     d->pres_value = calloc((size_t)m->npres + 1, sizeof *d->pres_value);
-    if (!ok || !d->param || !d->param_d || !d->param_h || !d->q || !d->fr_r || !d->fr_d ||
-        !d->fr_h || !d->q_r || !d->q_d || !d->q_h || !d->F || !d->K || !d->M || !d->C ||
-        !d->A || !d->B || !d->phi || !d->small || !d->lambda || !d->omega || !d->vec1 ||
-        !d->vec2 || !d->vec3 || !d->ipiv || !d->pres_value)
-        goto fail;
-    /* full-coordinate vectors: q, q̇, q̈, τ in one block per type */
+    if (!ok || !d->param || !d->param_d || !d->param_h || !d->q || !d->F || !d->K || !d->M ||
+        !d->C || !d->phi || !d->lambda || !d->omega || !d->pres_value) {
+        spt_data_free(d);
+        return NULL;
+    }
     d->q_lin = d->q + n;
-    d->qd_r = d->q_r + nc, d->qdd_r = d->q_r + 2 * nc, d->tau_r = d->q_r + 3 * nc;
-    d->qd_d = d->q_d + nc, d->qdd_d = d->q_d + 2 * nc, d->tau_d = d->q_d + 3 * nc;
-    d->qd_h = d->q_h + nc, d->qdd_h = d->q_h + 2 * nc, d->tau_h = d->q_h + 3 * nc;
-
-    /* LAPACK workspace: the larger of dsygv's and dsyev's optimum, asked once. */
-    double opt = 0;
-    int lw = 3 * n;
-    if (LAPACKE_dsygv_work(LAPACK_COL_MAJOR, 1, 'V', 'U', n, d->A, n, d->B, n, d->lambda,
-                           &opt, -1) == 0 &&
-        opt > lw)
-        lw = (int)opt;
-    if (LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'V', 'U', n, d->A, n, d->lambda, &opt, -1) ==
-            0 &&
-        opt > lw)
-        lw = (int)opt;
-    d->lwork = lw;
-    d->work = malloc((size_t)lw * sizeof *d->work);
-    if (!d->work)
-        goto fail;
-
     memcpy(d->param, m->param_nominal, (size_t)m->nparam * sizeof *d->param);
     spt_reset_q(d);
     return d;
-fail:
-    spt_data_free(d);
-    return NULL;
 }
-
-#define FREE_PARAMS(P) (free((P).tape), free((P).geom))
 
 void spt_data_free(spt_data *d)
 {
     if (!d)
         return;
-    FREE_PARAMS(d->pr);
-    FREE_PARAMS(d->pd);
-    FREE_PARAMS(d->pd_seed);
-    FREE_PARAMS(d->ph_seed);
-    void *blocks[] = {d->param, d->param_d, d->param_h, d->q, d->fr_r, d->fr_d, d->fr_h,
-                      d->q_r, d->q_d, d->q_h, d->F, d->K, d->M, d->C, d->A, d->B,
-                      d->phi, d->small, d->lambda, d->omega, d->vec1, d->vec2, d->vec3,
-                      d->ipiv, d->work, d->pres_value};
+    spti_mech_params_free_real(&d->pr);
+    spti_mech_params_free_dual(&d->pd);
+    spti_mech_params_free_dual(&d->pd_seed);
+    spti_mech_params_free_hdual(&d->ph_seed);
+    spti_mech_state_free_real(&d->sr);
+    spti_mech_state_free_dual(&d->sd);
+    spti_mech_state_free_hdual(&d->sh);
+    spti_newton_ws_free(&d->newton);
+    spti_modes_ws_free(&d->modes);
+    spti_sens_ws_free(&d->sens);
+    spti_steady_ws_free(&d->steady);
+    void *blocks[] = {d->param, d->param_d, d->param_h, d->q, d->F, d->K, d->M, d->C,
+                      d->phi, d->lambda, d->omega, d->pres_value};
     for (size_t i = 0; i < sizeof blocks / sizeof *blocks; i++)
         free(blocks[i]);
     free(d);

@@ -4,6 +4,38 @@
 
 #include "src/mech/mechanics.h"
 
+/* Each stage's scratch, sized for what it solves and allocated once with the workspace
+ * (spti_<stage>_ws_alloc in the stage's file); nothing is shared by name between stages. */
+
+/* The Newton iteration (equilibrium.c). */
+typedef struct {
+    double *factor;          /* n x n: Cholesky or LU factor of K̂ */
+    int *ipiv;               /* n: LU pivots */
+    double *dq, *trial, *F_trial; /* n each: the step, the trial point and its residual */
+} spti_newton_ws;
+
+/* The undamped eigenproblem K̂ φ = λ M̂ φ (modes.c, LAPACK dsygv). */
+typedef struct {
+    double *B;               /* n x n: M̂, overwritten by its Cholesky factor */
+    double *work;            /* lwork: dsygv's optimal work space */
+    int lwork;
+} spti_modes_ws;
+
+/* The sensitivities (sensitivity.c). */
+typedef struct {
+    double *dKphi, *dMphi;   /* n x n: (dK̂/db) φ_j and (dM̂/db) φ_j, a column per mode */
+    double *cluster;         /* n x n: a cluster's derivative matrix (DESIGN Sec. 5) */
+    double *work;            /* lwork: dsyev of a cluster */
+    int lwork;
+    double *dF, *shift, *dlam;        /* n each: ∂F/∂b, dq* / db, dλ/db */
+    double *unit_j, *unit_k, *column; /* n each: unit directions and a result column */
+} spti_sens_ws;
+
+/* The steady-state test (evaluate.c). */
+typedef struct {
+    double *F0, *F_turned, *q_near;   /* n each */
+} spti_steady_ws;
+
 struct spt_data {
     const spt_model *m;
     int n;        /* free coordinates */
@@ -11,6 +43,7 @@ struct spt_data {
     double *param;    /* nparam; 0 = Omega */
     double *q;        /* n: q_R */
     double *pres_value;   /* npres: the prescribed coordinates' values in a pass (0) */
+    spt_solve_options opts; /* of the last spt_equilibrium (the defaults before it) */
 
     /* parameter-dependent values: in double, as constant duals (for K̂ and Ĉ), and
      * with a parameter seeded (scratch of the sensitivities) */
@@ -21,13 +54,10 @@ struct spt_data {
     ad_dual *param_d;     /* nparam, scratch for seeding */
     ad_hdual *param_h;
 
-    /* one evaluation's per-body frames and full-coordinate vectors, per type */
-    frame_real *fr_r;
-    frame_dual *fr_d;
-    frame_hdual *fr_h;
-    double *q_r, *qd_r, *qdd_r, *tau_r;     /* nc each */
-    ad_dual *q_d, *qd_d, *qdd_d, *tau_d;
-    ad_hdual *q_h, *qd_h, *qdd_h, *tau_h;
+    /* one evaluation's frames and full-coordinate vectors, per number type */
+    state_real sr;
+    state_dual sd;
+    state_hdual sh;
 
     /* results of the last linearization, n x n column-major */
     double *F, *K, *M, *C;
@@ -38,13 +68,25 @@ struct spt_data {
     int linearized;   /* K, M, C, modes valid for the parameters and for q = q_lin */
     double *q_lin;    /* n: the q of the last linearization */
 
-    /* LAPACK and solver scratch */
-    double *A, *B, *work, *vec1, *vec2, *vec3, *small;
-    int lwork;
-    int *ipiv;
+    /* the stages' scratch */
+    spti_newton_ws newton;
+    spti_modes_ws modes;
+    spti_sens_ws sens;
+    spti_steady_ws steady;
 
     char err[SPT_MSG_LEN];
 };
+
+/* Allocate and free each stage's scratch for n free coordinates: 0, or -1 when out of
+ * memory (free releases what was allocated; a zeroed struct is free to free). */
+int spti_newton_ws_alloc(spti_newton_ws *w, int n);
+void spti_newton_ws_free(spti_newton_ws *w);
+int spti_modes_ws_alloc(spti_modes_ws *w, int n);
+void spti_modes_ws_free(spti_modes_ws *w);
+int spti_sens_ws_alloc(spti_sens_ws *w, int n);
+void spti_sens_ws_free(spti_sens_ws *w);
+int spti_steady_ws_alloc(spti_steady_ws *w, int n);
+void spti_steady_ws_free(spti_steady_ws *w);
 
 /* Record an error in the workspace (printf-style); returns status. */
 int spti_data_fail(spt_data *d, int status, const char *fmt, ...)
@@ -62,12 +104,6 @@ int spti_data_prepare(spt_data *d);
 void spti_data_seed_dual(spt_data *d, int p);
 void spti_data_seed_hdual(spt_data *d, int p);
 
-/* Fill the full coordinate vectors from free values: q (n) and optional tangents.
- * Prescribed coordinates are 0 with speed from the geometry. */
-void spti_data_load_real(spt_data *d, const params_real *p, const double *q);
-void spti_data_load_dual(spt_data *d, const params_dual *p, const double *q);
-void spti_data_load_hdual(spt_data *d, const params_hdual *p, const double *q);
-
 /* F (n) at the free coordinates q, double. */
 void spti_eval_residual(spt_data *d, const double *q, double *F);
 /* Effective potential V - T at q (the merit of the line search). */
@@ -79,7 +115,7 @@ void spti_eval_mass(spt_data *d, const double *q, double *M);
 /* Ĉ = ∂F/∂q̇_R at q. */
 void spti_eval_gyro(spt_data *d, const double *q, double *C);
 /* How much F changes when a prescribed joint turns, at q and near it; *which: the
- * prescribed coordinate with the largest change.  Uses vec3, A and B as scratch. */
+ * prescribed coordinate with the largest change. */
 double spti_eval_steady_defect(spt_data *d, const double *q, int *which);
 /* A force scale for relative tolerances on F: max |K̂_ii| + the largest weight torque. */
 double spti_force_scale(const spt_data *d);
@@ -88,10 +124,8 @@ double spti_force_scale(const spt_data *d);
  * n_unstable) from the given K, M.  SPT_EMASS or SPT_ELAPACK. */
 int spti_modes_solve(spt_data *d, const double *K, const double *M, double stability_tol);
 
-/* K̂, M̂, Ĉ (if gyro) and the modes at d->q (after spti_data_prepare). */
-int spti_linearize_prepared(spt_data *d, double stability_tol, int gyro);
-
-/* K̂, M̂, Ĉ (if gyro) and the modes at d->q (after spti_data_prepare). */
-int spti_linearize_prepared(spt_data *d, double stability_tol, int gyro);
+/* K̂, M̂, Ĉ (if gyro) and the modes at d->q (after spti_data_prepare), with the
+ * workspace's options (d->opts). */
+int spti_linearize_prepared(spt_data *d, int gyro);
 
 #endif

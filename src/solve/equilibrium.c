@@ -8,6 +8,7 @@
  * escape_step along each unstable mode, and the line search asks the potential to
  * fall: the iteration cannot settle back on the unstable branch. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <lapacke.h>
@@ -25,6 +26,37 @@ void spt_solve_default_options(spt_solve_options *o)
     o->steady_tol = 1e-9;
     o->check_steady = 1;
     o->gyro = 1;
+    o->armijo = 1e-4;
+    o->max_halvings = 60;
+    o->symmetry_tol = 1e-8;
+    o->cluster_tol = 1e-8;
+    o->singular_tol = 1e-12;
+}
+
+/* Safety bounds, not accuracy settings: a step rejected by the line search is still
+ * taken when it is within ROUNDOFF_STEPS step tolerances (the potential is flat to
+ * round-off there), and the force scale of the residual test may grow at most
+ * RUNAWAY_SCALE times over the solve (a mechanism running away to infinity, M̂ ~ q²,
+ * would otherwise accept any residual). */
+#define ROUNDOFF_STEPS 1e3
+#define RUNAWAY_SCALE 1e3
+
+int spti_newton_ws_alloc(spti_newton_ws *w, int n)
+{
+    w->factor = calloc((size_t)n * (size_t)n + 3 * (size_t)n + 1, sizeof *w->factor);
+    w->ipiv = calloc((size_t)n + 1, sizeof *w->ipiv);
+    if (!w->factor || !w->ipiv)
+        return -1;
+    size_t nn = (size_t)n * (size_t)n;
+    w->dq = w->factor + nn, w->trial = w->dq + n, w->F_trial = w->trial + n;
+    return 0;
+}
+
+void spti_newton_ws_free(spti_newton_ws *w)
+{
+    free(w->factor);
+    free(w->ipiv);
+    memset(w, 0, sizeof *w);
 }
 
 static double max_abs(const double *v, int n)
@@ -43,30 +75,35 @@ static double dot(const double *a, const double *b, int n)
     return s;
 }
 
+/* ------------------------------------------------------------ direction ---- */
+
 /* Newton step dq = -K⁻¹F by Cholesky; 0 if K is positive definite, else nonzero. */
 static int newton_step_spd(spt_data *d, const double *K, const double *F, double *dq)
 {
     int n = d->n;
-    memcpy(d->A, K, (size_t)n * n * sizeof *K);
-    if (LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', n, d->A, n) != 0)
+    double *A = d->newton.factor;
+    memcpy(A, K, (size_t)n * n * sizeof *K);
+    if (LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', n, A, n) != 0)
         return 1;
     for (int i = 0; i < n; i++)
         dq[i] = -F[i];
-    return LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, 'U', n, 1, d->A, n, dq, n);
+    return LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, 'U', n, 1, A, n, dq, n);
 }
 
 /* Newton step by LU, for any nonsingular K (plain Newton: branch continuation). */
 static int newton_step_lu(spt_data *d, const double *K, const double *F, double *dq)
 {
     int n = d->n;
-    memcpy(d->A, K, (size_t)n * n * sizeof *K);
+    double *A = d->newton.factor;
+    memcpy(A, K, (size_t)n * n * sizeof *K);
     for (int i = 0; i < n; i++)
         dq[i] = -F[i];
-    return LAPACKE_dgesv_work(LAPACK_COL_MAJOR, n, 1, d->A, n, d->ipiv, dq, n);
+    return LAPACKE_dgesv_work(LAPACK_COL_MAJOR, n, 1, A, n, d->newton.ipiv, dq, n);
 }
 
 /* The modified step in the mode basis: dq = -Σ φ_j (φ_jᵀF)/|λ_j|, and along each
- * unstable mode at least escape_step (in its largest component), downhill. */
+ * unstable mode at least escape_step (in its largest component), downhill.  Modes with
+ * |λ| at round-off of the largest take no step (they would take an infinite one). */
 static int newton_step_modal(spt_data *d, const double *F, double escape, double *dq)
 {
     int n = d->n;
@@ -92,6 +129,74 @@ static int newton_step_modal(spt_data *d, const double *F, double escape, double
     return SPT_OK;
 }
 
+/* The step at q (F, K̂ current): Newton where K̂ is positive definite; elsewhere the
+ * modal step on the stable branch, or plain Newton by LU to continue a branch.
+ * *definite: whether K̂ was positive definite. */
+static int direction(spt_data *d, const spt_solve_options *o, int *definite)
+{
+    int n = d->n;
+    double *dq = d->newton.dq;
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < j; i++)
+            d->K[i + n * j] = d->K[j + n * i] = 0.5 * (d->K[i + n * j] + d->K[j + n * i]);
+    *definite = newton_step_spd(d, d->K, d->F, dq) == 0;
+    if (*definite)
+        return SPT_OK;
+    if (o->stable_branch) {
+        spti_eval_mass(d, d->q, d->M);
+        return newton_step_modal(d, d->F, o->escape_step, dq);
+    }
+    if (newton_step_lu(d, d->K, d->F, dq) != 0)
+        return spti_data_fail(d, SPT_ENOCONV, "Newton: the stiffness matrix is singular");
+    return SPT_OK;
+}
+
+/* ---------------------------------------------------------- line search ---- */
+
+/* The step length t along dq: the potential must fall (always, off the definite region,
+ * so that no saddle can attract), or, near a minimum where V is flat to round-off, the
+ * residual must.  A step that finds no descent is taken whole at round-off level and is
+ * a failure otherwise. */
+static int line_search(spt_data *d, const spt_solve_options *o, int definite, double *t_out)
+{
+    int n = d->n;
+    const double *q = d->q, *F = d->F, *dq = d->newton.dq;
+    double *qt = d->newton.trial, *Ft = d->newton.F_trial;
+    double V = o->stable_branch ? spti_eval_potential(d, q) : 0;
+    double slope = dot(F, dq, n), fnorm = sqrt(dot(F, F, n));
+    double t = 1;
+    int accepted = 0;
+    for (int ls = 0; ls < o->max_halvings && !accepted; ls++, t *= 0.5) {
+        for (int i = 0; i < n; i++)
+            qt[i] = q[i] + t * dq[i];
+        if (o->stable_branch) {
+            double Vt = spti_eval_potential(d, qt);
+            if (isfinite(Vt) && Vt <= V + o->armijo * t * fmin(slope, 0)) {
+                accepted = 1;
+                break;
+            }
+            if (!definite)
+                continue;
+        }
+        spti_eval_residual(d, qt, Ft);
+        if (sqrt(dot(Ft, Ft, n)) <= (1 - o->armijo * t) * fnorm) {
+            accepted = 1;
+            break;
+        }
+    }
+    if (!accepted) {
+        if (max_abs(dq, n) > ROUNDOFF_STEPS * o->step_tol * (1 + max_abs(q, n)) && fnorm != 0)
+            return spti_data_fail(d, SPT_ENOCONV,
+                                  "Newton: the line search found no descent (max |F| = %g)",
+                                  max_abs(F, n));
+        t = 1;
+    }
+    *t_out = t;
+    return SPT_OK;
+}
+
+/* ------------------------------------------------------ convergence test ---- */
+
 /* A revolute joint without a spring is periodic in its angle: report it in [-π, π]
  * (a start at 2π or a long continuation must not leave 6π in the answer). */
 static void wrap_angles(spt_data *d)
@@ -108,122 +213,96 @@ static int no_steady_state(spt_data *d, int which, double defect)
 {
     const spt_model *m = d->m;
     return spti_data_fail(d, SPT_ENOSTEADY,
-                     "no steady state: the equations change as prescribed joint '%s' "
-                     "moves (by %g); a steady spin needs its axis parallel to gravity, "
-                     "and a slide at constant speed never has one",
-                     m->bodies[m->pres_body[which]].joint.name, defect);
+                          "no steady state: the equations change as prescribed joint '%s' "
+                          "moves (by %g); a steady spin needs its axis parallel to gravity, "
+                          "and a slide at constant speed never has one",
+                          m->bodies[m->pres_body[which]].joint.name, defect);
 }
 
+typedef enum { NOT_YET, CONVERGED, FAILED } test_result;
+
+/* After a step that no longer moves q: linearize there and accept it if it is stable
+ * (on the stable branch), its residual is small against the force scale (bounded by
+ * the one at the start, scale0) and the steady state holds.  *status on FAILED. */
+static test_result converged(spt_data *d, const spt_solve_options *o, double scale0,
+                             int *status)
+{
+    wrap_angles(d);
+    if ((*status = spti_linearize_prepared(d, o->gyro)))
+        return FAILED;
+    if (o->stable_branch && d->n_unstable > 0)
+        return NOT_YET; /* a saddle: the next step leaves it along the unstable modes */
+    double scale = fmin(spti_force_scale(d), RUNAWAY_SCALE * scale0);
+    if (max_abs(d->F, d->n) > o->residual_tol * scale)
+        return NOT_YET;
+    int which;
+    double defect = o->check_steady ? spti_eval_steady_defect(d, d->q, &which) : 0;
+    if (defect > o->steady_tol * scale) {
+        *status = no_steady_state(d, which, defect);
+        return FAILED;
+    }
+    return CONVERGED;
+}
+
+/* ---------------------------------------------------------------- solve ---- */
+
+/* set: prepare the parameters, F, K̂ and M̂ at the start, check a steady state exists;
+ * then iterate (direction, line search, step) and test, as GSL's root finders. */
 int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
 {
     if (!d)
         return SPT_EINVAL;
-    spt_solve_options o;
     if (opts)
-        o = *opts;
+        d->opts = *opts;
     else
-        spt_solve_default_options(&o);
+        spt_solve_default_options(&d->opts);
+    const spt_solve_options *o = &d->opts;
     int status = spti_data_prepare(d);
     if (status)
         return status;
     int n = d->n;
-    double *q = d->q, *F = d->F, *dq = d->vec1, *qt = d->vec2, *Ft = d->vec3;
+    double *q = d->q, *dq = d->newton.dq;
     d->linearized = 0;
     d->iterations = 0;
 
-    spti_eval_stiffness(d, q, F, d->K);
+    spti_eval_stiffness(d, q, d->F, d->K);
     spti_eval_mass(d, q, d->M);
-    if (!isfinite(max_abs(F, n)) || !isfinite(max_abs(d->K, n * n)))
+    if (!isfinite(max_abs(d->F, n)) || !isfinite(max_abs(d->K, n * n)))
         return spti_data_fail(d, SPT_EDOMAIN, "the residual is not finite at the starting point");
     /* forces grow with the configuration (F ~ K̂ q): far out, round-off does too */
     double scale0 = spti_force_scale(d), scale = scale0 * (1 + max_abs(q, n));
     int which;
-    double defect = o.check_steady ? spti_eval_steady_defect(d, q, &which) : 0;
-    if (defect > o.steady_tol * scale)
+    double defect = o->check_steady ? spti_eval_steady_defect(d, q, &which) : 0;
+    if (defect > o->steady_tol * scale)
         return no_steady_state(d, which, defect);
 
-    for (int it = 0; it < o.max_iter; it++) {
+    for (int it = 0; it < o->max_iter; it++) {
         d->iterations = it + 1;
         if (it > 0)
-            spti_eval_stiffness(d, q, F, d->K);
-        for (int j = 0; j < n; j++)
-            for (int i = 0; i < j; i++)
-                d->K[i + n * j] = d->K[j + n * i] =
-                    0.5 * (d->K[i + n * j] + d->K[j + n * i]);
-        int definite = newton_step_spd(d, d->K, F, dq) == 0;
-        if (!definite) {
-            if (o.stable_branch) {
-                spti_eval_mass(d, q, d->M);
-                status = newton_step_modal(d, F, o.escape_step, dq);
-                if (status)
-                    return status;
-            } else if (newton_step_lu(d, d->K, F, dq) != 0) {
-                return spti_data_fail(d, SPT_ENOCONV, "Newton: the stiffness matrix is singular");
-            }
-        }
-        /* Line search: the potential must fall (always, off the definite region, so
-         * that no saddle can attract), or, near a minimum where V is flat to round-off,
-         * the residual must. */
-        double V = o.stable_branch ? spti_eval_potential(d, q) : 0;
-        double slope = dot(F, dq, n), fnorm = sqrt(dot(F, F, n));
+            spti_eval_stiffness(d, q, d->F, d->K);
+        int definite = 0;
         double t = 1;
-        int accepted = 0;
-        for (int ls = 0; ls < 60 && !accepted; ls++, t *= 0.5) {
-            for (int i = 0; i < n; i++)
-                qt[i] = q[i] + t * dq[i];
-            if (o.stable_branch) {
-                double Vt = spti_eval_potential(d, qt);
-                if (isfinite(Vt) && Vt <= V + 1e-4 * t * fmin(slope, 0)) {
-                    accepted = 1;
-                    break;
-                }
-                if (!definite)
-                    continue;
-            }
-            spti_eval_residual(d, qt, Ft);
-            if (sqrt(dot(Ft, Ft, n)) <= (1 - 1e-4 * t) * fnorm) {
-                accepted = 1;
-                break;
-            }
-        }
-        if (!accepted) {
-            /* no descent: fine at round-off level (take the step), a failure otherwise */
-            if (max_abs(dq, n) > 1e3 * o.step_tol * (1 + max_abs(q, n)) && fnorm != 0)
-                return spti_data_fail(d, SPT_ENOCONV,
-                                 "Newton: the line search found no descent (max |F| = %g)",
-                                 max_abs(F, n));
-            t = 1;
-        }
+        if ((status = direction(d, o, &definite)) || (status = line_search(d, o, definite, &t)))
+            return status;
         for (int i = 0; i < n; i++)
             q[i] += t * dq[i];
         if (!isfinite(max_abs(q, n)))
             return spti_data_fail(d, SPT_ENOCONV, "Newton diverged");
-        if (t * max_abs(dq, n) > o.step_tol * (1 + max_abs(q, n)))
+        if (t * max_abs(dq, n) > o->step_tol * (1 + max_abs(q, n)))
             continue;
-
-        /* Converged in q: is the residual small, and is the equilibrium stable? */
-        wrap_angles(d);
-        status = spti_linearize_prepared(d, o.stability_tol, o.gyro);
-        if (status)
+        test_result r = converged(d, o, scale0, &status);
+        if (r == CONVERGED)
+            return SPT_OK;
+        if (r == FAILED)
             return status;
-        if (o.stable_branch && d->n_unstable > 0)
-            continue; /* a saddle: the next step leaves it along the unstable modes */
-        /* The force scale where the solve started bounds the one here: a mechanism that
-         * ran away (q ~ 1e12 m, M̂ ~ q²) would otherwise accept any residual. */
-        scale = fmin(spti_force_scale(d), 1e3 * scale0);
-        if (max_abs(F, n) > o.residual_tol * scale)
-            continue;
-        defect = o.check_steady ? spti_eval_steady_defect(d, q, &which) : 0;
-        if (defect > o.steady_tol * scale)
-            return no_steady_state(d, which, defect);
-        return SPT_OK;
     }
     d->linearized = 0;
-    if (o.stable_branch && d->n_unstable > 0)
+    if (o->stable_branch && d->n_unstable > 0)
         return spti_data_fail(d, SPT_ENOCONV,
-                         "no stable equilibrium reached in %d iterations (is the spin too "
-                         "fast for the springs and gravity to hold the mechanism?)",
-                         o.max_iter);
-    return spti_data_fail(d, SPT_ENOCONV, "Newton did not converge in %d iterations (max |F| = %g)",
-                     o.max_iter, max_abs(F, n));
+                              "no stable equilibrium reached in %d iterations (is the spin too "
+                              "fast for the springs and gravity to hold the mechanism?)",
+                              o->max_iter);
+    return spti_data_fail(d, SPT_ENOCONV,
+                          "Newton did not converge in %d iterations (max |F| = %g)",
+                          o->max_iter, max_abs(d->F, n));
 }

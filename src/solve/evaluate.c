@@ -3,6 +3,7 @@
  * 15; DESIGN Sec. 2-3).  One column of a matrix costs one pass. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "src/solve/data.h"
@@ -54,41 +55,19 @@ void spti_data_seed_hdual(spt_data *d, int p)
     d->param_h[p] = hdual_const(d->param[p]);
 }
 
-/* One loader per number type: free coordinates from q, prescribed ones at 0 moving at
- * their speed, every other rate and acceleration 0. */
-#define DEFINE_LOAD(SUFFIX, CONST, PARAMS, QV, QDV, QDDV)                             \
-    void spti_data_load_##SUFFIX(spt_data *d, const PARAMS *p, const double *q)                  \
-    {                                                                                        \
-        const spt_model *m = d->m;                                                           \
-        for (int b = 1; b <= m->nbody; b++) {                                                \
-            const body_info *bi = &m->bodies[b];                                             \
-            int c = bi->coord;                                                               \
-            if (c < 0)                                                                       \
-                continue;                                                                    \
-            d->QV[c] = CONST(bi->free_index >= 0 ? q[bi->free_index]                        \
-                                                  : d->pres_value[bi->pres_index]);          \
-            d->QDV[c] = bi->pres_index >= 0 ? p->geom[b].speed : CONST(0.0);                \
-            d->QDDV[c] = CONST(0.0);                                                         \
-        }                                                                                    \
-    }
-
-DEFINE_LOAD(real, real_const, params_real, q_r, qd_r, qdd_r)
-DEFINE_LOAD(dual, dual_const, params_dual, q_d, qd_d, qdd_d)
-DEFINE_LOAD(hdual, hdual_const, params_hdual, q_h, qd_h, qdd_h)
-
 void spti_eval_residual(spt_data *d, const double *q, double *F)
 {
     const spt_model *m = d->m;
-    spti_data_load_real(d, &d->pr, q);
-    spti_mech_inverse_real(m, &d->pr, d->q_r, d->qd_r, d->qdd_r, 0, d->fr_r, d->tau_r);
+    spti_mech_load_real(d->m, &d->pr, q, d->pres_value, &d->sr);
+    spti_mech_inverse_real(m, &d->pr, d->sr.q, d->sr.qd, d->sr.qdd, 0, d->sr.fr, d->sr.tau);
     for (int i = 0; i < d->n; i++)
-        F[i] = d->tau_r[coord_of_free(m, i)];
+        F[i] = d->sr.tau[coord_of_free(m, i)];
 }
 
 double spti_eval_potential(spt_data *d, const double *q)
 {
-    spti_data_load_real(d, &d->pr, q);
-    return spti_mech_potential_real(d->m, &d->pr, d->q_r, d->qd_r, d->fr_r);
+    spti_mech_load_real(d->m, &d->pr, q, d->pres_value, &d->sr);
+    return spti_mech_potential_real(d->m, &d->pr, d->sr.q, d->sr.qd, d->sr.fr);
 }
 
 void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K)
@@ -96,11 +75,11 @@ void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K)
     const spt_model *m = d->m;
     int n = d->n;
     for (int k = 0; k < n; k++) {
-        spti_data_load_dual(d, &d->pd, q);
-        d->q_d[coord_of_free(m, k)].d = 1.0;
-        spti_mech_inverse_dual(m, &d->pd, d->q_d, d->qd_d, d->qdd_d, 0, d->fr_d, d->tau_d);
+        spti_mech_load_dual(d->m, &d->pd, q, d->pres_value, &d->sd);
+        d->sd.q[coord_of_free(m, k)].d = 1.0;
+        spti_mech_inverse_dual(m, &d->pd, d->sd.q, d->sd.qd, d->sd.qdd, 0, d->sd.fr, d->sd.tau);
         for (int i = 0; i < n; i++) {
-            ad_dual t = d->tau_d[coord_of_free(m, i)];
+            ad_dual t = d->sd.tau[coord_of_free(m, i)];
             K[i + n * k] = t.d;
             if (k == 0 && F)
                 F[i] = t.v;
@@ -112,17 +91,17 @@ void spti_eval_mass(spt_data *d, const double *q, double *M)
 {
     const spt_model *m = d->m;
     int n = d->n;
-    spti_data_load_real(d, &d->pr, q);
+    spti_mech_load_real(d->m, &d->pr, q, d->pres_value, &d->sr);
     /* M̂ e_k is the inverse dynamics at q̇ = 0 with no gravity, springs or loads. */
     for (int c = 0; c < d->nc; c++)
-        d->qd_r[c] = 0.0;
+        d->sr.qd[c] = 0.0;
     for (int k = 0; k < n; k++) {
         int ck = coord_of_free(m, k);
-        d->qdd_r[ck] = 1.0;
-        spti_mech_inverse_real(m, &d->pr, d->q_r, d->qd_r, d->qdd_r, 1, d->fr_r, d->tau_r);
-        d->qdd_r[ck] = 0.0;
+        d->sr.qdd[ck] = 1.0;
+        spti_mech_inverse_real(m, &d->pr, d->sr.q, d->sr.qd, d->sr.qdd, 1, d->sr.fr, d->sr.tau);
+        d->sr.qdd[ck] = 0.0;
         for (int i = 0; i < n; i++)
-            M[i + n * k] = d->tau_r[coord_of_free(m, i)];
+            M[i + n * k] = d->sr.tau[coord_of_free(m, i)];
     }
 }
 
@@ -131,11 +110,11 @@ void spti_eval_gyro(spt_data *d, const double *q, double *C)
     const spt_model *m = d->m;
     int n = d->n;
     for (int k = 0; k < n; k++) {
-        spti_data_load_dual(d, &d->pd, q);
-        d->qd_d[coord_of_free(m, k)].d = 1.0;
-        spti_mech_inverse_dual(m, &d->pd, d->q_d, d->qd_d, d->qdd_d, 0, d->fr_d, d->tau_d);
+        spti_mech_load_dual(d->m, &d->pd, q, d->pres_value, &d->sd);
+        d->sd.qd[coord_of_free(m, k)].d = 1.0;
+        spti_mech_inverse_dual(m, &d->pd, d->sd.q, d->sd.qd, d->sd.qdd, 0, d->sd.fr, d->sd.tau);
         for (int i = 0; i < n; i++)
-            C[i + n * k] = d->tau_d[coord_of_free(m, i)].d;
+            C[i + n * k] = d->sd.tau[coord_of_free(m, i)].d;
     }
 }
 
@@ -148,7 +127,7 @@ double spti_eval_steady_defect(spt_data *d, const double *q, int *which)
      * not).  Two residual evaluations per prescribed joint and point. */
     const spt_model *m = d->m;
     int n = d->n;
-    double worst = 0, *F0 = d->vec3, *Ft = d->A, *qn = d->B;
+    double worst = 0, *F0 = d->steady.F0, *Ft = d->steady.F_turned, *qn = d->steady.q_near;
     *which = -1;
     for (int i = 0; i < n; i++)
         qn[i] = q[i] + 1e-3 * (1 + 0.3 * i) * (1 + fabs(q[i]));
@@ -165,6 +144,21 @@ double spti_eval_steady_defect(spt_data *d, const double *q, int *which)
         }
     }
     return worst;
+}
+
+int spti_steady_ws_alloc(spti_steady_ws *w, int n)
+{
+    w->F0 = calloc(3 * (size_t)n + 1, sizeof *w->F0);
+    if (!w->F0)
+        return -1;
+    w->F_turned = w->F0 + n, w->q_near = w->F0 + 2 * n;
+    return 0;
+}
+
+void spti_steady_ws_free(spti_steady_ws *w)
+{
+    free(w->F0);
+    w->F0 = w->F_turned = w->q_near = NULL;
 }
 
 double spti_force_scale(const spt_data *d)

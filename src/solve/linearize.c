@@ -14,7 +14,7 @@ static double frobenius(const double *A, int n)
 }
 
 /* K̂, M̂, Ĉ and the modes at d->q; assumes spti_data_prepare was called. */
-int spti_linearize_prepared(spt_data *d, double stability_tol, int gyro)
+int spti_linearize_prepared(spt_data *d, int gyro)
 {
     int n = d->n;
     spti_eval_stiffness(d, d->q, d->F, d->K);
@@ -34,7 +34,7 @@ int spti_linearize_prepared(spt_data *d, double stability_tol, int gyro)
             kmax = fmax(kmax, fabs(d->K[i + n * j]));
             asym = fmax(asym, fabs(d->K[i + n * j] - d->K[j + n * i]));
         }
-    if (asym > 1e-8 * fmax(kmax, spti_force_scale(d) * 1e-3))
+    if (asym > d->opts.symmetry_tol * fmax(kmax, spti_force_scale(d) * 1e-3))
         return spti_data_fail(d, SPT_EASYM,
                          "stiffness matrix is not symmetric (max |K - Kᵀ| = %g, max |K| = %g)",
                          asym, kmax);
@@ -43,7 +43,7 @@ int spti_linearize_prepared(spt_data *d, double stability_tol, int gyro)
             double s = 0.5 * (d->K[i + n * j] + d->K[j + n * i]);
             d->K[i + n * j] = d->K[j + n * i] = s;
         }
-    int status = spti_modes_solve(d, d->K, d->M, stability_tol);
+    int status = spti_modes_solve(d, d->K, d->M, d->opts.stability_tol);
     if (status)
         return status;
     d->gyro_norm = frobenius(d->C, n);
@@ -61,7 +61,5 @@ int spt_linearize(spt_data *d)
     int status = spti_data_prepare(d);
     if (status)
         return status;
-    spt_solve_options o;
-    spt_solve_default_options(&o);
-    return spti_linearize_prepared(d, o.stability_tol, 1);
+    return spti_linearize_prepared(d, 1);
 }

@@ -1,20 +1,44 @@
 /* The undamped modes (paper Eq. 16, DESIGN Sec. 4): K̂ φ = λ M̂ φ with LAPACK dsygv,
  * φᵀ M̂ φ = 1, ω = √λ (minus the growth rate for an unstable mode). */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <lapacke.h>
 
 #include "src/solve/data.h"
 
+int spti_modes_ws_alloc(spti_modes_ws *w, int n)
+{
+    w->B = calloc((size_t)n * (size_t)n + 1, sizeof *w->B);
+    if (!w->B)
+        return -1;
+    /* dsygv's optimal work space for n, asked once */
+    double opt = 0, lambda = 0;
+    w->lwork = 3 * n > 1 ? 3 * n : 1;
+    if (LAPACKE_dsygv_work(LAPACK_COL_MAJOR, 1, 'V', 'U', n, w->B, n, w->B, n, &lambda, &opt,
+                           -1) == 0 &&
+        opt > w->lwork)
+        w->lwork = (int)opt;
+    w->work = malloc((size_t)w->lwork * sizeof *w->work);
+    return w->work ? 0 : -1;
+}
+
+void spti_modes_ws_free(spti_modes_ws *w)
+{
+    free(w->B);
+    free(w->work);
+    w->B = w->work = NULL;
+}
+
 int spti_modes_solve(spt_data *d, const double *K, const double *M, double stability_tol)
 {
     int n = d->n;
     size_t nn = (size_t)n * (size_t)n;
     memcpy(d->phi, K, nn * sizeof *K);
-    memcpy(d->B, M, nn * sizeof *M);
-    int info = LAPACKE_dsygv_work(LAPACK_COL_MAJOR, 1, 'V', 'U', n, d->phi, n, d->B, n,
-                                  d->lambda, d->work, d->lwork);
+    memcpy(d->modes.B, M, nn * sizeof *M);
+    int info = LAPACKE_dsygv_work(LAPACK_COL_MAJOR, 1, 'V', 'U', n, d->phi, n, d->modes.B, n,
+                                  d->lambda, d->modes.work, d->modes.lwork);
     if (info > n) {
         const spt_model *m = d->m;
         return spti_data_fail(d, SPT_EMASS,

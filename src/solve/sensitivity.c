@@ -9,11 +9,41 @@
  * (dM̂/db) φ.  So each mode and design variable costs two passes, and the third-order
  * tensor ∂K̂/∂q_R is never formed on this path. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <lapacke.h>
 
 #include "src/solve/data.h"
+
+int spti_sens_ws_alloc(spti_sens_ws *w, int n)
+{
+    size_t nn = (size_t)n * (size_t)n;
+    w->dKphi = calloc(3 * nn + 6 * (size_t)n + 1, sizeof *w->dKphi);
+    if (!w->dKphi)
+        return -1;
+    w->dMphi = w->dKphi + nn, w->cluster = w->dKphi + 2 * nn;
+    double *v = w->dKphi + 3 * nn;
+    double **vecs[] = {&w->dF, &w->shift, &w->dlam, &w->unit_j, &w->unit_k, &w->column};
+    for (size_t k = 0; k < sizeof vecs / sizeof *vecs; k++, v += n)
+        *vecs[k] = v;
+    /* dsyev on a cluster of at most n eigenvalues: its optimal work space, asked once */
+    double opt = 0;
+    w->lwork = 3 * n > 1 ? 3 * n : 1;
+    if (LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'U', n, w->cluster, n, w->dlam, &opt, -1) ==
+            0 &&
+        opt > w->lwork)
+        w->lwork = (int)opt;
+    w->work = malloc((size_t)w->lwork * sizeof *w->work);
+    return w->work ? 0 : -1;
+}
+
+void spti_sens_ws_free(spti_sens_ws *w)
+{
+    free(w->dKphi);
+    free(w->work);
+    memset(w, 0, sizeof *w);
+}
 
 static int coord_of_free(const spt_model *m, int i)
 {
@@ -26,15 +56,15 @@ static void hdual_pass(spt_data *d, const params_hdual *P, const double *e1, con
                        double *out12, double *out1)
 {
     const spt_model *m = d->m;
-    spti_data_load_hdual(d, P, d->q);
+    spti_mech_load_hdual(d->m, P, d->q, d->pres_value, &d->sh);
     for (int k = 0; k < d->n; k++) {
-        ad_hdual *x = &d->q_h[coord_of_free(m, k)];
+        ad_hdual *x = &d->sh.q[coord_of_free(m, k)];
         x->e1 = e1 ? e1[k] : 0;
         x->e2 = e2 ? e2[k] : 0;
     }
-    spti_mech_inverse_hdual(m, P, d->q_h, d->qd_h, d->qdd_h, 0, d->fr_h, d->tau_h);
+    spti_mech_inverse_hdual(m, P, d->sh.q, d->sh.qd, d->sh.qdd, 0, d->sh.fr, d->sh.tau);
     for (int i = 0; i < d->n; i++) {
-        ad_hdual t = d->tau_h[coord_of_free(m, i)];
+        ad_hdual t = d->sh.tau[coord_of_free(m, i)];
         if (out12)
             out12[i] = t.e12;
         if (out1)
@@ -48,17 +78,17 @@ static void mass_pass(spt_data *d, const params_dual *P, const double *tan, cons
                       double *out)
 {
     const spt_model *m = d->m;
-    spti_data_load_dual(d, P, d->q);
+    spti_mech_load_dual(d->m, P, d->q, d->pres_value, &d->sd);
     for (int c = 0; c < d->nc; c++)
-        d->qd_d[c] = dual_const(0);
+        d->sd.qd[c] = dual_const(0);
     for (int k = 0; k < d->n; k++) {
         int c = coord_of_free(m, k);
-        d->q_d[c].d = tan ? tan[k] : 0;
-        d->qdd_d[c] = dual_const(acc[k]);
+        d->sd.q[c].d = tan ? tan[k] : 0;
+        d->sd.qdd[c] = dual_const(acc[k]);
     }
-    spti_mech_inverse_dual(m, P, d->q_d, d->qd_d, d->qdd_d, 1, d->fr_d, d->tau_d);
+    spti_mech_inverse_dual(m, P, d->sd.q, d->sd.qd, d->sd.qdd, 1, d->sd.fr, d->sd.tau);
     for (int i = 0; i < d->n; i++)
-        out[i] = d->tau_d[coord_of_free(m, i)].d;
+        out[i] = d->sd.tau[coord_of_free(m, i)].d;
 }
 
 static int check_param(spt_data *d, int p)
@@ -73,10 +103,10 @@ static void partial_F(spt_data *d, int p, double *dF)
 {
     const spt_model *m = d->m;
     spti_data_seed_dual(d, p);
-    spti_data_load_dual(d, &d->pd_seed, d->q);
-    spti_mech_inverse_dual(m, &d->pd_seed, d->q_d, d->qd_d, d->qdd_d, 0, d->fr_d, d->tau_d);
+    spti_mech_load_dual(d->m, &d->pd_seed, d->q, d->pres_value, &d->sd);
+    spti_mech_inverse_dual(m, &d->pd_seed, d->sd.q, d->sd.qd, d->sd.qdd, 0, d->sd.fr, d->sd.tau);
     for (int i = 0; i < d->n; i++)
-        dF[i] = d->tau_d[coord_of_free(m, i)].d;
+        dF[i] = d->sd.tau[coord_of_free(m, i)].d;
 }
 
 /* dq* / db = -K̂⁻¹ ∂F/∂b = -Σ_j φ_j (φ_jᵀ ∂F/∂b) / λ_j, O(n²) from the modes.  A mode with
@@ -103,7 +133,7 @@ static int equilibrium_shift(spt_data *d, const double *dF, double *dq)
         }
         if (fabs(g) <= 1e-13 * fnorm * sqrt(pn) || g == 0)
             continue;
-        if (fabs(d->lambda[j]) <= 1e-12 * lscale || d->lambda[j] == 0)
+        if (fabs(d->lambda[j]) <= d->opts.singular_tol * lscale || d->lambda[j] == 0)
             return spti_data_fail(d, SPT_ESINGULAR,
                              "the stiffness matrix is singular (mode %d, lambda = %g) where "
                              "the equilibrium must move: dq* / db is undefined",
@@ -135,7 +165,7 @@ static double lambda_scale(const spt_data *d)
 /* Eigenvalues a < b (0-based, ascending) in one cluster of repeated ones. */
 static int same_cluster(const spt_data *d, int a, int b)
 {
-    return d->lambda[b] - d->lambda[a] <= 1e-8 * lambda_scale(d);
+    return d->lambda[b] - d->lambda[a] <= d->opts.cluster_tol * lambda_scale(d);
 }
 
 int spt_mode_repeated(const spt_data *d, int j)
@@ -150,7 +180,7 @@ int spt_mode_repeated(const spt_data *d, int j)
 static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlambda)
 {
     int n = d->n;
-    double *dKphi = d->A, *dMphi = d->B; /* n x n scratch: a column per mode */
+    double *dKphi = d->sens.dKphi, *dMphi = d->sens.dMphi;
     spti_data_seed_hdual(d, p);
     spti_data_seed_dual(d, p);
     for (int j = 0; j < n; j++) {
@@ -167,7 +197,7 @@ static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlamb
         double lam = 0;
         for (int k = 0; k < r; k++)
             lam += d->lambda[j0 + k] / r;
-        double *D = d->small;
+        double *D = d->sens.cluster;
         for (int b = 0; b < r; b++)
             for (int a = 0; a < r; a++) {
                 const double *pa = &d->phi[(size_t)n * (j0 + a)];
@@ -185,7 +215,7 @@ static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlamb
                 for (int a = 0; a < b; a++)
                     D[a + r * b] = D[b + r * a] = 0.5 * (D[a + r * b] + D[b + r * a]);
             int info = LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'U', r, D, r,
-                                          &dlambda[j0], d->work, d->lwork);
+                                          &dlambda[j0], d->sens.work, d->sens.lwork);
             if (info != 0)
                 return spti_data_fail(d, SPT_ELAPACK, "dsyev failed on a repeated eigenvalue "
                                                  "cluster (info %d)",
@@ -205,7 +235,7 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
     if (status)
         return status;
     int n = d->n;
-    double *dF = d->vec1, *v = d->vec2, *dl = d->vec3;
+    double *dF = d->sens.dF, *v = d->sens.shift, *dl = d->sens.dlam;
     for (int i = 0; i < nvar; i++) {
         int p = params[i];
         if ((status = check_param(d, p)))
@@ -253,7 +283,7 @@ int spt_partial_F(spt_data *d, int param, double *dF)
 static void stiffness_derivative(spt_data *d, int p, const double *dq, double *dK)
 {
     int n = d->n;
-    double *e = d->vec3;
+    double *e = d->sens.unit_j;
     spti_data_seed_hdual(d, p);
     memset(e, 0, (size_t)n * sizeof *e);
     for (int k = 0; k < n; k++) {
@@ -266,7 +296,7 @@ static void stiffness_derivative(spt_data *d, int p, const double *dq, double *d
 static void mass_derivative(spt_data *d, int p, const double *dq, double *dM)
 {
     int n = d->n;
-    double *e = d->vec3;
+    double *e = d->sens.unit_j;
     spti_data_seed_dual(d, p);
     memset(e, 0, (size_t)n * sizeof *e);
     for (int k = 0; k < n; k++) {
@@ -299,14 +329,12 @@ static int shift_for(spt_data *d, int p, const double *dq, const double **out)
         *out = dq;
         return SPT_OK;
     }
-    spt_solve_options o;
-    spt_solve_default_options(&o);
-    int status = spti_linearize_prepared(d, o.stability_tol, 1);
+    int status = spti_linearize_prepared(d, 1);
     if (status)
         return status;
-    partial_F(d, p, d->vec1);
-    status = equilibrium_shift(d, d->vec1, d->vec2);
-    *out = d->vec2;
+    partial_F(d, p, d->sens.dF);
+    status = equilibrium_shift(d, d->sens.dF, d->sens.shift);
+    *out = d->sens.shift;
     return status;
 }
 
@@ -339,7 +367,7 @@ int spt_partial_K_q(spt_data *d, double *T)
         return status;
     int n = d->n;
     size_t nn = (size_t)n * n;
-    double *ej = d->vec1, *ek = d->vec2, *col = d->vec3;
+    double *ej = d->sens.unit_j, *ek = d->sens.unit_k, *col = d->sens.column;
     memset(ej, 0, (size_t)n * sizeof *ej);
     memset(ek, 0, (size_t)n * sizeof *ek);
     /* constant hyper-dual parameters: nothing seeded but q */
@@ -367,7 +395,7 @@ int spt_partial_M_q(spt_data *d, double *T)
         return status;
     int n = d->n;
     size_t nn = (size_t)n * n;
-    double *ej = d->vec1, *ek = d->vec2, *col = d->vec3;
+    double *ej = d->sens.unit_j, *ek = d->sens.unit_k, *col = d->sens.column;
     memset(ej, 0, (size_t)n * sizeof *ej);
     memset(ek, 0, (size_t)n * sizeof *ek);
     for (int j = 0; j < n; j++) {
