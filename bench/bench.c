@@ -104,6 +104,14 @@ static void check(int status, spt_data *d)
     }
 }
 
+static void check_stats(int status, const spt_stats *w)
+{
+    if (status) {
+        fprintf(stderr, "bench: %s\n", spt_stats_error(w)->text);
+        exit(1);
+    }
+}
+
 /* Largest |x - ref| over the speeds, away from the critical speeds and near them. */
 typedef struct {
     double far, near;
@@ -128,6 +136,10 @@ static int paper(const char *path, const char *param, long samples)
         return 1;
     }
     spt_data *d = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
+    spt_quad_options qo;
+    spt_quad_default_options(&qo);
+    qo.nodes = 20;
     int n = spt_nfree(m), p = spt_param_index(m, param);
     spt_tolerance t = {.param = p, .tol = 0.03, .relative = 1, .dist = SPT_DIST_NORMAL};
     enum { SPEEDS = 601 };
@@ -163,10 +175,10 @@ static int paper(const char *path, const char *param, long samples)
                     spt_mc_default_options(&o);
                     o.samples = samples;
                     o.threads = pass;
-                    check(spt_monte_carlo(d, 1, &t, NULL, &o, mean, std, NULL, NULL, NULL), d);
+                    check_stats(spt_monte_carlo(w, d, 1, &t, NULL, &o, mean, std, NULL, NULL, NULL), w);
                 } else {
                     long ns = 0;
-                    check(spt_quadrature(d, 1, &t, NULL, 20, mean, std, &conv[k], &ns), d);
+                    check_stats(spt_quadrature(w, d, 1, &t, NULL, &qo, mean, std, &conv[k], &ns), w);
                     solves += ns;
                 }
             }
@@ -201,6 +213,7 @@ static int paper(const char *path, const char *param, long samples)
                j + 1, e[0][0][j].far, e[0][0][j].near, e[1][0][j].far, e[1][0][j].near,
                e[0][1][j].far, e[0][1][j].near, e[1][1][j].far, e[1][1][j].near);
     free(fo), free(mc1), free(mc2), free(qd), free(dl), free(conv);
+    spt_stats_free(w);
     spt_data_free(d);
     spt_model_free(m);
     return 0;

@@ -345,8 +345,8 @@ double spt_tolerance_sigma(const spt_data *d, const spt_tolerance *t);
  * mean_j = ω_j(b₀), std_j = √(Σ_i (dω_j/db_i)² σ_i²).  domega: n x ntol, column i for
  * tolerance i (as from spt_sensitivity with params = the tolerances' parameters).
  * mean, std: n values each. */
-int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
-                    const double *domega, double *mean, double *std);
+int spt_first_order(spt_data *d, int ntol, const spt_tolerance *tol, const double *domega,
+                    double *mean, double *std);
 
 /* Correlated tolerances: a coefficient between two parameters' tolerances (a model
  * file's `correlation:`).  It is the correlation of their normal scores (a Gaussian
@@ -369,11 +369,23 @@ int spt_correlation_matrix(const spt_model *m, int ntol, const spt_tolerance *to
  * parts with λ_j < 0 on d's branch: for d on the branch continued from rest (the
  * stable equilibrium at Ω = 0 followed without escape; the stable one below the
  * critical speed), the share of parts past their own critical speed for mode j; share (n x ntol, row j, column i:
- * the part of Var ω_j due to tolerance i, summing to 1 over i). */
-int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
+ * the part of Var ω_j due to tolerance i, summing to 1 over i).  Of d only the error
+ * record is written (SPT_EINVAL for bad tolerances). */
+int spt_first_order_stats(spt_data *d, int ntol, const spt_tolerance *tol,
                           const double *R, const double *dlambda, double *mean,
                           double *std, double *lambda_std, double *p_crossed,
                           double *share);
+
+/* A statistics workspace for one model: a solver workspace per thread and the scratch of
+ * Monte Carlo and the quadrature, kept across calls and speeds (create one for a sweep,
+ * not one per speed), and the error record of its last failing call.  One caller at a
+ * time: spt_monte_carlo runs its threads inside it.  NULL if out of memory or the model
+ * is not finalized. */
+typedef struct spt_stats spt_stats;
+spt_stats *spt_stats_create(const spt_model *m);
+void spt_stats_free(spt_stats *w);
+/* The failure of the last call on w that failed (owned by w; status SPT_OK if none). */
+const spt_error *spt_stats_error(const spt_stats *w);
 
 /* Monte Carlo, the paper's baseline: each sample draws the parameters (normal, or
  * uniform through a Gaussian copula when correlated), solves the equilibrium from the
@@ -395,31 +407,48 @@ typedef struct {
 
 void spt_mc_default_options(spt_mc_options *o);
 
-/* At the equilibrium held by `nominal` (after spt_equilibrium; it is not modified).
- * Outputs n values each (or NULL): mean, std of ω_j, se_std (standard error of that
- * std), crossed (fraction of samples whose branch continued from o->branch_q has
- * λ_j < 0: past their own critical speed).  *failed: samples where the solver failed
- * (left out of the statistics).  SPT_ENOCONV if fewer than two samples solved; the
- * message of a failure is in spt_data_error(nominal), the one thing written there. */
-int spt_monte_carlo(const spt_data *nominal, int ntol, const spt_tolerance *tol,
+/* At the equilibrium held by `nominal` (after spt_equilibrium; it is not modified),
+ * in the statistics workspace w of the same model.  Outputs n values each (or NULL):
+ * mean, std of ω_j, se_std (standard error of that std), crossed (fraction of samples
+ * whose branch continued from o->branch_q has λ_j < 0: past their own critical speed).
+ * *failed: samples where the solver failed (left out of the statistics).  SPT_EINVAL
+ * for bad arguments, SPT_ENOMEM, SPT_ENOCONV if fewer than two samples solved; the
+ * message is in spt_stats_error(w). */
+int spt_monte_carlo(spt_stats *w, const spt_data *nominal, int ntol, const spt_tolerance *tol,
                     const double *R, const spt_mc_options *o, double *mean, double *std,
                     double *se_std, double *crossed, long *failed);
 
-/* The quadrature reference: Gauss-Hermite with `nodes` nodes per tolerance (tensor
+/* Options of the quadrature reference. */
+typedef struct {
+    int nodes;            /* Gauss nodes per tolerance, 1..200 (12) */
+    double z_max;         /* the standard-normal variables are integrated over |z| <= z_max
+                             (9: the tails beyond hold 2e-19) */
+    double root_tol;      /* a part's critical value z_c counts as found within root_tol
+                             of the root in z (1e-6); else no split */
+    double agreement_tol; /* several tolerances across a cusp: the rules with nodes and
+                             2·nodes - 1 nodes must agree to this relative difference in
+                             every mean and std (1e-6), or *converged = 0 */
+    double max_solves;    /* refuse a tensor product of more solves (1e6) */
+} spt_quad_options;
+
+void spt_quad_default_options(spt_quad_options *o);
+
+/* The quadrature reference: Gauss-Hermite with o->nodes nodes per tolerance (tensor
  * product: nodes^ntol solves) in standard-normal variables.  For one tolerance, when
  * a mode's critical value of the parameter lies within the distribution, the
  * integral is split there: within 1 of it (in the standard-normal variable) each side
  * is mapped by b = b_c ∓ u², which absorbs the square-root cusp, and integrated by
- * Gauss-Legendre in u, the rest of |z| <= 9 by Gauss-Legendre on panels of width 2
+ * Gauss-Legendre in u, the rest of |z| <= z_max by Gauss-Legendre on panels of width 2
  * (about 10·nodes solves, plus a few to locate b_c).  With
  * several tolerances and a cusp, the rule is also run with 2·nodes - 1 nodes: if the
- * two disagree (relative 1e-6 in a std), *converged = 0 and the values must not be
- * used.  *solves: the number of equilibrium solves it took.  SPT_EINVAL when the tensor
- * product would take more than 10^6 solves (then Monte Carlo is cheaper).  A failure's
- * message is in spt_data_error(nominal). */
-int spt_quadrature(const spt_data *nominal, int ntol, const spt_tolerance *tol,
-                   const double *R, int nodes, double *mean, double *std, int *converged,
-                   long *solves);
+ * two disagree (relative agreement_tol in a mean or std), *converged = 0 and the values
+ * must not be used.  *solves: the number of equilibrium solves it took.  SPT_EINVAL
+ * when the tensor product would take more than max_solves solves (then Monte Carlo is
+ * cheaper).  In the statistics workspace w; opts NULL = defaults; a failure's message
+ * is in spt_stats_error(w). */
+int spt_quadrature(spt_stats *w, const spt_data *nominal, int ntol, const spt_tolerance *tol,
+                   const double *R, const spt_quad_options *opts, double *mean, double *std,
+                   int *converged, long *solves);
 
 /* -------------------------------------------------------- critical speeds ---- */
 

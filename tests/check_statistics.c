@@ -83,6 +83,7 @@ START_TEST(quadrature_smooth)
 {
     spt_model *m = paper_pendulum(1);
     spt_data *d = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
     spt_tolerance t = tol_L(m, 0.03);
     const double speeds[] = {0.5, 2.0, 3.5, 4.5, 6.0};
     for (size_t k = 0; k < sizeof speeds / sizeof *speeds; k++) {
@@ -92,12 +93,13 @@ START_TEST(quadrature_smooth)
         exact_moments(W, 0.01, &mu, &sd);
         spt_set_omega(d, W);
         ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
-        ck_assert_int_eq(spt_quadrature(d, 1, &t, NULL, 12, &qm, &qs, &conv, &solves), SPT_OK);
+        ck_assert_int_eq(spt_quadrature(w, d, 1, &t, NULL, quad_nodes(12), &qm, &qs, &conv, &solves), SPT_OK);
         ck_assert_int_eq(conv, 1);
         ck_assert_int_eq(solves, 12); /* smooth: plain Gauss-Hermite, one solve a node */
         ck_assert_rel_at(qm, mu, 1e-10, "quad mean", W);
         ck_assert_rel_at(qs, sd, 1e-10, "quad std", W);
     }
+    spt_stats_free(w);
     spt_data_free(d);
     spt_model_free(m);
 }
@@ -107,6 +109,7 @@ START_TEST(quadrature_across_critical)
 {
     spt_model *m = paper_pendulum(1);
     spt_data *d = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
     spt_tolerance t = tol_L(m, 0.03);
     double wc = sqrt(1.5 * G);
     const double offsets[] = {-0.05, -0.02, -0.004, 0.0, 0.003, 0.02, 0.05};
@@ -116,11 +119,12 @@ START_TEST(quadrature_across_critical)
         exact_moments(W, 0.01, &mu, &sd);
         spt_set_omega(d, W);
         ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
-        ck_assert_int_eq(spt_quadrature(d, 1, &t, NULL, 20, &qm, &qs, &conv, NULL), SPT_OK);
+        ck_assert_int_eq(spt_quadrature(w, d, 1, &t, NULL, quad_nodes(20), &qm, &qs, &conv, NULL), SPT_OK);
         ck_assert_int_eq(conv, 1);
         ck_assert_rel_at(qm, mu, 1e-6, "split-rule mean", W);
         ck_assert_rel_at(qs, sd, 1e-6, "split-rule std", W);
     }
+    spt_stats_free(w);
     spt_data_free(d);
     spt_model_free(m);
 }
@@ -130,6 +134,7 @@ START_TEST(monte_carlo_converges)
 {
     spt_model *m = paper_pendulum(1);
     spt_data *d = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
     spt_tolerance t = tol_L(m, 0.03);
     const double speeds[] = {2.0, 3.81, 5.0};
     for (size_t k = 0; k < sizeof speeds / sizeof *speeds; k++) {
@@ -144,7 +149,7 @@ START_TEST(monte_carlo_converges)
         o.seed = 20261214;
         double straight = 0; /* the branch continued from low speeds: θ = 0 */
         o.branch_q = &straight;
-        ck_assert_int_eq(spt_monte_carlo(d, 1, &t, NULL, &o, &mm, &ms, &se, &cr, &failed),
+        ck_assert_int_eq(spt_monte_carlo(w, d, 1, &t, NULL, &o, &mm, &ms, &se, &cr, &failed),
                          SPT_OK);
         ck_assert_int_eq(failed, 0);
         ck_assert_msg(fabs(mm - mu) <= 4 * sd / sqrt(o.samples), "MC mean %g vs %g", mm, mu);
@@ -154,6 +159,7 @@ START_TEST(monte_carlo_converges)
         double se_p = sqrt(p * (1 - p) / o.samples);
         ck_assert_msg(fabs(cr - p) <= 4 * se_p + 1e-12, "crossed %g vs %g", cr, p);
     }
+    spt_stats_free(w);
     spt_data_free(d);
     spt_model_free(m);
 }
@@ -163,6 +169,7 @@ START_TEST(monte_carlo_thread_independent)
 {
     spt_model *m = paper_pendulum(2);
     spt_data *d = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
     spt_tolerance t[2] = {{.param = spt_param_index(m, "L1"), .tol = 0.06, .relative = 1},
                           {.param = spt_param_index(m, "L2"), .tol = 0.02,
                            .dist = SPT_DIST_UNIFORM}};
@@ -175,7 +182,7 @@ START_TEST(monte_carlo_thread_independent)
         o.samples = 400;
         o.seed = 7;
         o.threads = threads;
-        ck_assert_int_eq(spt_monte_carlo(d, 2, t, NULL, &o, r[threads - 1][0],
+        ck_assert_int_eq(spt_monte_carlo(w, d, 2, t, NULL, &o, r[threads - 1][0],
                                          r[threads - 1][1], r[threads - 1][2],
                                          r[threads - 1][3], NULL),
                          SPT_OK);
@@ -187,10 +194,11 @@ START_TEST(monte_carlo_thread_independent)
     o.samples = 400;
     o.seed = 8;
     double other[4][2];
-    ck_assert_int_eq(spt_monte_carlo(d, 2, t, NULL, &o, other[0], other[1], other[2], other[3],
+    ck_assert_int_eq(spt_monte_carlo(w, d, 2, t, NULL, &o, other[0], other[1], other[2], other[3],
                                      NULL),
                      SPT_OK);
     ck_assert(other[1][0] != r[0][1][0]);
+    spt_stats_free(w);
     spt_data_free(d);
     spt_model_free(m);
 }
@@ -201,6 +209,7 @@ START_TEST(first_order_is_second_order_accurate)
 {
     spt_model *m = paper_pendulum(1);
     spt_data *d = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
     int iL = spt_param_index(m, "L");
     double err[2];
     spt_set_omega(d, 2.0);
@@ -211,12 +220,13 @@ START_TEST(first_order_is_second_order_accurate)
         ck_assert_int_eq(spt_sensitivity(d, 1, &iL, NULL, &dl, NULL), SPT_OK);
         ck_assert_int_eq(
             spt_first_order_stats(d, 1, &t, NULL, &dl, &fm, &fs, NULL, NULL, NULL), SPT_OK);
-        ck_assert_int_eq(spt_quadrature(d, 1, &t, NULL, 12, &qm, &qs, NULL, NULL), SPT_OK);
+        ck_assert_int_eq(spt_quadrature(w, d, 1, &t, NULL, quad_nodes(12), &qm, &qs, NULL, NULL), SPT_OK);
         err[k] = fabs(fs - qs) / qs;
         ck_assert(err[k] < 0.01);
         ck_assert(fabs(fm - qm) / qm < (T / 3) * (T / 3) * 10);
     }
     ck_assert_msg(err[1] / err[0] > 3 && err[1] / err[0] < 5, "error ratio %g", err[1] / err[0]);
+    spt_stats_free(w);
     spt_data_free(d);
     spt_model_free(m);
 }
@@ -321,6 +331,7 @@ START_TEST(quadrature_reports_no_convergence)
 {
     spt_model *m = paper_pendulum(2);
     spt_data *d = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
     spt_tolerance t[2] = {{.param = spt_param_index(m, "L1"), .tol = 0.03, .relative = 1},
                           {.param = spt_param_index(m, "L2"), .tol = 0.03, .relative = 1}};
     double mean[2], std[2];
@@ -328,14 +339,15 @@ START_TEST(quadrature_reports_no_convergence)
     long solves = 0;
     spt_set_omega(d, 2.68);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
-    ck_assert_int_eq(spt_quadrature(d, 2, t, NULL, 8, mean, std, &conv, &solves), SPT_OK);
+    ck_assert_int_eq(spt_quadrature(w, d, 2, t, NULL, quad_nodes(8), mean, std, &conv, &solves), SPT_OK);
     ck_assert_int_eq(conv, 0);
     ck_assert_int_eq(solves, 8 * 8 + 15 * 15); /* K and 2K - 1 nodes per variable */
     spt_set_omega(d, 1.0);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
-    ck_assert_int_eq(spt_quadrature(d, 2, t, NULL, 8, mean, std, &conv, &solves), SPT_OK);
+    ck_assert_int_eq(spt_quadrature(w, d, 2, t, NULL, quad_nodes(8), mean, std, &conv, &solves), SPT_OK);
     ck_assert_int_eq(conv, 1);
     ck_assert_int_eq(solves, 64);
+    spt_stats_free(w);
     spt_data_free(d);
     spt_model_free(m);
 }
@@ -347,6 +359,7 @@ START_TEST(statistics_bad_arguments)
 {
     spt_model *m = paper_pendulum(1);
     spt_data *d = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
     spt_set_omega(d, 2);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     spt_tolerance bad[3] = {{.param = 100, .tol = 0.03, .relative = 1},
@@ -357,9 +370,11 @@ START_TEST(statistics_bad_arguments)
     spt_mc_default_options(&o);
     o.samples = 10;
     for (int k = 0; k < 3; k++) {
-        ck_assert_int_eq(spt_monte_carlo(d, 1, &bad[k], NULL, &o, &mean, &std, NULL, NULL, NULL),
+        ck_assert_int_eq(spt_monte_carlo(w, d, 1, &bad[k], NULL, &o, &mean, &std, NULL, NULL, NULL),
                          SPT_EINVAL);
-        ck_assert_int_eq(spt_quadrature(d, 1, &bad[k], NULL, 4, &mean, &std, NULL, NULL),
+        ck_assert_int_eq(spt_stats_error(w)->status, SPT_EINVAL);
+        ck_assert(strstr(spt_stats_error(w)->text, "tol") != NULL);
+        ck_assert_int_eq(spt_quadrature(w, d, 1, &bad[k], NULL, quad_nodes(4), &mean, &std, NULL, NULL),
                          SPT_EINVAL);
         ck_assert_int_eq(spt_first_order_stats(d, 1, &bad[k], NULL, &dl, &mean, &std, NULL,
                                                NULL, NULL),
@@ -367,11 +382,12 @@ START_TEST(statistics_bad_arguments)
         ck_assert(strlen(spt_data_error(d)) > 0);
     }
     spt_tolerance good = tol_L(m, 0.03);
-    ck_assert_int_eq(spt_monte_carlo(d, 1, &good, &R4, &o, &mean, &std, NULL, NULL, NULL),
+    ck_assert_int_eq(spt_monte_carlo(w, d, 1, &good, &R4, &o, &mean, &std, NULL, NULL, NULL),
                      SPT_EINVAL);
     o.threads = -3;
-    ck_assert_int_eq(spt_monte_carlo(d, 1, &good, NULL, &o, &mean, &std, NULL, NULL, NULL),
+    ck_assert_int_eq(spt_monte_carlo(w, d, 1, &good, NULL, &o, &mean, &std, NULL, NULL, NULL),
                      SPT_EINVAL);
+    spt_stats_free(w);
     spt_data_free(d);
     spt_model_free(m);
 }
@@ -384,6 +400,7 @@ START_TEST(quadrature_uniform)
 {
     spt_model *m = paper_pendulum(1);
     spt_data *d = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
     spt_tolerance t = {.param = spt_param_index(m, "L"), .tol = 0.03, .relative = 1,
                        .dist = SPT_DIST_UNIFORM};
     const int N = 20000;
@@ -400,10 +417,64 @@ START_TEST(quadrature_uniform)
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     double mean, std;
     int conv = 0;
-    ck_assert_int_eq(spt_quadrature(d, 1, &t, NULL, 6, &mean, &std, &conv, NULL), SPT_OK);
+    ck_assert_int_eq(spt_quadrature(w, d, 1, &t, NULL, quad_nodes(6), &mean, &std, &conv, NULL), SPT_OK);
     ck_assert_int_eq(conv, 1);
     ck_assert_rel_at(mean, s1, 1e-12, "uniform quad mean", 2.0);
     ck_assert_rel_at(std, sqrt(s2), 1e-9, "uniform quad std", 2.0);
+    spt_stats_free(w);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+/* One statistics workspace for a whole sweep gives the bits that a new one per speed
+ * gives (nothing of one call leaks into the next), writes nothing into the nominal
+ * workspace, and refuses quadrature options out of range. */
+START_TEST(stats_workspace_reused)
+{
+    spt_model *m = paper_pendulum(2);
+    spt_data *d = spt_data_create(m);
+    spt_stats *kept = spt_stats_create(m);
+    spt_tolerance t = {.param = spt_param_index(m, "L1"), .tol = 0.03, .relative = 1};
+    spt_mc_options o;
+    spt_mc_default_options(&o);
+    o.samples = 64;
+    o.threads = 2;
+    const double speeds[] = {1.3, 2.75, 0.4}; /* below, past the critical speed, back */
+    for (size_t k = 0; k < sizeof speeds / sizeof *speeds; k++) {
+        spt_set_omega(d, speeds[k]);
+        ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+        double a[2][4], b[2][4];
+        spt_stats *fresh = spt_stats_create(m);
+        ck_assert_int_eq(spt_monte_carlo(kept, d, 1, &t, NULL, &o, a[0], a[0] + 2, a[1], a[1] + 2,
+                                         NULL),
+                         SPT_OK);
+        ck_assert_int_eq(spt_monte_carlo(fresh, d, 1, &t, NULL, &o, b[0], b[0] + 2, b[1],
+                                         b[1] + 2, NULL),
+                         SPT_OK);
+        ck_assert(memcmp(a, b, sizeof a) == 0);
+        ck_assert_int_eq(spt_quadrature(kept, d, 1, &t, NULL, quad_nodes(7), a[0], a[0] + 2,
+                                        NULL, NULL),
+                         SPT_OK);
+        ck_assert_int_eq(spt_quadrature(fresh, d, 1, &t, NULL, quad_nodes(7), b[0], b[0] + 2,
+                                        NULL, NULL),
+                         SPT_OK);
+        ck_assert(memcmp(a[0], b[0], sizeof a[0]) == 0);
+        spt_stats_free(fresh);
+    }
+    ck_assert_str_eq(spt_data_error(d), "");
+    ck_assert_int_eq(spt_stats_error(kept)->status, SPT_OK);
+    double mean[2], std[2];
+    ck_assert_int_eq(spt_quadrature(kept, d, 1, &t, NULL, quad_nodes(0), mean, std, NULL, NULL),
+                     SPT_EINVAL);
+    ck_assert_int_eq(spt_stats_error(kept)->status, SPT_EINVAL);
+    ck_assert(strstr(spt_stats_error(kept)->text, "nodes") != NULL);
+    ck_assert_int_eq(spt_quadrature(NULL, d, 1, &t, NULL, NULL, mean, std, NULL, NULL),
+                     SPT_EINVAL);
+    ck_assert_int_eq(spt_monte_carlo(NULL, d, 1, &t, NULL, &o, mean, std, NULL, NULL, NULL),
+                     SPT_EINVAL);
+    ck_assert_ptr_null(spt_stats_create(NULL));
+    spt_stats_free(kept);
     spt_data_free(d);
     spt_model_free(m);
 }
@@ -425,6 +496,7 @@ Suite *statistics_suite(void)
     tcase_add_test(tc, quadrature_reports_no_convergence);
     tcase_add_test(tc, statistics_bad_arguments);
     tcase_add_test(tc, quadrature_uniform);
+    tcase_add_test(tc, stats_workspace_reused);
     suite_add_tcase(s, tc);
     return s;
 }

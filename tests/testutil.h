@@ -7,6 +7,8 @@
 #include <math.h>
 #include <stddef.h>
 
+#include "spintol.h"
+
 /* |got - want| / |want|; 0 when they are equal (zeros included), +inf for NaN or a
  * non-zero got against want = 0. */
 static inline double tu_rel_err(double got, double want)
@@ -59,5 +61,15 @@ static inline double tu_max_rel_err(const double *got, const double *want, size_
                       "%s at Omega = %g: got %.17g, want %.17g (rel err %.3g > %.1g)",     \
                       (what), (double)(at), g_, w_, fabs(g_ - w_) / s_, r_);               \
     } while (0)
+
+/* Quadrature options with `nodes` nodes and the defaults otherwise, for one call
+ * (spt_quadrature copies them; the storage is reused by the next use). */
+static inline const spt_quad_options *quad_nodes(int nodes)
+{
+    static spt_quad_options o;
+    spt_quad_default_options(&o);
+    o.nodes = nodes;
+    return &o;
+}
 
 #endif

@@ -137,10 +137,12 @@ typedef struct {
     double *prev;  /* n: the stable q of the previous speed */
     double *mean, *std, *lstd, *pcross; /* n each */
     /* Monte Carlo and quadrature */
+    spt_stats *stats;       /* Monte Carlo's and the quadrature's workspace, for every speed */
     long mc;
     spt_mc_options mco;
     double *mc_mean, *mc_std, *mc_se, *mc_cross; /* n each */
     int quad;
+    spt_quad_options qo;
     double *q_mean, *q_std; /* n each */
     double *block;          /* owns all the arrays above */
     /* progress on a terminal */
@@ -300,19 +302,19 @@ static int row(FILE *f, sweep *s, double omega)
     if (!sens && s->mc) {
         long failed = 0;
         s->mco.branch_q = !s->low_same && s->low_ok ? spt_q(s->low) : NULL;
-        mc = spt_monte_carlo(s->d, nv, s->tol, s->R, &s->mco, s->mc_mean, s->mc_std,
+        mc = spt_monte_carlo(s->stats, s->d, nv, s->tol, s->R, &s->mco, s->mc_mean, s->mc_std,
                              s->mc_se, s->mc_cross, &failed);
         if (failed)
             fprintf(stderr, "%sspintol: at Omega = %.17g: %ld of %ld Monte-Carlo samples "
                     "failed to solve; left out\n", s->tty ? "\n" : "", omega, failed, s->mc);
     }
     if (!sens && s->quad)
-        quad = spt_quadrature(s->d, nv, s->tol, s->R, s->quad, s->q_mean, s->q_std,
+        quad = spt_quadrature(s->stats, s->d, nv, s->tol, s->R, &s->qo, s->q_mean, s->q_std,
                               &quad_conv, NULL);
     const char *why = NULL;
     int failure = sens ? sens : mc > 0 && s->mc ? mc : quad > 0 && s->quad ? quad : 0;
     if (failure) {
-        why = spt_data_error(s->d);
+        why = sens ? spt_data_error(s->d) : spt_stats_error(s->stats)->text;
         if (!why || !*why)
             why = spt_strerror(failure);
     }
@@ -539,6 +541,8 @@ static int options(sweep *s, const cli_opts *o)
         if (v > 200)
             return cli_error(EXIT_USAGE, "--quadrature: at most 200 nodes");
         s->quad = (int)v;
+        spt_quad_default_options(&s->qo);
+        s->qo.nodes = s->quad;
     }
     if (s->quad && s->ntol > 1 && pow(2.0 * s->quad - 1, s->ntol) > 1e6)
         return cli_error(EXIT_USAGE, "--quadrature %d with %d tolerances: up to %.3g solves "
@@ -575,6 +579,10 @@ int cmd_sweep(int argc, char **argv)
         goto done;
     if (!(s.low = cli_data(m, &o, &rc)))
         goto done;
+    if ((s.mc || s.quad) && !(s.stats = spt_stats_create(m))) {
+        rc = cli_error(EXIT_NUMERIC, "out of memory");
+        goto done;
+    }
     size_t n = (size_t)s.n, nv = (size_t)s.ntol;
     s.params = malloc((nv + 1) * sizeof *s.params);
     s.block = malloc((4 * n * nv + 15 * n + 1) * sizeof *s.block);
@@ -598,6 +606,7 @@ done:
     free(s.R);
     free(s.tol);
     spt_data_free(s.low);
+    spt_stats_free(s.stats);
     free(tmp_path);
     spt_data_free(s.d);
     spt_model_free(m);

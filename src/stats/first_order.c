@@ -46,13 +46,21 @@ static double quadratic(const spt_data *d, int ntol, const spt_tolerance *tol, c
     return var > 0 ? var : 0;
 }
 
-int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
+/* spti_tolerances_check with the error in d's record. */
+static int check_tolerances(spt_data *d, int ntol, const spt_tolerance *tol, const double *R)
+{
+    spt_error e;
+    int status = spti_tolerances_check(d->m, ntol, tol, R, &e);
+    return status ? spti_data_fail(d, status, "%s", e.text) : SPT_OK;
+}
+
+int spt_first_order_stats(spt_data *d, int ntol, const spt_tolerance *tol,
                           const double *R, const double *dlambda, double *mean, double *std,
                           double *lambda_std, double *p_crossed, double *share)
 {
     if (!d || (ntol > 0 && !dlambda))
         return SPT_EINVAL;
-    int status = spti_statistics_check(d, ntol, tol, R);
+    int status = check_tolerances(d, ntol, tol, R);
     if (status)
         return status;
     int n = d->n;
@@ -77,12 +85,12 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
     return SPT_OK;
 }
 
-int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
-                    const double *domega, double *mean, double *std)
+int spt_first_order(spt_data *d, int ntol, const spt_tolerance *tol, const double *domega,
+                    double *mean, double *std)
 {
     if (!d || (ntol > 0 && !domega) || !mean || !std)
         return SPT_EINVAL;
-    int status = spti_statistics_check(d, ntol, tol, NULL);
+    int status = check_tolerances(d, ntol, tol, NULL);
     if (status)
         return status;
     int n = d->n;

@@ -11,7 +11,7 @@
 #include <omp.h>
 #endif
 
-#include "src/stats/sampling.h"
+#include "src/stats/stats.h"
 
 void spt_mc_default_options(spt_mc_options *o)
 {
@@ -68,13 +68,45 @@ static int first_failure(const int *stat, long N)
     return SPT_OK;
 }
 
-int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, const double *R,
-                    const spt_mc_options *opts, double *mean, double *std, double *se_std,
-                    double *crossed, long *failed)
+/* The sampling loop: sample s into slot s of w's result arrays, on `threads` threads,
+ * each with its own solver workspace from w. */
+static void sampling_loop(spt_stats *w, const spt_data *nom, int ntol,
+                          const spt_tolerance *tol, const spt_mc_options *o, int threads)
 {
-    if (!nom)
-        return SPT_EINVAL;
-    int status = spti_statistics_check(nom, ntol, tol, R);
+    int n = nom->n;
+    long N = o->samples, done_count = 0;
+    const double *branch_q = o->branch_q ? o->branch_q : nom->q;
+#pragma omp parallel num_threads(threads)
+    {
+        int t = 0;
+#ifdef _OPENMP
+        t = omp_get_thread_num();
+#endif
+        spt_data *d = w->data[t];
+        double *xi = w->xi[t];
+#pragma omp for schedule(dynamic, 8)
+        for (long s = 0; s < N; s++) {
+            w->status[s] = run_sample(d, nom, branch_q, ntol, tol, w->factor, o->seed, s, xi,
+                                      xi + ntol + 1, &w->values[(size_t)n * s],
+                                      &w->crossed[(size_t)n * s]);
+            long now;
+#pragma omp atomic capture
+            now = ++done_count;
+            if (o->progress && t == 0 && (now % 16 == 0 || now == N))
+                o->progress(o->progress_ctx, now, N);
+        }
+    }
+}
+
+int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_tolerance *tol,
+                    const double *R, const spt_mc_options *opts, double *mean, double *std,
+                    double *se_std, double *crossed, long *failed)
+{
+    if (!w || !nom || w->m != nom->m)
+        return w ? spti_stats_fail(w, SPT_EINVAL, "Monte Carlo: no nominal workspace of the "
+                                                  "statistics workspace's model")
+                 : SPT_EINVAL;
+    int status = spti_stats_check(w, ntol, tol, R);
     if (status)
         return status;
     spt_mc_options o;
@@ -83,26 +115,8 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
     else
         spt_mc_default_options(&o);
     if (o.samples < 2 || o.threads < 0)
-        return spti_data_fail((spt_data *)nom, SPT_EINVAL,
-                         "Monte Carlo: need at least 2 samples and threads >= 0");
-    const spt_model *m = nom->m;
-    int n = nom->n;
-    long N = o.samples;
-    double *F = malloc(((size_t)ntol * ntol + 1) * sizeof *F);
-    double *w = malloc((size_t)N * n * sizeof *w);
-    unsigned char *cross = malloc((size_t)N * n);
-    int *stat = malloc((size_t)N * sizeof *stat);
-    if (!F || !w || !cross || !stat) {
-        status = SPT_ENOMEM;
-        goto done;
-    }
-    if ((status = spti_psd_factor(ntol, R, F))) {
-        spti_data_fail((spt_data *)nom, status, "Monte Carlo: the correlation matrix is not "
-                                           "positive semi-definite");
-        goto done;
-    }
-
-    long done_count = 0;
+        return spti_stats_fail(w, SPT_EINVAL,
+                               "Monte Carlo: need at least 2 samples and threads >= 0");
     int threads = o.threads;
 #ifdef _OPENMP
     if (threads <= 0)
@@ -110,75 +124,38 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
 #else
     threads = 1;
 #endif
-    int alloc_failed = 0;
-#pragma omp parallel num_threads(threads)
-    {
-        spt_data *d = spt_data_create(m);
-        double *xi = malloc(2 * ((size_t)ntol + 1) * sizeof *xi);
-        if (!d || !xi) {
-#pragma omp atomic write
-            alloc_failed = 1;
-        }
-#pragma omp for schedule(dynamic, 8)
-        for (long s = 0; s < N; s++) {
-            if (!d || !xi) {
-                stat[s] = SPT_ENOMEM;
-                continue;
-            }
-            stat[s] = run_sample(d, nom, o.branch_q ? o.branch_q : nom->q, ntol, tol, F,
-                                 o.seed, s, xi, xi + ntol + 1,
-                                 &w[(size_t)n * s], &cross[(size_t)n * s]);
-            long now;
-#pragma omp atomic capture
-            now = ++done_count;
-            int master = 1;
-#ifdef _OPENMP
-            master = omp_get_thread_num() == 0;
-#endif
-            if (o.progress && master && (now % 16 == 0 || now == N))
-                o.progress(o.progress_ctx, now, N);
-        }
-        spt_data_free(d);
-        free(xi);
-    }
-    if (alloc_failed) {
-        status = spti_data_fail((spt_data *)nom, SPT_ENOMEM, "Monte Carlo: out of memory");
-        goto done;
-    }
+    int n = nom->n;
+    long N = o.samples;
+    if ((status = spti_stats_reserve(w, threads, ntol, N)))
+        return status;
+    if ((status = spti_psd_factor(ntol, R, w->factor)))
+        return spti_stats_fail(w, status, "Monte Carlo: the correlation matrix is not "
+                                          "positive semi-definite");
+    sampling_loop(w, nom, ntol, tol, &o, threads);
 
     /* moments, in sample order */
     long good = 0;
     for (long s = 0; s < N; s++)
-        good += stat[s] == SPT_OK;
+        good += w->status[s] == SPT_OK;
     if (failed)
         *failed = N - good;
-    if (good < 2) {
-        status = spti_data_fail((spt_data *)nom, SPT_ENOCONV,
-                           "Monte Carlo: %ld of %ld samples failed to solve (first: %s)",
-                           N - good, N, spt_strerror(first_failure(stat, N)));
-        goto done;
-    }
+    if (good < 2)
+        return spti_stats_fail(w, SPT_ENOCONV,
+                               "Monte Carlo: %ld of %ld samples failed to solve (first: %s)",
+                               N - good, N, spt_strerror(first_failure(w->status, N)));
+    double *mu = w->moments, *m2 = mu + n, *m4 = m2 + n;
+    spti_moments(n, N, w->values, NULL, w->status, mu, m2, m4);
     for (int j = 0; j < n; j++) {
-        double sum = 0, c = 0;
+        double c = 0;
         for (long s = 0; s < N; s++)
-            if (stat[s] == SPT_OK) {
-                sum += w[(size_t)n * s + j];
-                c += cross[(size_t)n * s + j];
-            }
-        double mu = sum / good, m2 = 0, m4 = 0;
-        for (long s = 0; s < N; s++)
-            if (stat[s] == SPT_OK) {
-                double e = w[(size_t)n * s + j] - mu;
-                m2 += e * e;
-                m4 += e * e * e * e;
-            }
-        double var = m2 / (good - 1);
-        m4 /= good;
+            if (w->status[s] == SPT_OK)
+                c += w->crossed[(size_t)n * s + j];
+        double var = m2[j] / (good - 1), f4 = m4[j] / good;
         /* Var(s²) ≈ (μ₄ - (N-3)/(N-1) σ⁴) / N, and se(s) = se(s²) / (2s) */
-        double v4 = (m4 - (double)(good - 3) / (good - 1) * var * var) / good;
+        double v4 = (f4 - (double)(good - 3) / (good - 1) * var * var) / good;
         double sd = sqrt(var);
         if (mean)
-            mean[j] = mu;
+            mean[j] = mu[j];
         if (std)
             std[j] = sd;
         if (se_std)
@@ -186,10 +163,5 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
         if (crossed)
             crossed[j] = c / good;
     }
-done:
-    free(F);
-    free(w);
-    free(cross);
-    free(stat);
-    return status;
+    return SPT_OK;
 }

@@ -12,10 +12,16 @@
 
 #include <lapacke.h>
 
-#include "src/stats/sampling.h"
+#include "src/stats/stats.h"
 
-#define Z_MAX 9.0
-#define QUAD_MAX_SOLVES 1e6 /* per call: beyond, Monte Carlo is the cheaper reference */
+void spt_quad_default_options(spt_quad_options *o)
+{
+    o->nodes = 12;
+    o->z_max = 9.0;
+    o->root_tol = 1e-6;
+    o->agreement_tol = 1e-6;
+    o->max_solves = 1e6; /* per call: beyond, Monte Carlo is the cheaper reference */
+}
 
 /* Gauss rule of K nodes by Golub-Welsch: hermite for the standard normal density
  * (weights sum to 1), else Legendre on [-1, 1] (weights sum to 2). */
@@ -38,6 +44,8 @@ static int gauss_rule(int hermite, int K, double *x, double *w)
 }
 
 typedef struct {
+    spt_stats *w;
+    const spt_quad_options *o;
     spt_data *d;
     const spt_data *nom;
     int ntol;
@@ -61,27 +69,15 @@ static int solve_at(quad *Q, const double *xi, const spt_solve_options *o)
     return spt_equilibrium(d, o);
 }
 
-/* Weighted moments of ω from values (count x n) and weights. */
-static void moments(int n, long count, const double *val, const double *wt, double *mean,
-                    double *std)
+/* Mean and std of ω over the count nodes in the workspace's values and weights. */
+static void moments(quad *Q, long count, double *mean, double *std)
 {
-    for (int j = 0; j < n; j++) {
-        double s = 0, ws = 0;
-        for (long k = 0; k < count; k++) {
-            s += wt[k] * val[(size_t)n * k + j];
-            ws += wt[k];
-        }
-        double mu = s / ws, v = 0;
-        for (long k = 0; k < count; k++) {
-            double e = val[(size_t)n * k + j] - mu;
-            v += wt[k] * e * e;
-        }
-        mean[j] = mu;
-        std[j] = sqrt(fmax(v / ws, 0));
-    }
+    int n = Q->d->n;
+    double W = spti_moments(n, count, Q->w->values, Q->w->weights, NULL, mean, std, NULL);
+    for (int j = 0; j < n; j++)
+        std[j] = sqrt(fmax(std[j] / W, 0));
 }
 
-/* Tensor-product Gauss-Hermite with K nodes per variable. */
 /* Φ⁻¹(p) by bisection to round-off (a few dozen erfc per node, not per sample). */
 static double phi_inverse(double p)
 {
@@ -106,10 +102,12 @@ static int tensor_rule(quad *Q, int K, double *mean, double *std)
     long count = 1;
     for (int i = 0; i < ntol; i++)
         count *= K;
-    double *x = malloc(4 * (size_t)K * sizeof *x), *val = malloc((size_t)count * n * sizeof *val);
-    double *wt = malloc((size_t)count * sizeof *wt), *xi = malloc(((size_t)ntol + 1) * sizeof *xi);
+    if ((status = spti_stats_reserve(Q->w, 1, ntol, count)))
+        return status;
+    double *val = Q->w->values, *wt = Q->w->weights;
+    double *x = malloc(4 * (size_t)K * sizeof *x), *xi = malloc(((size_t)ntol + 1) * sizeof *xi);
     int *idx = calloc((size_t)ntol + 1, sizeof *idx);
-    status = x && val && wt && xi && idx ? gauss_rule(1, K, x, x + K) : SPT_ENOMEM;
+    status = x && xi && idx ? gauss_rule(1, K, x, x + K) : SPT_ENOMEM;
     /* x[2K..3K): the Legendre nodes as normal scores, x[3K..4K): their weights (sum 1) */
     if (!status && !(status = gauss_rule(0, K, x + 2 * K, x + 3 * K)))
         for (int k = 0; k < K; k++) {
@@ -131,10 +129,8 @@ static int tensor_rule(quad *Q, int K, double *mean, double *std)
             idx[i] = 0;
     }
     if (!status)
-        moments(n, count, val, wt, mean, std);
+        moments(Q, count, mean, std);
     free(x);
-    free(val);
-    free(wt);
     free(xi);
     free(idx);
     return status;
@@ -173,7 +169,7 @@ static int critical_value(quad *Q, int j, double *zc)
     double sign0 = dg > 0 ? 1 : -1, last = HUGE_VAL;
     for (int it = 0; it < 80 && g != 0; it++) {
         double step = -g / dg, zn = z, gn = 0, dgn = 0;
-        if (!isfinite(step) || fabs(z + step) > 2 * Z_MAX)
+        if (!isfinite(step) || fabs(z + step) > 2 * Q->o->z_max)
             return 1;
         int ok = 0;
         for (int h = 0; h < 40 && !ok; h++) {
@@ -192,7 +188,7 @@ static int critical_value(quad *Q, int j, double *zc)
         last = fabs(step);
     }
     *zc = z;
-    return fabs(g) <= 1e-6 * fabs(dg) ? 0 : 1; /* within 1e-6 of the root in z */
+    return fabs(g) <= Q->o->root_tol * fabs(dg) ? 0 : 1; /* near enough the root in z */
 }
 
 /* Split rule for one variable with a cusp at zc: on each side, |z - zc| <= 1 by
@@ -204,16 +200,18 @@ static int split(quad *Q, int K, double zc, double *mean, double *std)
     double near[2], far_lo[2], far_len[2];
     long count = 0;
     for (int side = 0; side < 2; side++) {
-        double span = side ? Z_MAX - zc : zc + Z_MAX;
+        double span = side ? Q->o->z_max - zc : zc + Q->o->z_max;
         near[side] = fmin(1.0, span);
         far_len[side] = span - near[side];
-        far_lo[side] = side ? zc + near[side] : -Z_MAX;
+        far_lo[side] = side ? zc + near[side] : -Q->o->z_max;
         panels[side] = (int)ceil(far_len[side] / 2.0);
         count += (long)K * (1 + panels[side]);
     }
-    double *x = malloc(2 * (size_t)K * sizeof *x), *val = malloc((size_t)count * n * sizeof *val);
-    double *wt = malloc((size_t)count * sizeof *wt);
-    status = x && val && wt ? gauss_rule(0, K, x, x + K) : SPT_ENOMEM;
+    if ((status = spti_stats_reserve(Q->w, 1, Q->ntol, count)))
+        return status;
+    double *val = Q->w->values, *wt = Q->w->weights;
+    double *x = malloc(2 * (size_t)K * sizeof *x);
+    status = x ? gauss_rule(0, K, x, x + K) : SPT_ENOMEM;
     long c = 0;
     for (int side = 0; side < 2 && !status; side++) {
         double sgn = side ? 1 : -1, umax = sqrt(near[side]);
@@ -237,33 +235,36 @@ static int split(quad *Q, int K, double zc, double *mean, double *std)
         }
     }
     if (!status)
-        moments(n, count, val, wt, mean, std);
+        moments(Q, count, mean, std);
     free(x);
-    free(val);
-    free(wt);
     return status;
 }
 
-static int quadrature_run(const spt_data *nom, int ntol, const spt_tolerance *tol,
-                          const double *R, int nodes, double *mean, double *std,
-                          int *converged, long *solves)
+static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_data *nom,
+                          int ntol, const spt_tolerance *tol, const double *R, double *mean,
+                          double *std, int *converged, long *solves)
 {
+    int nodes = o->nodes;
     int n = nom->n;
     int independent = 1;
     for (int i = 0; R && i < ntol * ntol; i++)
         independent &= R[i] == (i % (ntol + 1) == 0);
-    quad Q = {.nom = nom, .ntol = ntol, .tol = tol, .independent = independent};
+    quad Q = {.w = w, .o = o, .nom = nom, .ntol = ntol, .tol = tol,
+              .independent = independent};
     spt_solve_default_options(&Q.stable);
     Q.stable.check_steady = Q.stable.gyro = 0;
     Q.plain = Q.stable;
     Q.plain.stable_branch = 0;
-    Q.d = spt_data_create(nom->m);
-    double *F = malloc((size_t)ntol * ntol * sizeof *F);
+    int status = spti_stats_reserve(w, 1, ntol, 0);
+    if (status)
+        return status;
+    Q.d = w->data[0];
+    double *F = w->factor;
     double *scratch = malloc(((size_t)ntol + 4 * (size_t)n + (size_t)n * ntol) * sizeof *scratch);
-    int status = Q.d && F && scratch ? SPT_OK : SPT_ENOMEM;
+    status = scratch ? SPT_OK : SPT_ENOMEM;
     int ok = 1;
-    if (!status)
-        status = spti_psd_factor(ntol, R, F);
+    if (!status && (status = spti_psd_factor(ntol, R, F)))
+        spti_data_fail(Q.d, status, "the correlation matrix is not positive semi-definite");
     Q.F = F;
     if (status)
         goto done;
@@ -296,7 +297,7 @@ static int quadrature_run(const spt_data *nom, int ntol, const spt_tolerance *to
 
     double zc = 0;
     int found = cusp >= 0 && ntol == 1 ? critical_value(&Q, cusp, &zc) : -1;
-    if (found == 0 && fabs(zc) < Z_MAX) {
+    if (found == 0 && fabs(zc) < o->z_max) {
         status = split(&Q, nodes, zc, mean, std);
     } else {
         status = tensor_rule(&Q, nodes, mean, std);
@@ -304,8 +305,8 @@ static int quadrature_run(const spt_data *nom, int ntol, const spt_tolerance *to
             /* a cusp the rule cannot absorb: trust it only if it has converged */
             if (!(status = tensor_rule(&Q, 2 * nodes - 1, m2, s2)))
                 for (int j = 0; j < n; j++)
-                    if (fabs(s2[j] - std[j]) > 1e-6 * fmax(fabs(s2[j]), 1e-300) ||
-                        fabs(m2[j] - mean[j]) > 1e-6 * fmax(fabs(m2[j]), 1e-300))
+                    if (fabs(s2[j] - std[j]) > o->agreement_tol * fmax(fabs(s2[j]), 1e-300) ||
+                        fabs(m2[j] - mean[j]) > o->agreement_tol * fmax(fabs(m2[j]), 1e-300))
                         ok = 0;
         }
     }
@@ -314,20 +315,34 @@ done:
         *converged = status == SPT_OK && ok;
     if (solves)
         *solves = Q.solves;
-    if (status && Q.d && nom != Q.d)
-        spti_data_fail((spt_data *)nom, status, "quadrature: %s", spt_data_error(Q.d));
-    spt_data_free(Q.d);
-    free(F);
+    if (status && status != SPT_ENOMEM)
+        spti_stats_fail(w, status, "quadrature: %s", spt_data_error(Q.d));
+    else if (status)
+        spti_stats_fail(w, status, "quadrature: out of memory");
     free(scratch);
     return status;
 }
 
-int spt_quadrature(const spt_data *nom, int ntol, const spt_tolerance *tol, const double *R,
-                   int nodes, double *mean, double *std, int *converged, long *solves)
+int spt_quadrature(spt_stats *w, const spt_data *nom, int ntol, const spt_tolerance *tol,
+                   const double *R, const spt_quad_options *opts, double *mean, double *std,
+                   int *converged, long *solves)
 {
-    if (!nom || ntol < 1 || !tol || nodes < 1 || nodes > 200 || !mean || !std)
+    spt_quad_options o;
+    if (opts)
+        o = *opts;
+    else
+        spt_quad_default_options(&o);
+    if (!w)
         return SPT_EINVAL;
-    int status = spti_statistics_check(nom, ntol, tol, R);
+    if (!nom || nom->m != w->m || ntol < 1 || !tol || !mean || !std)
+        return spti_stats_fail(w, SPT_EINVAL, "quadrature: bad arguments (a nominal workspace "
+                                              "of the model, at least one tolerance, outputs)");
+    if (o.nodes < 1 || o.nodes > 200 || !(o.z_max > 0) || !(o.root_tol > 0) ||
+        !(o.agreement_tol > 0) || !(o.max_solves >= 1))
+        return spti_stats_fail(w, SPT_EINVAL, "quadrature: options out of range (nodes 1..200, "
+                                              "positive tolerances, z_max and max_solves)");
+    int nodes = o.nodes;
+    int status = spti_stats_check(w, ntol, tol, R);
     if (status)
         return status;
     /* A zero tolerance is no variable: leave it out, or one exact parameter would
@@ -352,14 +367,14 @@ int spt_quadrature(const spt_data *nom, int ntol, const spt_tolerance *tol, cons
     } else if (!status) {
         /* the tensor product grows as nodes^ntol (and (2 nodes - 1)^ntol to check it) */
         double count = pow(2.0 * nodes - 1, na);
-        if (na > 1 && count > QUAD_MAX_SOLVES)
-            status = spti_data_fail((spt_data *)nom, SPT_EINVAL,
+        if (na > 1 && count > o.max_solves)
+            status = spti_stats_fail(w, SPT_EINVAL,
                                "quadrature: %d tolerances with %d nodes would need up to %.3g "
                                "solves per speed (more than %g); use fewer nodes or Monte "
                                "Carlo",
-                               na, nodes, count, (double)QUAD_MAX_SOLVES);
+                               na, nodes, count, o.max_solves);
         else
-            status = quadrature_run(nom, na, act, R ? Ra : NULL, nodes, mean, std, converged,
+            status = quadrature_run(w, &o, nom, na, act, R ? Ra : NULL, mean, std, converged,
                                     solves);
     }
     free(act);

@@ -5,14 +5,6 @@
 
 #include "src/stats/sampling.h"
 
-int spti_statistics_check(const spt_data *cd, int ntol, const spt_tolerance *tol, const double *R)
-{
-    spt_data *d = (spt_data *)cd; /* only its error record */
-    spt_error e;
-    int status = spti_tolerances_check(d->m, ntol, tol, R, &e);
-    return status ? spti_data_fail(d, status, "%s", e.text) : SPT_OK;
-}
-
 double spti_sampling_phi(double x)
 {
     return 0.5 * erfc(-x / sqrt(2.0));

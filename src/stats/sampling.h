@@ -9,10 +9,6 @@
 #include "src/base/linalg.h"
 #include "src/solve/data.h"
 
-/* spti_tolerances_check on d's model, the error in d.  The workspace is the caller's
- * statistics workspace: its error record is the one thing written. */
-int spti_statistics_check(const spt_data *d, int ntol, const spt_tolerance *tol, const double *R);
-
 /* Parameter values for the correlated standard normals z = F ξ (xi: ntol independent
  * standard normals): normal b = b₀ + σ z, uniform b = b₀ + T (2Φ(z) - 1). */
 void spti_sampling_apply(spt_data *d, const double *nominal_param, int ntol,
