@@ -175,7 +175,7 @@ static int paper(const char *path, const char *param, long samples)
                     spt_mc_default_options(&o);
                     o.samples = samples;
                     o.threads = pass;
-                    check_stats(spt_monte_carlo(w, d, 1, &t, NULL, &o, mean, std, NULL, NULL, NULL), w);
+                    check_stats(spt_monte_carlo(w, d, 1, &t, NULL, &o, mean, std, NULL, NULL, NULL, NULL), w);
                 } else {
                     long ns = 0;
                     check_stats(spt_quadrature(w, d, 1, &t, NULL, &qo, mean, std, &conv[k], &ns), w);

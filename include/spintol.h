@@ -409,14 +409,19 @@ void spt_mc_default_options(spt_mc_options *o);
 
 /* At the equilibrium held by `nominal` (after spt_equilibrium; it is not modified),
  * in the statistics workspace w of the same model.  Outputs n values each (or NULL):
- * mean, std of ω_j, se_std (standard error of that std), crossed (fraction of samples
- * whose branch continued from o->branch_q has λ_j < 0: past their own critical speed).
- * *failed: samples where the solver failed (left out of the statistics).  SPT_EINVAL
- * for bad arguments, SPT_ENOMEM, SPT_ENOCONV if fewer than two samples solved; the
+ * mean, std of ω_j over the parts that have an equilibrium, se_std (standard error of
+ * that std), crossed (fraction of the parts past their own critical speed for mode j:
+ * λ_j < 0 on the branch continued from o->branch_q, or, for mode 1, no equilibrium at
+ * all).  *lost: parts with no equilibrium (both the continued branch and the stable
+ * solve fail to converge: a branch ends only where K̂ is singular or at infinity, so
+ * such a part is past its critical speed); counted in crossed, not in mean and std.
+ * *failed: samples where the solver failed otherwise (a value not finite, a mass
+ * matrix not positive definite, ...), left out of everything.  SPT_EINVAL for bad
+ * arguments, SPT_ENOMEM, SPT_ENOCONV if fewer than two parts have an equilibrium; the
  * message is in spt_stats_error(w). */
 int spt_monte_carlo(spt_stats *w, const spt_data *nominal, int ntol, const spt_tolerance *tol,
                     const double *R, const spt_mc_options *o, double *mean, double *std,
-                    double *se_std, double *crossed, long *failed);
+                    double *se_std, double *crossed, long *lost, long *failed);
 
 /* Options of the quadrature reference. */
 typedef struct {

@@ -149,7 +149,7 @@ START_TEST(monte_carlo_converges)
         o.seed = 20261214;
         double straight = 0; /* the branch continued from low speeds: θ = 0 */
         o.branch_q = &straight;
-        ck_assert_int_eq(spt_monte_carlo(w, d, 1, &t, NULL, &o, &mm, &ms, &se, &cr, &failed),
+        ck_assert_int_eq(spt_monte_carlo(w, d, 1, &t, NULL, &o, &mm, &ms, &se, &cr, NULL, &failed),
                          SPT_OK);
         ck_assert_int_eq(failed, 0);
         ck_assert_msg(fabs(mm - mu) <= 4 * sd / sqrt(o.samples), "MC mean %g vs %g", mm, mu);
@@ -184,7 +184,7 @@ START_TEST(monte_carlo_thread_independent)
         o.threads = threads;
         ck_assert_int_eq(spt_monte_carlo(w, d, 2, t, NULL, &o, r[threads - 1][0],
                                          r[threads - 1][1], r[threads - 1][2],
-                                         r[threads - 1][3], NULL),
+                                         r[threads - 1][3], NULL, NULL),
                          SPT_OK);
     }
     ck_assert(memcmp(r[0], r[1], sizeof r[0]) == 0);
@@ -194,7 +194,7 @@ START_TEST(monte_carlo_thread_independent)
     o.samples = 400;
     o.seed = 8;
     double other[4][2];
-    ck_assert_int_eq(spt_monte_carlo(w, d, 2, t, NULL, &o, other[0], other[1], other[2], other[3],
+    ck_assert_int_eq(spt_monte_carlo(w, d, 2, t, NULL, &o, other[0], other[1], other[2], other[3], NULL,
                                      NULL),
                      SPT_OK);
     ck_assert(other[1][0] != r[0][1][0]);
@@ -370,7 +370,7 @@ START_TEST(statistics_bad_arguments)
     spt_mc_default_options(&o);
     o.samples = 10;
     for (int k = 0; k < 3; k++) {
-        ck_assert_int_eq(spt_monte_carlo(w, d, 1, &bad[k], NULL, &o, &mean, &std, NULL, NULL, NULL),
+        ck_assert_int_eq(spt_monte_carlo(w, d, 1, &bad[k], NULL, &o, &mean, &std, NULL, NULL, NULL, NULL),
                          SPT_EINVAL);
         ck_assert_int_eq(spt_stats_error(w)->status, SPT_EINVAL);
         ck_assert(strstr(spt_stats_error(w)->text, "tol") != NULL);
@@ -382,10 +382,10 @@ START_TEST(statistics_bad_arguments)
         ck_assert(strlen(spt_data_error(d)) > 0);
     }
     spt_tolerance good = tol_L(m, 0.03);
-    ck_assert_int_eq(spt_monte_carlo(w, d, 1, &good, &R4, &o, &mean, &std, NULL, NULL, NULL),
+    ck_assert_int_eq(spt_monte_carlo(w, d, 1, &good, &R4, &o, &mean, &std, NULL, NULL, NULL, NULL),
                      SPT_EINVAL);
     o.threads = -3;
-    ck_assert_int_eq(spt_monte_carlo(w, d, 1, &good, NULL, &o, &mean, &std, NULL, NULL, NULL),
+    ck_assert_int_eq(spt_monte_carlo(w, d, 1, &good, NULL, &o, &mean, &std, NULL, NULL, NULL, NULL),
                      SPT_EINVAL);
     spt_stats_free(w);
     spt_data_free(d);
@@ -446,11 +446,11 @@ START_TEST(stats_workspace_reused)
         ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
         double a[2][4], b[2][4];
         spt_stats *fresh = spt_stats_create(m);
-        ck_assert_int_eq(spt_monte_carlo(kept, d, 1, &t, NULL, &o, a[0], a[0] + 2, a[1], a[1] + 2,
+        ck_assert_int_eq(spt_monte_carlo(kept, d, 1, &t, NULL, &o, a[0], a[0] + 2, a[1], a[1] + 2, NULL,
                                          NULL),
                          SPT_OK);
         ck_assert_int_eq(spt_monte_carlo(fresh, d, 1, &t, NULL, &o, b[0], b[0] + 2, b[1],
-                                         b[1] + 2, NULL),
+                                         b[1] + 2, NULL, NULL),
                          SPT_OK);
         ck_assert(memcmp(a, b, sizeof a) == 0);
         ck_assert_int_eq(spt_quadrature(kept, d, 1, &t, NULL, quad_nodes(7), a[0], a[0] + 2,
@@ -471,7 +471,7 @@ START_TEST(stats_workspace_reused)
     ck_assert(strstr(spt_stats_error(kept)->text, "nodes") != NULL);
     ck_assert_int_eq(spt_quadrature(NULL, d, 1, &t, NULL, NULL, mean, std, NULL, NULL),
                      SPT_EINVAL);
-    ck_assert_int_eq(spt_monte_carlo(NULL, d, 1, &t, NULL, &o, mean, std, NULL, NULL, NULL),
+    ck_assert_int_eq(spt_monte_carlo(NULL, d, 1, &t, NULL, &o, mean, std, NULL, NULL, NULL, NULL),
                      SPT_EINVAL);
     ck_assert_ptr_null(spt_stats_create(NULL));
     spt_stats_free(kept);

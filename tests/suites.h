@@ -12,4 +12,6 @@ Suite *parse_suite(void);       /* tests/check_parse.c: expressions */
 Suite *loader_suite(void);      /* tests/check_loader.c: model files and their errors */
 Suite *cli_suite(void);         /* tests/check_cli.c: the spintol command */
 
+Suite *edges_suite(void);       /* tests/check_edges.c: parts that lose their equilibrium, ... */
+
 #endif

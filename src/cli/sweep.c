@@ -26,7 +26,10 @@ static const char help[] =
     "  finite where dfreq/dP is not), p_crossed<j> (first-order fraction of parts past\n"
     "  their own critical speed for mode j), share<j>/<P> (part of the variance of\n"
     "  freq_j due to P), [Monte Carlo: mc_mean<j>, mc_std<j>, mc_se_std<j> (standard\n"
-    "  error of mc_std), mc_crossed<j>], [quadrature: quad_mean<j>, quad_std<j>],\n"
+    "  error of mc_std), mc_crossed<j> (fraction of parts past their own critical\n"
+    "  speed, counting for mode 1 the parts with no equilibrium at all)],\n"
+    "  [quadrature: quad_mean<j>, quad_std<j>]; mc_ and quad_ moments are over the\n"
+    "  parts that have an equilibrium,\n"
     "  gyro (|C^|/sqrt(|K^||M^|)), status\n"
     "with modes j = 1..n in ascending order of frequency.  status is ok, unstable (a\n"
     "mode with lambda < 0; its freq is minus its growth rate), or the failure; the\n"
@@ -150,6 +153,7 @@ typedef struct {
     long index, count;
     int shown;
     int said_repeated;
+    int said_lost;
 } sweep;
 
 static void progress(void *ctx, long done, long total)
@@ -300,10 +304,16 @@ static int row(FILE *f, sweep *s, double omega)
     int sens = solved ? solved : first_order(s);
     int mc = s->mc ? sens : 1, quad = s->quad ? sens : 1, quad_conv = 1;
     if (!sens && s->mc) {
-        long failed = 0;
+        long failed = 0, lost = 0;
         s->mco.branch_q = !s->low_same && s->low_ok ? spt_q(s->low) : NULL;
         mc = spt_monte_carlo(s->stats, s->d, nv, s->tol, s->R, &s->mco, s->mc_mean, s->mc_std,
-                             s->mc_se, s->mc_cross, &failed);
+                             s->mc_se, s->mc_cross, &lost, &failed);
+        if (lost && !s->said_lost) {
+            s->said_lost = 1;
+            fprintf(stderr, "%sspintol: at Omega = %.17g: %ld of %ld Monte-Carlo parts have no "
+                    "equilibrium (past their critical speed): counted in mc_crossed1, not in "
+                    "mc_mean and mc_std (said once)\n", s->tty ? "\n" : "", omega, lost, s->mc);
+        }
         if (failed)
             fprintf(stderr, "%sspintol: at Omega = %.17g: %ld of %ld Monte-Carlo samples "
                     "failed to solve; left out\n", s->tty ? "\n" : "", omega, failed, s->mc);

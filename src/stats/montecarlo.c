@@ -23,8 +23,16 @@ void spt_mc_default_options(spt_mc_options *o)
     o->progress_ctx = NULL;
 }
 
+/* A sample's status when the part has no equilibrium at all (beside the spt_status
+ * codes, which are >= 0). */
+#define SAMPLE_LOST (-1)
+
 /* One sample: the branch continued from branch_q tells whether mode j is past its own
- * critical speed (λ_j < 0 there); the stable equilibrium gives ω_j. */
+ * critical speed (λ_j < 0 there); the stable equilibrium gives ω_j.  When neither
+ * converges the part has no equilibrium: a branch of equilibria ends only where K̂ is
+ * singular or at infinity, so its lowest stiffness eigenvalue has passed through 0
+ * (the clutch shoe past √(k/m), whose spring no longer holds it): SAMPLE_LOST, crossed
+ * for mode 1. */
 static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, int ntol,
                       const spt_tolerance *tol, const double *F, uint64_t seed, long s,
                       double *xi, double *z, double *omega, unsigned char *crossed)
@@ -43,7 +51,7 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
     stable.check_steady = stable.gyro = 0;
     plain = stable;
     plain.stable_branch = 0;
-    int status = spt_equilibrium(d, &plain);
+    int status = spt_equilibrium(d, &plain), plain_status = status;
     int any = 0;
     for (int j = 0; j < n; j++) {
         crossed[j] = status == SPT_OK && d->lambda[j] < 0;
@@ -57,15 +65,20 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
     }
     if (status == SPT_OK)
         memcpy(omega, d->omega, (size_t)n * sizeof *omega);
+    if (status == SPT_ENOCONV && (plain_status == SPT_ENOCONV || any)) {
+        memset(crossed, 0, (size_t)n);
+        crossed[0] = 1;
+        return SAMPLE_LOST;
+    }
     return status;
 }
 
 static int first_failure(const int *stat, long N)
 {
     for (long s = 0; s < N; s++)
-        if (stat[s] != SPT_OK)
+        if (stat[s] != SPT_OK && stat[s] != SAMPLE_LOST)
             return stat[s];
-    return SPT_OK;
+    return SAMPLE_LOST;
 }
 
 /* The sampling loop: sample s into slot s of w's result arrays, on `threads` threads,
@@ -100,7 +113,7 @@ static void sampling_loop(spt_stats *w, const spt_data *nom, int ntol,
 
 int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_tolerance *tol,
                     const double *R, const spt_mc_options *opts, double *mean, double *std,
-                    double *se_std, double *crossed, long *failed)
+                    double *se_std, double *crossed, long *lost, long *failed)
 {
     if (!w || !nom || w->m != nom->m)
         return w ? spti_stats_fail(w, SPT_EINVAL, "Monte Carlo: no nominal workspace of the "
@@ -133,22 +146,32 @@ int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_toler
                                           "positive semi-definite");
     sampling_loop(w, nom, ntol, tol, &o, threads);
 
-    /* moments, in sample order */
-    long good = 0;
-    for (long s = 0; s < N; s++)
+    /* moments, in sample order, over the parts with an equilibrium; the crossing
+     * fraction over those and the ones without */
+    long good = 0, nlost = 0;
+    for (long s = 0; s < N; s++) {
         good += w->status[s] == SPT_OK;
+        nlost += w->status[s] == SAMPLE_LOST;
+    }
     if (failed)
-        *failed = N - good;
-    if (good < 2)
+        *failed = N - good - nlost;
+    if (lost)
+        *lost = nlost;
+    if (good < 2) {
+        int why = first_failure(w->status, N);
         return spti_stats_fail(w, SPT_ENOCONV,
-                               "Monte Carlo: %ld of %ld samples failed to solve (first: %s)",
-                               N - good, N, spt_strerror(first_failure(w->status, N)));
+                               "Monte Carlo: %ld of %ld samples have no equilibrium and %ld "
+                               "failed to solve%s%s%s",
+                               nlost, N, N - good - nlost, why == SAMPLE_LOST ? "" : " (first: ",
+                               why == SAMPLE_LOST ? "" : spt_strerror(why),
+                               why == SAMPLE_LOST ? "" : ")");
+    }
     double *mu = w->moments, *m2 = mu + n, *m4 = m2 + n;
     spti_moments(n, N, w->values, NULL, w->status, mu, m2, m4);
     for (int j = 0; j < n; j++) {
         double c = 0;
         for (long s = 0; s < N; s++)
-            if (w->status[s] == SPT_OK)
+            if (w->status[s] == SPT_OK || w->status[s] == SAMPLE_LOST)
                 c += w->crossed[(size_t)n * s + j];
         double var = m2[j] / (good - 1), f4 = m4[j] / good;
         /* Var(s²) ≈ (μ₄ - (N-3)/(N-1) σ⁴) / N, and se(s) = se(s²) / (2s) */
@@ -161,7 +184,7 @@ int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_toler
         if (se_std)
             se_std[j] = sd > 0 ? sqrt(fmax(v4, 0)) / (2 * sd) : 0;
         if (crossed)
-            crossed[j] = c / good;
+            crossed[j] = c / (double)(good + nlost);
     }
     return SPT_OK;
 }

@@ -55,6 +55,8 @@ typedef struct {
     double *dl;        /* n scratch */
     int independent;   /* no correlation: z = ξ, each variable its own rule */
     long solves;
+    long lost;         /* nodes whose part has no equilibrium (weight 0) */
+    int partial;       /* a side of the split rule lost only some of its nodes */
     spt_solve_options stable, plain;
 } quad;
 
@@ -69,13 +71,17 @@ static int solve_at(quad *Q, const double *xi, const spt_solve_options *o)
     return spt_equilibrium(d, o);
 }
 
-/* Mean and std of ω over the count nodes in the workspace's values and weights. */
-static void moments(quad *Q, long count, double *mean, double *std)
+/* Mean and std of ω over the count nodes in the workspace's values and weights (the
+ * nodes of parts with an equilibrium: the others weigh 0).  SPT_ENOCONV if none has. */
+static int moments(quad *Q, long count, double *mean, double *std)
 {
     int n = Q->d->n;
     double W = spti_moments(n, count, Q->w->values, Q->w->weights, NULL, mean, std, NULL);
+    if (!(W > 0))
+        return spti_data_fail(Q->d, SPT_ENOCONV, "no quadrature node has an equilibrium");
     for (int j = 0; j < n; j++)
         std[j] = sqrt(fmax(std[j] / W, 0));
+    return SPT_OK;
 }
 
 /* Φ⁻¹(p) by bisection to round-off (a few dozen erfc per node, not per sample). */
@@ -124,12 +130,19 @@ static int tensor_rule(quad *Q, int K, double *mean, double *std)
         if (!(status = solve_at(Q, xi, &Q->stable))) {
             memcpy(&val[(size_t)n * c], Q->d->omega, (size_t)n * sizeof *val);
             wt[c] = weight;
+        } else if (status == SPT_ENOCONV) {
+            /* no equilibrium for this part: outside the region integrated over (the
+             * convergence check judges the result) */
+            memset(&val[(size_t)n * c], 0, (size_t)n * sizeof *val);
+            wt[c] = 0;
+            Q->lost++;
+            status = SPT_OK;
         }
         for (int i = 0; i < ntol && ++idx[i] == K; i++) /* next multi-index */
             idx[i] = 0;
     }
     if (!status)
-        moments(Q, count, mean, std);
+        status = moments(Q, count, mean, std);
     free(x);
     free(xi);
     free(idx);
@@ -213,8 +226,13 @@ static int split(quad *Q, int K, double zc, double *mean, double *std)
     double *x = malloc(2 * (size_t)K * sizeof *x);
     status = x ? gauss_rule(0, K, x, x + K) : SPT_ENOMEM;
     long c = 0;
+    /* the side away from the nominal part (z = 0) may be past the parts' equilibria
+     * altogether (the clutch shoe past √(k/m)): there a part without one is left out,
+     * and the moments are those over the parts that have an equilibrium */
+    int far_side = zc < 0 ? 0 : 1;
     for (int side = 0; side < 2 && !status; side++) {
         double sgn = side ? 1 : -1, umax = sqrt(near[side]);
+        int kept = 0, dropped = 0;
         for (int p = -1; p < panels[side] && !status; p++) {
             double h = p >= 0 ? far_len[side] / panels[side] : 0;
             for (int k = 0; k < K && !status; k++, c++) {
@@ -229,13 +247,22 @@ static int split(quad *Q, int K, double zc, double *mean, double *std)
                 }
                 double phi = exp(-0.5 * z * z) / sqrt(2 * 3.14159265358979323846);
                 wt[c] = x[K + k] * jac * phi;
-                if (!(status = solve_at(Q, &z, &Q->stable)))
+                if (!(status = solve_at(Q, &z, &Q->stable))) {
                     memcpy(&val[(size_t)n * c], Q->d->omega, (size_t)n * sizeof *val);
+                    kept++;
+                } else if (status == SPT_ENOCONV && side == far_side) {
+                    memset(&val[(size_t)n * c], 0, (size_t)n * sizeof *val);
+                    wt[c] = 0;
+                    dropped++;
+                    Q->lost++;
+                    status = SPT_OK;
+                }
             }
         }
+        Q->partial |= kept > 0 && dropped > 0;
     }
     if (!status)
-        moments(Q, count, mean, std);
+        status = moments(Q, count, mean, std);
     free(x);
     return status;
 }
@@ -301,7 +328,7 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
         status = split(&Q, nodes, zc, mean, std);
     } else {
         status = tensor_rule(&Q, nodes, mean, std);
-        if (!status && cusp >= 0) {
+        if (!status && (cusp >= 0 || Q.lost > 0)) {
             /* a cusp the rule cannot absorb: trust it only if it has converged */
             if (!(status = tensor_rule(&Q, 2 * nodes - 1, m2, s2)))
                 for (int j = 0; j < n; j++)
@@ -312,7 +339,7 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
     }
 done:
     if (converged)
-        *converged = status == SPT_OK && ok;
+        *converged = status == SPT_OK && ok && !Q.partial;
     if (solves)
         *solves = Q.solves;
     if (status && status != SPT_ENOMEM)

@@ -1,0 +1,112 @@
+/* Right answers at the edges (issue: parts that lose their equilibrium, ...): models of
+ * our own with closed forms, built through the public API. */
+#include <math.h>
+#include <string.h>
+
+#include "spintol.h"
+#include "suites.h"
+#include "testutil.h"
+
+/* A centrifugal clutch shoe: mass m on a radial slider with a spring k (rest r0) on a
+ * hub spinning about the vertical.  r* = k r0/(k - mΩ²), ω² = k/m - Ω², and no
+ * equilibrium at all past √(k/m): the spring no longer holds the shoe. */
+static spt_model *clutch(double m_, double k_, double r0_)
+{
+    spt_model *m = spt_model_create();
+    ck_assert_ptr_nonnull(m);
+    spt_expr mass = spt_param(m, "m", m_), k = spt_param(m, "k", k_), r0 = spt_param(m, "r0", r0_);
+    spt_joint j;
+    spt_joint_init(&j);
+    j.name = "spin";
+    j.prescribed = 1;
+    j.speed = spt_omega(m);
+    int hub = spt_body_add(m, "hub", &j);
+    spt_joint_init(&j);
+    j.name = "r";
+    j.type = SPT_PRISMATIC;
+    j.parent = hub;
+    j.axis[0] = SPT_ONE, j.axis[2] = SPT_ZERO;
+    j.stiffness = k;
+    j.rest = r0;
+    j.initial = r0;
+    int shoe = spt_body_add(m, "shoe", &j);
+    spt_expr at[3] = {0};
+    ck_assert_int_eq(spt_add_point(m, shoe, mass, at), SPT_OK);
+    ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
+    return m;
+}
+
+/* Exact moments of ω = √(k/m - Ω²) over the shoes that have an equilibrium (k > mΩ²),
+ * k normal (k0, s): Simpson in u with k = mΩ² + u², which removes the square root at
+ * the edge.  Also the probability of k < mΩ². */
+static void clutch_exact(double m, double k0, double s, double W, double *mean, double *std,
+                         double *p_lost)
+{
+    const int N = 20000;
+    double kc = m * W * W, U = sqrt(k0 + 12 * s - kc), h = U / N, m0 = 0, m1 = 0, m2 = 0;
+    for (int i = 0; i <= N; i++) {
+        double u = i * h, k = kc + u * u, z = (k - k0) / s;
+        double w = (i == 0 || i == N ? 1 : i % 2 ? 4 : 2) * h / 3 * 2 * u * exp(-0.5 * z * z);
+        double om = sqrt(fmax(k / m - W * W, 0));
+        m0 += w, m1 += w * om, m2 += w * om * om;
+    }
+    *mean = m1 / m0;
+    *std = sqrt(m2 / m0 - *mean * *mean);
+    *p_lost = 0.5 * erfc((k0 - kc) / s / sqrt(2.0));
+}
+
+/* 16 % of the shoes are past their own √(k/m): Monte Carlo counts them as crossed and
+ * gives the moments over the others; the quadrature integrates over the k where the
+ * equilibrium exists and matches the exact moments. */
+START_TEST(clutch_parts_without_equilibrium)
+{
+    const double mass = 0.5, k0 = 200, r0 = 0.05, W = 19.9, sk = 0.03 * k0 / 3;
+    spt_model *m = clutch(mass, k0, r0);
+    spt_data *d = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
+    spt_set_omega(d, W);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    ck_assert_double_rel(spt_q(d)[0], k0 * r0 / (k0 - mass * W * W), 1e-12);
+    ck_assert_double_rel(spt_omega_n(d)[0], sqrt(k0 / mass - W * W), 1e-10);
+    double mu, sd, p;
+    clutch_exact(mass, k0, sk, W, &mu, &sd, &p);
+    spt_tolerance t = {.param = spt_param_index(m, "k"), .tol = 0.03, .relative = 1};
+
+    double qm, qs;
+    int conv = 0;
+    ck_assert_int_eq(spt_quadrature(w, d, 1, &t, NULL, quad_nodes(12), &qm, &qs, &conv, NULL),
+                     SPT_OK);
+    ck_assert_int_eq(conv, 1);
+    ck_assert_double_rel(qm, mu, 1e-7);
+    ck_assert_double_rel(qs, sd, 1e-7);
+
+    spt_mc_options o;
+    spt_mc_default_options(&o);
+    o.samples = 4000;
+    o.threads = 2;
+    double mm, ms, se, cr;
+    long lost = -1, failed = -1;
+    ck_assert_int_eq(spt_monte_carlo(w, d, 1, &t, NULL, &o, &mm, &ms, &se, &cr, &lost, &failed),
+                     SPT_OK);
+    ck_assert_int_eq(failed, 0);
+    ck_assert_int_gt(lost, 0);
+    double se_p = sqrt(p * (1 - p) / o.samples);
+    ck_assert_msg(fabs(cr - p) <= 4 * se_p, "crossed %g, P(k < m W^2) = %g", cr, p);
+    ck_assert_msg(fabs((double)lost / o.samples - p) <= 4 * se_p, "lost %ld", lost);
+    ck_assert_msg(fabs(mm - mu) <= 4 * sd / sqrt(o.samples - lost), "MC mean %g vs %g", mm, mu);
+    ck_assert_msg(fabs(ms - sd) <= 4 * se, "MC std %g vs %g (se %g)", ms, sd, se);
+    spt_stats_free(w);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+Suite *edges_suite(void)
+{
+    Suite *s = suite_create("edges");
+    TCase *tc = tcase_create("edges");
+    tcase_set_timeout(tc, 60);
+    tcase_add_test(tc, clutch_parts_without_equilibrium);
+    suite_add_tcase(s, tc);
+    return s;
+}
