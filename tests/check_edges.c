@@ -1,7 +1,10 @@
 /* Right answers at the edges (issue: parts that lose their equilibrium, ...): models of
  * our own with closed forms, built through the public API. */
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 
 #include "spintol.h"
 #include "suites.h"
@@ -101,12 +104,126 @@ START_TEST(clutch_parts_without_equilibrium)
 }
 END_TEST
 
+/* A disk (Ixx, Iyy, Izz about its centre) spinning at the leaf of a two-hinge gimbal fixed
+ * to the ground, springs k on both hinges. */
+static spt_model *gimbal_disk(double ixx, double iyy)
+{
+    spt_model *m = spt_model_create();
+    ck_assert_ptr_nonnull(m);
+    spt_expr g[3] = {SPT_ZERO, SPT_ZERO, SPT_ZERO};
+    ck_assert_int_eq(spt_set_gravity(m, g), SPT_OK);
+    spt_joint j;
+    spt_joint_init(&j);
+    j.name = "tx";
+    j.axis[0] = SPT_ONE, j.axis[2] = SPT_ZERO;
+    j.stiffness = spt_const(m, 500);
+    int gimbal = spt_body_add(m, "gimbal", &j);
+    spt_joint_init(&j);
+    j.name = "ty";
+    j.parent = gimbal;
+    j.axis[1] = SPT_ONE, j.axis[2] = SPT_ZERO;
+    j.stiffness = spt_const(m, 500);
+    int housing = spt_body_add(m, "housing", &j);
+    spt_joint_init(&j);
+    j.name = "spin";
+    j.parent = housing;
+    j.prescribed = 1;
+    j.speed = spt_omega(m);
+    int disk = spt_body_add(m, "disk", &j);
+    spt_expr com[3] = {0}, I[6] = {spt_const(m, ixx), spt_const(m, iyy), spt_const(m, 0.08)};
+    ck_assert_int_eq(spt_add_inertia(m, disk, spt_const(m, 3), com, I), SPT_OK);
+    ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
+    return m;
+}
+
+/* An asymmetric disk turns its inertia with the spin: M̂ depends on the spin angle and
+ * the linearized system is periodic.  Refused by the solve and by the test alone,
+ * naming the mass matrix with its units; the symmetric twin is accepted, with its
+ * undamped frequency √(k/Id). */
+START_TEST(periodic_system_refused)
+{
+    spt_model *m = gimbal_disk(0.04, 0.06);
+    spt_data *d = spt_data_create(m);
+    spt_set_omega(d, 50);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_ENOSTEADY);
+    ck_assert_ptr_nonnull(strstr(spt_data_error(d), "mass matrix"));
+    ck_assert_ptr_nonnull(strstr(spt_data_error(d), "kg m^2"));
+    ck_assert_ptr_nonnull(strstr(spt_data_error(d), "'spin'"));
+    spt_set_omega(d, 1);
+    spt_reset_q(d);
+    ck_assert_int_eq(spt_steady_state(d), SPT_ENOSTEADY);
+    ck_assert_ptr_nonnull(strstr(spt_data_error(d), "periodic"));
+    spt_data_free(d);
+    spt_model_free(m);
+
+    m = gimbal_disk(0.05, 0.05);
+    d = spt_data_create(m);
+    spt_set_omega(d, 50);
+    ck_assert_int_eq(spt_steady_state(d), SPT_OK);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    ck_assert_double_rel(spt_omega_n(d)[0], sqrt(500 / 0.05), 1e-12);
+    ck_assert_int_eq(spt_steady_state(NULL), SPT_EINVAL);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+/* spintol check refuses a model with no steady state (exit 2, the defect and its units
+ * on stderr) and accepts the symmetric twin. */
+START_TEST(check_refuses_periodic_model)
+{
+    const char *spintol = getenv("SPINTOL") ? getenv("SPINTOL") : "build/spintol";
+    const char *model = "gravity: [0, 0, 0]\n"
+                        "bodies:\n"
+                        "  - name: gimbal\n"
+                        "    joint: {name: tx, type: revolute, parent: ground, axis: [1, 0, 0], "
+                        "stiffness: 500}\n"
+                        "  - name: housing\n"
+                        "    joint: {name: ty, type: revolute, parent: gimbal, axis: [0, 1, 0], "
+                        "stiffness: 500}\n"
+                        "  - name: disk\n"
+                        "    joint: {name: spin, type: revolute, parent: housing, axis: [0, 0, 1], "
+                        "speed: Omega}\n"
+                        "    inertia: {mass: 3, com: [0, 0, 0], I: [%s, 0.08, 0, 0, 0]}\n";
+    const char *inertias[] = {"0.04, 0.06", "0.05, 0.05"};
+    for (int k = 0; k < 2; k++) {
+        char dir[] = "/tmp/spintol-edges-XXXXXX", path[64], cmd[512], err[2048] = "";
+        ck_assert_ptr_nonnull(mkdtemp(dir));
+        snprintf(path, sizeof path, "%s/disk.yaml", dir);
+        FILE *f = fopen(path, "w");
+        ck_assert_ptr_nonnull(f);
+        fprintf(f, model, inertias[k]);
+        fclose(f);
+        snprintf(cmd, sizeof cmd, "%s check %s >/dev/null 2>%s/err", spintol, path, dir);
+        int st = system(cmd);
+        snprintf(path, sizeof path, "%s/err", dir);
+        f = fopen(path, "r");
+        ck_assert_ptr_nonnull(f);
+        size_t got = fread(err, 1, sizeof err - 1, f);
+        err[got] = '\0';
+        fclose(f);
+        snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+        ck_assert_int_eq(system(cmd), 0);
+        ck_assert(WIFEXITED(st));
+        if (k == 0) {
+            ck_assert_int_eq(WEXITSTATUS(st), 2);
+            ck_assert_ptr_nonnull(strstr(err, "no steady state"));
+            ck_assert_ptr_nonnull(strstr(err, "kg m^2"));
+        } else {
+            ck_assert_int_eq(WEXITSTATUS(st), 0);
+        }
+    }
+}
+END_TEST
+
 Suite *edges_suite(void)
 {
     Suite *s = suite_create("edges");
     TCase *tc = tcase_create("edges");
     tcase_set_timeout(tc, 60);
     tcase_add_test(tc, clutch_parts_without_equilibrium);
+    tcase_add_test(tc, periodic_system_refused);
+    tcase_add_test(tc, check_refuses_periodic_model);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -9,7 +9,9 @@ static const char help[] =
     "\n"
     "Parse and validate a model file; print the body tree with its joints, the free and\n"
     "prescribed joints, the parameters and the tolerances.  A malformed model gets\n"
-    "FILE:LINE:COL: message on stderr and exit status 2.\n"
+    "FILE:LINE:COL: message on stderr and exit status 2; so does a model with no steady\n"
+    "state (F, M^, K^ or C^ depending on the angle of a prescribed joint, tested at\n"
+    "Omega = 1 rad/s, the nominal parameters and the initial values).\n"
     "\n"
     "options:\n"
     "  -h, --help   this text\n";
@@ -114,6 +116,15 @@ int cmd_check(int argc, char **argv)
     if (!d)
         goto done;
 
+    /* A model with no steady state is refused here, before any sweep: the same test
+     * spt_equilibrium makes, at 1 rad/s, the nominal parameters and the initial values */
+    if (spt_set_omega(d, 1.0) == SPT_OK) {
+        spt_reset_q(d);
+        if (spt_steady_state(d) == SPT_ENOSTEADY) {
+            rc = cli_error(EXIT_MODEL, "%s: at Omega = 1 rad/s: %s", o.model, spt_data_error(d));
+            goto done;
+        }
+    }
     printf("model %s: valid\n", o.model);
     rc = print_tree(m);
     if (rc)

@@ -31,9 +31,10 @@ typedef struct {
     double *unit_j, *unit_k, *column; /* n each: unit directions and a result column */
 } spti_sens_ws;
 
-/* The steady-state test (evaluate.c). */
+/* The steady-state test (steady.c). */
 typedef struct {
     double *F0, *F_turned, *q_near;   /* n each */
+    double *X0, *X_turned;            /* n x n: a matrix at the two shaft angles */
 } spti_steady_ws;
 
 struct spt_data {
@@ -114,9 +115,13 @@ void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K);
 void spti_eval_mass(spt_data *d, const double *q, double *M);
 /* Ĉ = ∂F/∂q̇_R at q. */
 void spti_eval_gyro(spt_data *d, const double *q, double *C);
-/* How much F changes when a prescribed joint turns, at q and near it; *which: the
- * prescribed coordinate with the largest change. */
-double spti_eval_steady_defect(spt_data *d, const double *q, int *which);
+/* The steady-state test (DESIGN Sec. 2): SPT_ENOSTEADY, with what changes, by how
+ * much and in which units, if F at q and near q changes by more than tol · scale when a
+ * prescribed joint turns, or (matrices) if M̂, K̂ or Ĉ at q change by more than tol times
+ * their own scale: the linearized system would be periodic in time (a disk with an
+ * asymmetric inertia spinning in a gimbal), with no natural frequencies in this sense.
+ * With matrices, d->K and d->M must hold K̂ and M̂ at q. */
+int spti_steady_check(spt_data *d, const double *q, double tol, double scale, int matrices);
 /* A force scale for relative tolerances on F: max |K̂_ii| + the largest weight torque. */
 double spti_force_scale(const spt_data *d);
 

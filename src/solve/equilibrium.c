@@ -209,16 +209,6 @@ static void wrap_angles(spt_data *d)
     }
 }
 
-static int no_steady_state(spt_data *d, int which, double defect)
-{
-    const spt_model *m = d->m;
-    return spti_data_fail(d, SPT_ENOSTEADY,
-                          "no steady state: the equations change as prescribed joint '%s' "
-                          "moves (by %g); a steady spin needs its axis parallel to gravity, "
-                          "and a slide at constant speed never has one",
-                          m->bodies[m->pres_body[which]].joint.name, defect);
-}
-
 typedef enum { NOT_YET, CONVERGED, FAILED } test_result;
 
 /* After a step that no longer moves q: linearize there and accept it if it is stable
@@ -235,12 +225,8 @@ static test_result converged(spt_data *d, const spt_solve_options *o, double sca
     double scale = fmin(spti_force_scale(d), RUNAWAY_SCALE * scale0);
     if (max_abs(d->F, d->n) > o->residual_tol * scale)
         return NOT_YET;
-    int which;
-    double defect = o->check_steady ? spti_eval_steady_defect(d, d->q, &which) : 0;
-    if (defect > o->steady_tol * scale) {
-        *status = no_steady_state(d, which, defect);
+    if (o->check_steady && (*status = spti_steady_check(d, d->q, o->steady_tol, scale, 1)))
         return FAILED;
-    }
     return CONVERGED;
 }
 
@@ -271,10 +257,8 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
         return spti_data_fail(d, SPT_EDOMAIN, "the residual is not finite at the starting point");
     /* forces grow with the configuration (F ~ K̂ q): far out, round-off does too */
     double scale0 = spti_force_scale(d), scale = scale0 * (1 + max_abs(q, n));
-    int which;
-    double defect = o->check_steady ? spti_eval_steady_defect(d, q, &which) : 0;
-    if (defect > o->steady_tol * scale)
-        return no_steady_state(d, which, defect);
+    if (o->check_steady && (status = spti_steady_check(d, q, o->steady_tol, scale, 0)))
+        return status;
 
     for (int it = 0; it < o->max_iter; it++) {
         d->iterations = it + 1;

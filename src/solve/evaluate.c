@@ -118,49 +118,6 @@ void spti_eval_gyro(spt_data *d, const double *q, double *C)
     }
 }
 
-double spti_eval_steady_defect(spt_data *d, const double *q, int *which)
-{
-    /* Turn each prescribed joint to a generic angle (not 0 or π, where a dependence even
-     * in the angle has zero derivatives) and compare F there with F at 0, at q and at a
-     * generic point near q (F can vanish at every shaft angle on a symmetric
-     * configuration, the straight pendulum on a tilted shaft, while nearby it does
-     * not).  Two residual evaluations per prescribed joint and point. */
-    const spt_model *m = d->m;
-    int n = d->n;
-    double worst = 0, *F0 = d->steady.F0, *Ft = d->steady.F_turned, *qn = d->steady.q_near;
-    *which = -1;
-    for (int i = 0; i < n; i++)
-        qn[i] = q[i] + 1e-3 * (1 + 0.3 * i) * (1 + fabs(q[i]));
-    for (int point = 0; point < 2; point++) {
-        const double *x = point ? qn : q;
-        spti_eval_residual(d, x, F0);
-        for (int k = 0; k < m->npres; k++) {
-            d->pres_value[k] = 0.7309;
-            spti_eval_residual(d, x, Ft);
-            d->pres_value[k] = 0.0;
-            for (int i = 0; i < n; i++)
-                if (fabs(Ft[i] - F0[i]) > worst)
-                    worst = fabs(Ft[i] - F0[i]), *which = k;
-        }
-    }
-    return worst;
-}
-
-int spti_steady_ws_alloc(spti_steady_ws *w, int n)
-{
-    w->F0 = calloc(3 * (size_t)n + 1, sizeof *w->F0);
-    if (!w->F0)
-        return -1;
-    w->F_turned = w->F0 + n, w->q_near = w->F0 + 2 * n;
-    return 0;
-}
-
-void spti_steady_ws_free(spti_steady_ws *w)
-{
-    free(w->F0);
-    w->F0 = w->F_turned = w->q_near = NULL;
-}
-
 double spti_force_scale(const spt_data *d)
 {
     /* Torques of the order of the stiffness and of the weight and centrifugal loads:
