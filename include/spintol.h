@@ -313,6 +313,15 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
  * have a kink), so first-order statistics of it are not defined. */
 int spt_mode_repeated(const spt_data *d, int j);
 
+/* 1 if mode j (1-based) is repeated and its cluster splits to first order for some
+ * variable of the last spt_sensitivity call at this linearization (the cluster's
+ * derivative matrix is not a multiple of the identity: the sorted frequencies have a
+ * kink, first-order statistics of ω_j are not defined); 0 for a simple mode and for a
+ * cluster that moves together (identical arms with one shared tolerance), where the
+ * derivatives and first order are valid.  Before any spt_sensitivity at this
+ * linearization, spt_mode_repeated(d, j). */
+int spt_mode_splits(const spt_data *d, int j);
+
 /* The derivatives behind it, at the current spt_q(d), for users who inspect them. */
 int spt_partial_F(spt_data *d, int param, double *dF);  /* ∂F/∂b (n) */
 int spt_partial_K(spt_data *d, int param, double *dK);  /* ∂K̂/∂b at fixed q (n x n) */

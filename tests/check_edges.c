@@ -216,6 +216,89 @@ START_TEST(check_refuses_periodic_model)
 }
 END_TEST
 
+/* Two identical arms (uniform bars, 3 kg, 1 m) hinged on a vertical shaft on opposite
+ * sides: every frequency twice.  shared: one length L for both (one drawing dimension);
+ * else La and Lb, toleranced apart. */
+static spt_model *two_arms(int shared)
+{
+    spt_model *m = spt_model_create();
+    ck_assert_ptr_nonnull(m);
+    spt_expr mass = spt_param(m, "m", 3.0);
+    spt_expr La = spt_param(m, shared ? "L" : "La", 1.0);
+    spt_expr Lb = shared ? La : spt_param(m, "Lb", 1.0);
+    spt_joint j;
+    spt_joint_init(&j);
+    j.name = "spin";
+    j.prescribed = 1;
+    j.speed = spt_omega(m);
+    int shaft = spt_body_add(m, "shaft", &j);
+    spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)}, at[3] = {0};
+    const char *names[2][2] = {{"arm1", "a1"}, {"arm2", "a2"}};
+    for (int k = 0; k < 2; k++) {
+        spt_joint_init(&j);
+        j.name = names[k][1];
+        j.parent = shaft;
+        j.axis[1] = k ? spt_const(m, -1) : SPT_ONE, j.axis[2] = SPT_ZERO;
+        int arm = spt_body_add(m, names[k][0], &j);
+        ck_assert_int_eq(spt_add_rod(m, arm, mass, k ? Lb : La, down, at), SPT_OK);
+    }
+    ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
+    return m;
+}
+
+/* One shared length tolerance moves both arms alike: the repeated frequency stays
+ * differentiable, and first order gives |dω/dL| σ_L (ω² = 3g/2L - Ω²), close to the
+ * quadrature reference.  Tolerances on each arm split the pair: no first order. */
+START_TEST(symmetric_design_first_order)
+{
+    const double g = 9.80665, W = 2.0, sL = 0.01;
+    spt_model *m = two_arms(1);
+    spt_data *d = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
+    spt_set_omega(d, W);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    ck_assert_int_eq(spt_mode_repeated(d, 1), 1);
+    ck_assert_int_eq(spt_mode_splits(d, 1), 1); /* nothing known before a sensitivity */
+    spt_tolerance t = {.param = spt_param_index(m, "L"), .tol = 0.03, .relative = 1};
+    double dl[2], mean[2], std[2], lstd[2], pc[2], share[2];
+    ck_assert_int_eq(spt_sensitivity(d, 1, &t.param, NULL, dl, NULL), SPT_OK);
+    ck_assert_int_eq(spt_mode_splits(d, 1), 0);
+    ck_assert_int_eq(spt_mode_splits(d, 2), 0);
+    ck_assert_int_eq(spt_first_order_stats(d, 1, &t, NULL, dl, mean, std, lstd, pc, share),
+                     SPT_OK);
+    double om = sqrt(1.5 * g - W * W), dwdL = -3 * g / (4 * om);
+    double qm[2], qs[2];
+    int conv = 0;
+    ck_assert_int_eq(spt_quadrature(w, d, 1, &t, NULL, quad_nodes(12), qm, qs, &conv, NULL),
+                     SPT_OK);
+    for (int k = 0; k < 2; k++) {
+        ck_assert_double_rel(dl[k], 2 * om * dwdL, 1e-9);
+        ck_assert_double_rel(std[k], fabs(dwdL) * sL, 1e-9);
+        ck_assert_double_rel(share[k], 1.0, 1e-12);
+        ck_assert_double_rel(std[k], qs[k], 2e-3); /* first order: O(σ²) off */
+    }
+    spt_stats_free(w);
+    spt_data_free(d);
+    spt_model_free(m);
+
+    m = two_arms(0);
+    d = spt_data_create(m);
+    spt_set_omega(d, W);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    int p[2] = {spt_param_index(m, "La"), spt_param_index(m, "Lb")};
+    double dl2[4];
+    ck_assert_int_eq(spt_sensitivity(d, 2, p, NULL, dl2, NULL), SPT_OK);
+    ck_assert_int_eq(spt_mode_splits(d, 1), 1);
+    ck_assert_int_eq(spt_mode_splits(d, 2), 1);
+    /* one arm's length alone moves one of the pair: the cluster's derivatives are
+     * 2ω dω/dL (< 0) and 0, ascending */
+    ck_assert_double_rel(dl2[0], 2 * om * dwdL, 1e-9);
+    ck_assert(fabs(dl2[1]) < 1e-9 * fabs(dl2[0]));
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
 Suite *edges_suite(void)
 {
     Suite *s = suite_create("edges");
@@ -224,6 +307,7 @@ Suite *edges_suite(void)
     tcase_add_test(tc, clutch_parts_without_equilibrium);
     tcase_add_test(tc, periodic_system_refused);
     tcase_add_test(tc, check_refuses_periodic_model);
+    tcase_add_test(tc, symmetric_design_first_order);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -280,17 +280,18 @@ static int first_order(sweep *s)
     return SPT_OK;
 }
 
-/* Mode j (0-based) is one of repeated eigenvalues; says so on stderr once a sweep. */
+/* Mode j (0-based) is one of repeated eigenvalues that the tolerances split (a cluster
+ * that moves together keeps its first order); says so on stderr once a sweep. */
 static int repeated(sweep *s, int j)
 {
-    if (!spt_mode_repeated(s->d, j + 1))
+    if (!spt_mode_splits(s->d, j + 1))
         return 0;
     if (!s->said_repeated) {
         s->said_repeated = 1;
-        fprintf(stderr, "%sspintol: at Omega = %.17g: repeated natural frequencies (mode %d): "
-                "first-order std, lambda_std, p_crossed and share are not defined there "
-                "(left empty); use --mc or --quadrature\n", s->tty ? "\n" : "",
-                spt_get_param(s->d, 0), j + 1);
+        fprintf(stderr, "%sspintol: at Omega = %.17g: repeated natural frequencies (mode %d) "
+                "that the tolerances split: first-order std, lambda_std, p_crossed and share "
+                "are not defined there (left empty); use --mc or --quadrature\n",
+                s->tty ? "\n" : "", spt_get_param(s->d, 0), j + 1);
     }
     return 1;
 }

@@ -64,8 +64,9 @@ static double critical_std(search *s, int j, double dg)
     spt_data *d = s->d;
     if (s->ntol == 0)
         return 0;
-    if (!isfinite(dg) || dg == 0 || spt_mode_repeated(d, j + 1) ||
-        spt_sensitivity(d, s->ntol, s->params, NULL, s->dlam, NULL) != SPT_OK)
+    if (!isfinite(dg) || dg == 0 ||
+        spt_sensitivity(d, s->ntol, s->params, NULL, s->dlam, NULL) != SPT_OK ||
+        spt_mode_splits(d, j + 1))
         return NAN;
     double var = 0;
     for (int i = 0; i < s->ntol; i++) {
@@ -112,7 +113,7 @@ static int refine(search *s, spt_critical_kind kind, int j, double K, double lo,
             return spti_data_fail(d, SPT_ENOCONV, "no equilibrium near the critical speed %g", W);
     }
     double std = critical_std(s, j, dg);
-    if (!isfinite(std) && !spt_mode_repeated(d, j + 1)) {
+    if (!isfinite(std) && !spt_mode_splits(d, j + 1)) {
         /* the derivatives may be undefined at the root itself and not just beside it,
          * on the same branch */
         double Wb = W - 1e-7 * (1 + fabs(W));

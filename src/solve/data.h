@@ -29,6 +29,10 @@ typedef struct {
     int lwork;
     double *dF, *shift, *dlam;        /* n each: ∂F/∂b, dq* / db, dλ/db */
     double *unit_j, *unit_k, *column; /* n each: unit directions and a result column */
+    /* per mode, from the last spt_sensitivity at this linearization (valid when
+     * splits_known): its cluster of repeated eigenvalues splits for some variable */
+    unsigned char *splits;
+    int splits_known;
 } spti_sens_ws;
 
 /* The steady-state test (steady.c). */

@@ -51,6 +51,7 @@ int spti_linearize_prepared(spt_data *d, int gyro)
     d->gyro_ratio = km > 0 ? d->gyro_norm / sqrt(km) : 0;
     memcpy(d->q_lin, d->q, (size_t)n * sizeof *d->q);
     d->linearized = 1;
+    d->sens.splits_known = 0;
     return SPT_OK;
 }
 

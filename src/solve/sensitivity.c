@@ -35,13 +35,15 @@ int spti_sens_ws_alloc(spti_sens_ws *w, int n)
         opt > w->lwork)
         w->lwork = (int)opt;
     w->work = malloc((size_t)w->lwork * sizeof *w->work);
-    return w->work ? 0 : -1;
+    w->splits = calloc((size_t)n + 1, 1);
+    return w->work && w->splits ? 0 : -1;
 }
 
 void spti_sens_ws_free(spti_sens_ws *w)
 {
     free(w->dKphi);
     free(w->work);
+    free(w->splits);
     memset(w, 0, sizeof *w);
 }
 
@@ -176,6 +178,30 @@ int spt_mode_repeated(const spt_data *d, int j)
     return (j > 0 && same_cluster(d, j - 1, j)) || (j + 1 < d->n && same_cluster(d, j, j + 1));
 }
 
+int spt_mode_splits(const spt_data *d, int j)
+{
+    if (!spt_mode_repeated(d, j))
+        return 0;
+    /* before any sensitivity at this linearization nothing says the cluster moves
+     * together */
+    return !d->sens.splits_known || d->sens.splits[j - 1];
+}
+
+/* A cluster's derivative matrix D (r x r, symmetric to round-off) is c I: the cluster
+ * moves together, with no first-order splitting (entries relative to the largest). */
+static int cluster_moves_together(const double *D, int r, double tol)
+{
+    double big = 0, off = 0, mean = 0;
+    for (int k = 0; k < r; k++)
+        mean += D[k + r * k] / r;
+    for (int b = 0; b < r; b++)
+        for (int a = 0; a < r; a++) {
+            big = fmax(big, fabs(D[a + r * b]));
+            off = fmax(off, fabs(D[a + r * b] - (a == b ? mean : 0)));
+        }
+    return off <= tol * big;
+}
+
 /* dλ/db for all modes and one parameter p, given dq* / db. */
 static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlambda)
 {
@@ -210,7 +236,17 @@ static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlamb
             }
         if (r == 1) {
             dlambda[j0] = D[0];
+        } else if (cluster_moves_together(D, r, d->opts.cluster_tol)) {
+            /* D = c I (one shared tolerance moves identical arms alike): every
+             * derivative is c, and the sorted eigenvalues stay differentiable */
+            double c = 0;
+            for (int k = 0; k < r; k++)
+                c += D[k + r * k] / r;
+            for (int k = 0; k < r; k++)
+                dlambda[j0 + k] = c;
         } else {
+            for (int k = 0; k < r; k++)
+                d->sens.splits[j0 + k] = 1;
             for (int b = 0; b < r; b++)
                 for (int a = 0; a < b; a++)
                     D[a + r * b] = D[b + r * a] = 0.5 * (D[a + r * b] + D[b + r * a]);
@@ -236,6 +272,8 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
         return status;
     int n = d->n;
     double *dF = d->sens.dF, *v = d->sens.shift, *dl = d->sens.dlam;
+    memset(d->sens.splits, 0, (size_t)n);
+    d->sens.splits_known = 0;
     for (int i = 0; i < nvar; i++) {
         int p = params[i];
         if ((status = check_param(d, p)))
@@ -257,6 +295,7 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
                 domega[j + (size_t)n * i] = dl[j] / (2 * fabs(d->omega[j]));
         }
     }
+    d->sens.splits_known = 1;
     return SPT_OK;
 }
 
