@@ -120,11 +120,10 @@ static void track(errors *e, double x, double ref, int near)
 
 static int paper(const char *path, const char *param, long samples)
 {
-    int status;
-    char err[512];
-    spt_model *m = spt_load_model(path, &status, err, sizeof err);
+    spt_error err;
+    spt_model *m = spt_load_model(path, &err);
     if (!m) {
-        fprintf(stderr, "bench: %s\n", err);
+        fprintf(stderr, "bench: %s:%d:%d: %s\n", err.source, err.line, err.column, err.text);
         return 1;
     }
     spt_data *d = spt_data_create(m);

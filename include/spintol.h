@@ -11,12 +11,15 @@
  * Conventions
  *   - SI units, angles in rad, speeds in rad/s.
  *   - Matrices are column-major, n x n with n = spt_nfree(m): A[i + n*j] = A_ij.
- *   - A model (spt_model) is built once and is read-only after spt_model_finalize();
- *     any number of spt_data workspaces (one per thread, per sweep, per sample) can
- *     share it.  The model owns everything it returns by pointer; so does the data.
- *   - Every function that can fail returns an spt_status (0 = SPT_OK); the message
- *     says where and what: spt_model_error() / spt_data_error().  The library never
- *     prints and never aborts.
+ *   - A model (spt_model) is built once and is read-only after spt_model_finalize():
+ *     no call writes it any more, so any number of spt_data workspaces (one per
+ *     thread, per sweep, per sample) can share it.  The model owns everything it
+ *     returns by pointer; so does the data.
+ *   - Every function that can fail returns an spt_status (0 = SPT_OK) and fills an
+ *     error record (spt_error: status, line, column, source, text): the model's while
+ *     it is built (spt_model_last_error), the workspace's for what a workspace
+ *     computes (spt_data_last_error), the caller's for the loader and for the calls
+ *     that only read a model.  The library never prints and never aborts.
  */
 #ifndef SPINTOL_H
 #define SPINTOL_H
@@ -49,7 +52,9 @@ const char *spt_strerror(int status);
 
 /* What went wrong, where: the one error record of the model, the workspaces and the
  * loader (as Jansson's json_error_t).  Fields, not a formatted string: a caller prints
- * "source:line:column: text" itself, or tests the fields. */
+ * "source:line:column: text" itself (leaving out what is 0 or empty), or tests the
+ * fields.  A record passed to a function (spt_error *err) is the caller's: written on
+ * failure only (the loader also clears it on success), and NULL is allowed. */
 #define SPT_ERROR_TEXT 512
 #define SPT_ERROR_SOURCE 256
 typedef struct {
@@ -97,8 +102,10 @@ spt_expr spt_binary(spt_model *m, spt_op op, spt_expr a, spt_expr b);
  * spt_model_error() says what. */
 spt_expr spt_parse(spt_model *m, const char *text, int *errcol);
 /* Value of an expression at the parameters' nominal values and Omega = omega.
- * SPT_EDOMAIN if it is not finite (division by zero, ...). */
-int spt_expr_value(const spt_model *m, spt_expr e, double omega, double *value);
+ * SPT_EINVAL, SPT_ENOMEM, or SPT_EDOMAIN if it is not finite (division by zero, ...),
+ * with the message in err (NULL allowed); the model is not written. */
+int spt_expr_value(const spt_model *m, spt_expr e, double omega, double *value,
+                   spt_error *err);
 
 /* Bodies and joints.  The ground is body 0; bodies are numbered from 1 in the order
  * they are added, and a body's parent must be added before it. */
@@ -151,12 +158,18 @@ int spt_set_gravity(spt_model *m, const spt_expr g[3]);
 void spt_set_location(spt_model *m, int line, int col);
 
 /* Validate and freeze the model: positive masses and lengths, non-zero axes, finite
- * expressions, at least one free joint.  After this, building calls fail with
- * SPT_EINVAL.  Returns SPT_OK or the first problem found (with its source location). */
+ * expressions, at least one free joint.  Returns SPT_OK (and clears the model's error
+ * record) or the first problem found (with its source location).  After this,
+ * building calls fail with SPT_EINVAL and leave the model, its error record too, as
+ * it is: nothing writes a finalized model. */
 int spt_model_finalize(spt_model *m);
 
-/* The last building or validation error: message, and its source line and column
- * (0 if unknown).  Owned by the model; valid until the next failing call. */
+/* The model's error record: the last failing building call or spt_model_finalize (its
+ * source is ""; line and column as set by spt_set_location or the joint, 0 if
+ * unknown).  Owned by the model, valid until the model is freed; it changes only in
+ * building calls, and stays empty once the model is finalized.  NULL for NULL. */
+const spt_error *spt_model_last_error(const spt_model *m);
+/* Its text, and its line and column (for callers of earlier versions). */
 const char *spt_model_error(const spt_model *m);
 void spt_model_error_location(const spt_model *m, int *line, int *col);
 
@@ -211,7 +224,13 @@ double *spt_q(spt_data *d);
 /* Back to the joints' initial values. */
 void spt_reset_q(spt_data *d);
 
-/* The last error in this workspace (owned by it). */
+/* The workspace's error record: the last failure of a call on it.  A value that is not
+ * finite (or, in spt_validate, not valid) names its joint or body, with that element's
+ * line and column in the model's source; other failures have no location; source is
+ * "".  Owned by the workspace, valid until spt_data_free; a successful call leaves it
+ * as it is, so read it after a failure.  NULL for NULL. */
+const spt_error *spt_data_last_error(const spt_data *d);
+/* Its text ("" if no call failed yet). */
 const char *spt_data_error(const spt_data *d);
 
 /* ------------------------------------------------------------ equilibrium ---- */
@@ -342,9 +361,11 @@ int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
  * spt_set_location before the first spt_add_correlation). */
 int spt_add_correlation(spt_model *m, int param_a, int param_b, double rho);
 /* The ntol x ntol correlation matrix of these tolerances (identity plus the model's
- * pairs among them).  SPT_EMODEL if it is not positive semi-definite or |rho| > 1. */
+ * pairs among them).  SPT_EINVAL, SPT_ENOMEM, or SPT_EMODEL if it is not positive
+ * semi-definite, with the message and the location of the model's correlations in err
+ * (NULL allowed). */
 int spt_correlation_matrix(const spt_model *m, int ntol, const spt_tolerance *tol,
-                           double *R);
+                           double *R, spt_error *err);
 
 /* First order with everything a designer needs near critical speeds (DESIGN Sec. 6).
  * dlambda: n x ntol (dλ_j/db_i, from spt_sensitivity); R: correlation (NULL:
@@ -444,13 +465,16 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
 /* ------------------------------------------------------------ model files ---- */
 
 /* Load a model file (YAML; the format is docs/model-format.md) and finalize it.
- * Returns the model (free with spt_model_free), or NULL with *status set (SPT_EMODEL,
- * SPT_ENAME, SPT_EDOMAIN, SPT_ENOMEM, SPT_EINVAL when the file cannot be read) and
- * "FILE:LINE:COL: message" in err (at most errlen bytes, always terminated). */
-spt_model *spt_load_model(const char *path, int *status, char *err, size_t errlen);
-/* The same from text in memory; `name` stands for FILE in messages. */
+ * Returns the model (free with spt_model_free), or NULL with the error in *err (NULL
+ * allowed): status (SPT_EMODEL, SPT_ENAME, SPT_EDOMAIN, SPT_ENOMEM, SPT_EINVAL when the
+ * file cannot be read), source = path, the 1-based line and column of the offending
+ * key or value (0 when there is none: the file cannot be read) and the text.  On
+ * success *err is cleared (status SPT_OK) with source = path. */
+spt_model *spt_load_model(const char *path, spt_error *err);
+/* The same from len bytes of text in memory; `name` is the source in err ("<model>"
+ * if NULL). */
 spt_model *spt_load_model_text(const char *text, size_t len, const char *name,
-                               int *status, char *err, size_t errlen);
+                               spt_error *err);
 
 #ifdef __cplusplus
 }

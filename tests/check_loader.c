@@ -13,20 +13,19 @@
 
 static spt_model *load_text(const char *text)
 {
-    char err[1024];
-    int status = -1;
-    spt_model *m = spt_load_model_text(text, strlen(text), "test.yaml", &status, err, sizeof err);
-    ck_assert_msg(m != NULL, "%s", err);
-    ck_assert_int_eq(status, SPT_OK);
+    spt_error err = {.status = -1};
+    spt_model *m = spt_load_model_text(text, strlen(text), "test.yaml", &err);
+    ck_assert_msg(m != NULL, "%d:%d: %s", err.line, err.column, err.text);
+    ck_assert_int_eq(err.status, SPT_OK);
+    ck_assert_str_eq(err.source, "test.yaml");
     return m;
 }
 
 static spt_model *load_file(const char *path)
 {
-    char err[1024];
-    int status = -1;
-    spt_model *m = spt_load_model(path, &status, err, sizeof err);
-    ck_assert_msg(m != NULL, "%s", err);
+    spt_error err;
+    spt_model *m = spt_load_model(path, &err);
+    ck_assert_msg(m != NULL, "%s:%d:%d: %s", err.source, err.line, err.column, err.text);
     return m;
 }
 
@@ -293,7 +292,7 @@ START_TEST(test_correlation)
     for (int i = 0; i < 3; i++)
         t[i] = *spt_tolerance_at(m, i);
     double R[9];
-    ck_assert_int_eq(spt_correlation_matrix(m, 3, t, R), SPT_OK);
+    ck_assert_int_eq(spt_correlation_matrix(m, 3, t, R, NULL), SPT_OK);
     const double want[9] = {1, 0, 0.25, 0, 1, -0.5, 0.25, -0.5, 1};
     for (int k = 0; k < 9; k++)
         ck_assert_double_eq(R[k], want[k]);
@@ -314,9 +313,9 @@ static char *slurp(const char *path)
     return buf;
 }
 
-/* Every folder of tests/data/invalid: model.yaml fails with "PATH:LINE:COL: ..." where
- * LINE:COL is the first line of `expected`, the message contains its second line, and the
- * status is its third. */
+/* Every folder of tests/data/invalid: model.yaml fails with the error record's source =
+ * its path, line and column = the first line of `expected` (LINE:COL), a text that
+ * contains its second line, and the status named by its third. */
 START_TEST(test_invalid_models)
 {
     static const char *const names[] = {"SPT_OK",      "SPT_EINVAL",    "SPT_ENOMEM",
@@ -335,17 +334,20 @@ START_TEST(test_invalid_models)
         ck_assert_msg(expected != NULL, "%s: no expected file", e->d_name);
         char *loc = strtok(expected, "\n"), *sub = strtok(NULL, "\n"), *st = strtok(NULL, "\n");
         ck_assert_msg(loc && sub, "%s: expected needs LINE:COL and a message", e->d_name);
-        char err[1024], prefix[600];
-        int status = 0;
-        spt_model *m = spt_load_model(path, &status, err, sizeof err);
-        snprintf(prefix, sizeof prefix, "%s:%s: ", path, loc);
-        int ok = m == NULL && strncmp(err, prefix, strlen(prefix)) == 0 && strstr(err, sub);
+        int line = 0, col = 0;
+        ck_assert_msg(sscanf(loc, "%d:%d", &line, &col) == 2, "%s: '%s' is not LINE:COL",
+                      e->d_name, loc);
+        spt_error err;
+        spt_model *m = spt_load_model(path, &err);
+        int ok = m == NULL && err.line == line && err.column == col &&
+                 strcmp(err.source, path) == 0 && strstr(err.text, sub);
         if (ok && st)
-            ok = status > 0 && status < (int)(sizeof names / sizeof *names) &&
-                 strcmp(names[status], st) == 0;
+            ok = err.status > 0 && err.status < (int)(sizeof names / sizeof *names) &&
+                 strcmp(names[err.status], st) == 0;
         if (!ok) {
-            fprintf(stderr, "invalid/%s: got '%s' (status %d), expected '%s... %s' (%s)\n",
-                    e->d_name, m ? "a model" : err, status, prefix, sub, st ? st : "");
+            fprintf(stderr, "invalid/%s: got %s:%d:%d: '%s' (status %d), expected %d:%d: '%s' (%s)\n",
+                    e->d_name, err.source, err.line, err.column, m ? "a model" : err.text,
+                    err.status, line, col, sub, st ? st : "");
             failures++;
         }
         spt_model_free(m);
@@ -361,27 +363,54 @@ END_TEST
 
 START_TEST(test_load_errors)
 {
-    char err[256];
-    int status = 0;
-    ck_assert_ptr_null(spt_load_model("no/such/file.yaml", &status, err, sizeof err));
-    ck_assert_int_eq(status, SPT_EINVAL);
-    ck_assert_ptr_nonnull(strstr(err, "no/such/file.yaml: cannot open"));
-    /* a tiny buffer is always terminated; NULL buffers and status are allowed */
-    char tiny[8];
-    ck_assert_ptr_null(spt_load_model_text("bodies: [", 9, "x.yaml", &status, tiny, sizeof tiny));
-    ck_assert_int_eq(tiny[7], '\0');
-    ck_assert_ptr_null(spt_load_model_text("bodies: [", 9, NULL, NULL, NULL, 0));
+    /* a file that cannot be read: no line or column */
+    spt_error err;
+    ck_assert_ptr_null(spt_load_model("no/such/file.yaml", &err));
+    ck_assert_int_eq(err.status, SPT_EINVAL);
+    ck_assert_str_eq(err.source, "no/such/file.yaml");
+    ck_assert_int_eq(err.line, 0);
+    ck_assert_int_eq(err.column, 0);
+    ck_assert_ptr_nonnull(strstr(err.text, "cannot open"));
+    ck_assert_ptr_null(spt_load_model(NULL, &err));
+    ck_assert_int_eq(err.status, SPT_EINVAL);
+    ck_assert_str_eq(err.source, "");
+    ck_assert_ptr_null(spt_load_model_text(NULL, 3, "none.yaml", &err));
+    ck_assert_int_eq(err.status, SPT_EINVAL);
+    ck_assert_str_eq(err.source, "none.yaml");
+    /* a NULL record is allowed; a NULL name is "<model>"; a long one is cut, terminated */
+    ck_assert_ptr_null(spt_load_model_text("bodies: [", 9, NULL, NULL));
+    ck_assert_ptr_null(spt_load_model_text("bodies: [", 9, NULL, &err));
+    ck_assert_str_eq(err.source, "<model>");
+    ck_assert_int_eq(err.status, SPT_EMODEL);
+    ck_assert_int_gt(err.line, 0);
+    char name[600];
+    memset(name, 'x', sizeof name - 1);
+    name[sizeof name - 1] = '\0';
+    ck_assert_ptr_null(spt_load_model_text("bodies: [", 9, name, &err));
+    ck_assert_uint_eq(strlen(err.source), sizeof err.source - 1);
     /* the length counts, not a terminator: the text stops before the second body */
     const char *text = bar_rod;
-    ck_assert_ptr_null(spt_load_model_text(text, 60, "cut.yaml", &status, err, sizeof err));
-    spt_model *m = spt_load_model_text(text, strlen(text), "whole.yaml", &status, err, sizeof err);
+    ck_assert_ptr_null(spt_load_model_text(text, 60, "cut.yaml", &err));
+    ck_assert_int_ne(err.status, SPT_OK);
+    /* success clears the record */
+    spt_model *m = spt_load_model_text(text, strlen(text), "whole.yaml", &err);
     ck_assert_ptr_nonnull(m);
+    ck_assert_int_eq(err.status, SPT_OK);
+    ck_assert_int_eq(err.line, 0);
+    ck_assert_str_eq(err.text, "");
+    ck_assert_str_eq(err.source, "whole.yaml");
     spt_model_free(m);
     /* a NUL byte inside the text */
     ck_assert_ptr_null(spt_load_model_text("name: \"a\\0b\"\nbodies: []\n", 24, "nul.yaml",
-                                           &status, err, sizeof err));
-    ck_assert_ptr_null(spt_load_model_text("\xff\xfe\x00", 3, "bin.yaml", &status, err, sizeof err));
-    ck_assert_ptr_nonnull(strstr(err, "bin.yaml:"));
+                                           &err));
+    ck_assert_int_eq(err.status, SPT_EMODEL);
+    /* bytes that are not text: the reader knows no line, the start stands for it */
+    ck_assert_ptr_null(spt_load_model_text("\xff\xfe\x00", 3, "bin.yaml", &err));
+    ck_assert_str_eq(err.source, "bin.yaml");
+    ck_assert_int_eq(err.status, SPT_EMODEL);
+    ck_assert_int_eq(err.line, 1);
+    ck_assert_int_eq(err.column, 1);
+    ck_assert_ptr_nonnull(strstr(err.text, "malformed YAML"));
 }
 END_TEST
 

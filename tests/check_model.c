@@ -97,8 +97,9 @@ START_TEST(expression_errors)
     ck_assert_int_eq(spt_binary(NULL, SPT_OP_ADD, SPT_ONE, SPT_ONE), -SPT_EINVAL);
     ck_assert_int_lt(spt_parse(NULL, "1", NULL), 0);
     double v = 0;
-    ck_assert_int_eq(spt_expr_value(NULL, SPT_ONE, 0, &v), SPT_EINVAL);
+    ck_assert_int_eq(spt_expr_value(NULL, SPT_ONE, 0, &v, NULL), SPT_EINVAL);
     ck_assert_message(spt_model_error(NULL), NULL);
+    ck_assert_ptr_null(spt_model_last_error(NULL));
     int line = 7, col = 7;
     spt_model_error_location(NULL, &line, &col);
     ck_assert_int_eq(line, 0);
@@ -146,14 +147,20 @@ START_TEST(expression_errors)
     /* values */
     spt_expr inv = spt_binary(m, SPT_OP_DIV, SPT_ONE, spt_binary(m, SPT_OP_SUB, L, L));
     ck_assert_int_ge(inv, 0);
-    ck_assert_int_eq(spt_expr_value(m, inv, 0, &v), SPT_EDOMAIN);
-    ck_assert_message(spt_model_error(m), NULL);
-    ck_assert_int_eq(spt_expr_value(m, -1, 0, &v), SPT_EINVAL);
-    ck_assert_int_eq(spt_expr_value(m, 100000, 0, &v), SPT_EINVAL);
-    ck_assert_int_eq(spt_expr_value(m, L, 0, NULL), SPT_EINVAL);
+    /* evaluation reads the model: the error goes to the caller's record */
+    spt_error err = {.status = -1}, before = *spt_model_last_error(m);
+    ck_assert_int_eq(spt_expr_value(m, inv, 0, &v, &err), SPT_EDOMAIN);
+    ck_assert_int_eq(err.status, SPT_EDOMAIN);
+    ck_assert_message(err.text, "not finite");
+    ck_assert_mem_eq(spt_model_last_error(m), &before, sizeof before);
+    ck_assert_int_eq(spt_expr_value(m, inv, 0, &v, NULL), SPT_EDOMAIN);
+    ck_assert_int_eq(spt_expr_value(m, -1, 0, &v, &err), SPT_EINVAL);
+    ck_assert_int_eq(err.status, SPT_EINVAL);
+    ck_assert_int_eq(spt_expr_value(m, 100000, 0, &v, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_expr_value(m, L, 0, NULL, NULL), SPT_EINVAL);
     spt_expr w = spt_parse(m, "0.1 + L/2 + 2*Omega", NULL);
     ck_assert_int_ge(w, 0);
-    ck_assert_int_eq(spt_expr_value(m, w, 2.385, &v), SPT_OK);
+    ck_assert_int_eq(spt_expr_value(m, w, 2.385, &v, NULL), SPT_OK);
     ck_assert_double_rel(v, 0.1 + 0.731 / 2 + 2 * 2.385, 1e-15);
     spt_model_free(m);
     spt_model_free(NULL);
@@ -339,7 +346,8 @@ START_TEST(tolerance_errors)
 }
 END_TEST
 
-/* After finalize every building call fails with SPT_EINVAL and says why. */
+/* After finalize every building call fails with SPT_EINVAL and writes nothing, not even
+ * the model's error record: threads may share the model. */
 START_TEST(building_after_finalize)
 {
     spt_model *m = rod_pendulum_create(2.385, 0.731);
@@ -364,8 +372,15 @@ START_TEST(building_after_finalize)
     };
     for (size_t i = 0; i < sizeof r / sizeof *r; i++)
         ck_assert_msg(r[i] == -SPT_EINVAL, "call %zu returned %d", i, r[i]);
-    ck_assert_message(spt_model_error(m), "finalized");
     ck_assert_int_lt(spt_parse(m, "1 + L", NULL), 0);
+    ck_assert_int_lt(spt_parse(m, "1 +", NULL), 0);
+    ck_assert_int_lt(spt_parse(m, NULL, NULL), 0);
+    spt_set_location(m, 23, 9);
+    const spt_error *e = spt_model_last_error(m);
+    ck_assert_int_eq(e->status, SPT_OK);
+    ck_assert_int_eq(e->line, 0);
+    ck_assert_int_eq(e->column, 0);
+    ck_assert_str_eq(e->text, "");
     /* unchanged and still usable */
     ck_assert_int_eq(spt_nbody(m), 2);
     ck_assert_int_eq(spt_nparam(m), 3);

@@ -66,7 +66,7 @@ START_TEST(test_values)
         ck_assert_msg(e >= 0, "'%s': %s", values[i].text, spt_model_error(m));
         ck_assert_int_eq(col, 0);
         double v;
-        ck_assert_int_eq(spt_expr_value(m, e, 1.3, &v), SPT_OK);
+        ck_assert_int_eq(spt_expr_value(m, e, 1.3, &v, NULL), SPT_OK);
         ck_assert_msg(tu_rel_err(v, values[i].want) <= 1e-15 ||
                           fabs(v - values[i].want) <= 1e-15,
                       "'%s' = %.17g, expected %.17g", values[i].text, v, values[i].want);
@@ -171,7 +171,7 @@ START_TEST(test_long_sum)
     spt_expr e = spt_parse(m, s, NULL);
     ck_assert_int_ge(e, 0);
     double v;
-    ck_assert_int_eq(spt_expr_value(m, e, 0, &v), SPT_OK);
+    ck_assert_int_eq(spt_expr_value(m, e, 0, &v, NULL), SPT_OK);
     ck_assert_double_eq(v, (double)terms);
     free(s);
     spt_model_free(m);
@@ -186,7 +186,7 @@ START_TEST(test_domain)
         spt_expr e = spt_parse(m, bad[i], NULL);
         ck_assert_int_ge(e, 0);
         double v;
-        ck_assert_msg(spt_expr_value(m, e, 0, &v) == SPT_EDOMAIN, "'%s' = %g", bad[i], v);
+        ck_assert_msg(spt_expr_value(m, e, 0, &v, NULL) == SPT_EDOMAIN, "'%s' = %g", bad[i], v);
     }
     spt_model_free(m);
 }
@@ -284,7 +284,7 @@ START_TEST(test_omega_expression)
     spt_expr e = spt_parse(m, "2*Omega + a", NULL);
     ck_assert_int_ge(e, 0);
     double v;
-    ck_assert_int_eq(spt_expr_value(m, e, 0.5, &v), SPT_OK);
+    ck_assert_int_eq(spt_expr_value(m, e, 0.5, &v, NULL), SPT_OK);
     ck_assert_double_rel(v, 1 + 2.385, 1e-15);
     spt_model_free(m);
 }

@@ -85,7 +85,7 @@ static int print_correlations(const spt_model *m)
     for (int i = 0; i < nt; i++)
         t[i] = *spt_tolerance_at(m, i);
     int pairs = 0;
-    if (nt && spt_correlation_matrix(m, nt, t, R) == SPT_OK)
+    if (nt && spt_correlation_matrix(m, nt, t, R, NULL) == SPT_OK)
         for (int i = 0; i < nt; i++)
             for (int k = i + 1; k < nt; k++)
                 if (R[i + (size_t)nt * k] != 0) {

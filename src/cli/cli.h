@@ -66,10 +66,18 @@ int cli_error(int status, const char *fmt, ...)
 #endif
     ;
 
+/* An error record as "source:line:column: text" into buf (at most len bytes), leaving
+ * out the line and column when 0 and the source when empty: the one place the command
+ * formats a location. */
+void cli_format_error(char *buf, size_t len, const spt_error *e);
+/* Print it, and a newline, to stderr; returns status. */
+int cli_report(int status, const spt_error *e);
+
 /* Append an option argument to a growing list (exits on out of memory). */
 void cli_push(const char ***list, int *count, const char *arg);
 
-/* Load the model (errors: FILE:LINE:COL on stderr); NULL and *exit_status on failure. */
+/* Load the model (errors: FILE:LINE:COL: text on stderr); NULL and *exit_status on
+ * failure. */
 spt_model *cli_load(const cli_opts *o, int *exit_status);
 
 /* A workspace with the --set values applied; NULL and *exit_status on failure. */
@@ -95,8 +103,8 @@ void cli_num(FILE *f, double v, const char *bad);
 int cli_count(const char *text, const char *what, long lo, long *value);
 
 /* The correlation matrix (ntol x ntol, malloc'ed into *R) of these tolerances from the
- * model's `correlation:`; EXIT_MODEL (FILE:LINE:COL on stderr, FILE = path) if it is
- * not positive semi-definite. */
+ * model's `correlation:`; EXIT_MODEL (FILE:LINE:COL: text on stderr, FILE = path) if it
+ * is not positive semi-definite. */
 int cli_correlation(const spt_model *m, const char *path, int ntol, const spt_tolerance *tol,
                     double **R);
 

@@ -44,6 +44,27 @@ int cli_error(int status, const char *fmt, ...)
     return status;
 }
 
+void cli_format_error(char *buf, size_t len, const spt_error *e)
+{
+    char where[SPT_ERROR_SOURCE + 32] = "";
+    size_t used = 0;
+    if (e->source[0])
+        used += (size_t)snprintf(where, sizeof where, "%s:", e->source);
+    if (e->line > 0 && used < sizeof where)
+        used += (size_t)snprintf(where + used, sizeof where - used, "%d:", e->line);
+    if (e->line > 0 && e->column > 0 && used < sizeof where)
+        snprintf(where + used, sizeof where - used, "%d:", e->column);
+    snprintf(buf, len, "%s%s%s", where, where[0] ? " " : "", e->text);
+}
+
+int cli_report(int status, const spt_error *e)
+{
+    char buf[SPT_ERROR_SOURCE + SPT_ERROR_TEXT + 64];
+    cli_format_error(buf, sizeof buf, e);
+    fprintf(stderr, "%s\n", buf);
+    return status;
+}
+
 void cli_push(const char ***list, int *count, const char *arg)
 {
     const char **nl = realloc(*list, (size_t)(*count + 1) * sizeof *nl);
@@ -162,13 +183,10 @@ void cli_opts_free(cli_opts *o)
 
 spt_model *cli_load(const cli_opts *o, int *exit_status)
 {
-    char err[1024];
-    int status = 0;
-    spt_model *m = spt_load_model(o->model, &status, err, sizeof err);
-    if (!m) {
-        fprintf(stderr, "%s\n", err);
-        *exit_status = EXIT_MODEL;
-    }
+    spt_error err;
+    spt_model *m = spt_load_model(o->model, &err);
+    if (!m)
+        *exit_status = cli_report(EXIT_MODEL, &err);
     return m;
 }
 
@@ -247,8 +265,13 @@ spt_data *cli_data(const spt_model *m, const cli_opts *o, int *exit_status)
     }
     /* the values must make a valid model, as in the file */
     if (o->nsets > 0 && spt_validate(d)) {
-        *exit_status = cli_error(EXIT_MODEL, "%s: with the --set values: %s", o->model,
-                                 spt_data_error(d));
+        /* the record has the joint's or body's place in the file */
+        static const char what[] = "with the --set values: ";
+        spt_error e = *spt_data_last_error(d);
+        snprintf(e.source, sizeof e.source, "%s", o->model);
+        snprintf(e.text, sizeof e.text, "%s%.*s", what, (int)(sizeof e.text - sizeof what),
+                 spt_data_last_error(d)->text);
+        *exit_status = cli_report(EXIT_MODEL, &e);
         goto fail;
     }
     return d;
@@ -357,12 +380,13 @@ int cli_correlation(const spt_model *m, const char *path, int ntol, const spt_to
     *R = malloc(((size_t)ntol * ntol + 1) * sizeof **R);
     if (!*R)
         return cli_error(EXIT_NUMERIC, "out of memory");
-    if (spt_correlation_matrix(m, ntol, tol, *R) != SPT_OK) {
-        int line, col;
-        spt_model_error_location(m, &line, &col);
-        fprintf(stderr, "%s:%d:%d: %s (with the tolerances of this run)\n", path, line, col,
-                spt_model_error(m));
-        return EXIT_MODEL;
+    spt_error e;
+    if (spt_correlation_matrix(m, ntol, tol, *R, &e) != SPT_OK) {
+        /* the record has the place of the model's correlations: in this file */
+        size_t used = strlen(e.text);
+        snprintf(e.source, sizeof e.source, "%s", path);
+        snprintf(e.text + used, sizeof e.text - used, " (with the tolerances of this run)");
+        return cli_report(EXIT_MODEL, &e);
     }
     return EXIT_OK;
 }

@@ -83,7 +83,8 @@ static const char *free_joint(const spt_model *m, int i)
     return spt_joint_name(m, spt_free_body(m, i));
 }
 
-static void modes_csv(const spt_model *m, const spt_data *d, double omega)
+/* q: the equilibrium, spt_q(d) */
+static void modes_csv(const spt_model *m, const spt_data *d, const double *q, double omega)
 {
     int n = spt_nfree(m);
     printf("Omega,mode,lambda,freq,status");
@@ -102,7 +103,7 @@ static void modes_csv(const spt_model *m, const spt_data *d, double omega)
         printf(",%s", lambda[j] < 0 ? "unstable" : "ok");
         for (int i = 0; i < n; i++) {
             printf(",");
-            cli_num(stdout, spt_q((spt_data *)d)[i], "");
+            cli_num(stdout, q[i], "");
         }
         for (int i = 0; i < n; i++) {
             printf(",");
@@ -162,7 +163,7 @@ int cmd_modes(int argc, char **argv)
     int rc = setup(argc, argv, OPT_OMEGA | OPT_SET | OPT_CSV, modes_help, &o, &m, &d, &omega);
     if (!rc) {
         if (o.csv)
-            modes_csv(m, d, omega);
+            modes_csv(m, d, spt_q(d), omega);
         else
             modes_text(m, d, omega);
         if (spt_n_unstable(d) > 0)

@@ -77,13 +77,14 @@ int spt_io_constant(const char *text, double *value, int *errcol, char *msg, siz
         return SPT_ENOMEM;
     }
     int col = 0;
+    spt_error err;
     spt_expr e = spt_parse(m, text, &col);
-    int status = e < 0 ? -e : spt_expr_value(m, e, 0.0, value);
+    int status = e < 0 ? -e : spt_expr_value(m, e, 0.0, value, &err);
     if (status) {
         if (errcol)
             *errcol = e < 0 ? col : 1;
         if (msg && msglen)
-            snprintf(msg, msglen, "%s", spt_model_error(m));
+            snprintf(msg, msglen, "%s", e < 0 ? spt_model_error(m) : err.text);
     }
     spt_model_free(m);
     return status;

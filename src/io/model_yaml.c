@@ -1,8 +1,8 @@
 /* Model files: YAML (libyaml's document API) -> an spt_model, built through the public
- * API only.  The format is docs/model-format.md.  Every error is "FILE:LINE:COL: message"
- * with the position of the offending key or value; the core's validation errors cite
- * the joint or mass element they are about, through spt_joint.line/col and
- * spt_set_location(). */
+ * API only.  The format is docs/model-format.md.  Every error goes to the caller's
+ * spt_error with the file, and the line and column of the offending key or value; the
+ * core's validation errors cite the joint or mass element they are about, through
+ * spt_joint.line/col and spt_set_location(). */
 #include <ctype.h>
 #include <errno.h>
 #include <stdarg.h>
@@ -13,15 +13,14 @@
 
 #include "spintol.h"
 #include "spintol_io.h"
+#include "src/base/error.h"
 
 #define MSG_LEN 640
 
 typedef struct {
     yaml_document_t doc;
     spt_model *m;
-    const char *file;  /* stands for FILE in messages */
-    char *err;         /* caller's buffer */
-    size_t errlen;
+    spt_error *err;    /* the caller's record (its source is the file) */
     int status;        /* first error, 0 while none */
     /* bodies as listed (first pass), for parents listed later and cycles */
     int nlisted;
@@ -51,10 +50,7 @@ static int vfail(loader *ld, int status, int line, int col, const char *fmt, va_
 {
     if (ld->status) /* the first error is the one reported */
         return ld->status;
-    char msg[MSG_LEN];
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    if (ld->err && ld->errlen)
-        snprintf(ld->err, ld->errlen, "%s:%d:%d: %s", ld->file, line, col, msg);
+    spti_error_vset(ld->err, status, line, col, fmt, ap);
     ld->status = status;
     return status;
 }
@@ -90,11 +86,9 @@ static int fail(loader *ld, int status, const yaml_node_t *node, const char *fmt
 /* A builder call failed: report the core's message (and location if it has one). */
 static int fail_core(loader *ld, int status, const yaml_node_t *node)
 {
-    int line = 0, col = 0;
-    spt_model_error_location(ld->m, &line, &col);
-    const char *msg = spt_model_error(ld->m);
-    if (!msg || !*msg)
-        msg = spt_strerror(status);
+    const spt_error *e = spt_model_last_error(ld->m);
+    int line = e->line, col = e->column;
+    const char *msg = e->text[0] ? e->text : spt_strerror(status);
     if (line > 0) {
         yaml_mark_t mk = {0, (size_t)line - 1, (size_t)(col > 0 ? col - 1 : 0)};
         return fail_mark(ld, status, mk, "%s", msg);
@@ -224,14 +218,15 @@ static int read_expr(loader *ld, yaml_node_t *n, const char *what, spt_expr *out
     if (e < 0)
         return fail_mark(ld, -e, text_mark(n, errcol), "%s: %s", what, spt_model_error(ld->m));
     double v;
-    int rc = spt_expr_value(ld->m, e, 0.0, &v);
+    spt_error ve;
+    int rc = spt_expr_value(ld->m, e, 0.0, &v, &ve);
     if (rc == SPT_EDOMAIN)
         return fail(ld, rc, n,
                     "%s: '%.80s' is not finite at the nominal parameters and Omega = 0 "
                     "(division by zero or a function outside its domain)",
                     what, text);
     if (rc)
-        return fail_core(ld, rc, n);
+        return fail(ld, rc, n, "%s: %s", what, ve.text);
     *out = e;
     return 0;
 }
@@ -783,36 +778,32 @@ static const char *yaml_problem(const yaml_parser_t *p)
     }
 }
 
-spt_model *spt_load_model_text(const char *text, size_t len, const char *name,
-                               int *status, char *err, size_t errlen)
+/* A failure with no place in the text: the file cannot be read, or memory ran out. */
+static spt_model *load_failed(spt_error *err, int status, const char *text)
 {
-    loader ld = {.file = name ? name : "<model>", .err = err, .errlen = errlen};
-    int dummy;
-    if (!status)
-        status = &dummy;
-    if (err && errlen)
-        err[0] = '\0';
-    if (!text) {
-        *status = SPT_EINVAL;
-        if (err && errlen)
-            snprintf(err, errlen, "%s: no text", ld.file);
-        return NULL;
-    }
+    spti_error_set(err, status, 0, 0, "%s", text);
+    return NULL;
+}
+
+spt_model *spt_load_model_text(const char *text, size_t len, const char *name,
+                               spt_error *err)
+{
+    spt_error local;
+    if (!err)
+        err = &local;
+    spti_error_clear(err);
+    spti_error_source(err, name ? name : "<model>");
+    loader ld = {.err = err};
+    if (!text)
+        return load_failed(err, SPT_EINVAL, "no text");
     ld.m = spt_model_create();
-    if (!ld.m) {
-        *status = SPT_ENOMEM;
-        if (err && errlen)
-            snprintf(err, errlen, "%s: out of memory", ld.file);
-        return NULL;
-    }
+    if (!ld.m)
+        return load_failed(err, SPT_ENOMEM, "out of memory");
 
     yaml_parser_t parser;
     if (!yaml_parser_initialize(&parser)) {
         spt_model_free(ld.m);
-        *status = SPT_ENOMEM;
-        if (err && errlen)
-            snprintf(err, errlen, "%s: out of memory", ld.file);
-        return NULL;
+        return load_failed(err, SPT_ENOMEM, "out of memory");
     }
     yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
     int have_doc = 0;
@@ -855,7 +846,6 @@ spt_model *spt_load_model_text(const char *text, size_t len, const char *name,
     free(ld.listed_name);
     free(ld.listed_parent);
     free(ld.listed_node);
-    *status = ld.status;
     if (ld.status) {
         spt_model_free(ld.m);
         return NULL;
@@ -863,22 +853,18 @@ spt_model *spt_load_model_text(const char *text, size_t len, const char *name,
     return ld.m;
 }
 
-spt_model *spt_load_model(const char *path, int *status, char *err, size_t errlen)
+spt_model *spt_load_model(const char *path, spt_error *err)
 {
-    int dummy;
-    if (!status)
-        status = &dummy;
-    if (!path) {
-        *status = SPT_EINVAL;
-        if (err && errlen)
-            snprintf(err, errlen, "no model file given");
-        return NULL;
-    }
+    spt_error local;
+    if (!err)
+        err = &local;
+    spti_error_clear(err);
+    if (!path)
+        return load_failed(err, SPT_EINVAL, "no model file given");
+    spti_error_source(err, path);
     FILE *f = fopen(path, "rb");
     if (!f) {
-        *status = SPT_EINVAL;
-        if (err && errlen)
-            snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        spti_error_set(err, SPT_EINVAL, 0, 0, "cannot open: %s", strerror(errno));
         return NULL;
     }
     size_t len = 0, cap = 4096;
@@ -903,13 +889,11 @@ spt_model *spt_load_model(const char *path, int *status, char *err, size_t errle
     fclose(f);
     if (failed || read_error) {
         free(text);
-        *status = failed ? SPT_ENOMEM : SPT_EINVAL;
-        if (err && errlen)
-            snprintf(err, errlen, "%s: cannot read: %s", path,
-                     failed ? "out of memory" : strerror(saved));
+        spti_error_set(err, failed ? SPT_ENOMEM : SPT_EINVAL, 0, 0, "cannot read: %s",
+                       failed ? "out of memory" : strerror(saved));
         return NULL;
     }
-    spt_model *m = spt_load_model_text(text, len, path, status, err, errlen);
+    spt_model *m = spt_load_model_text(text, len, path, err);
     free(text);
     return m;
 }

@@ -9,31 +9,34 @@
 
 #include "src/model/tape.h"
 
-int spti_model_fail(const spt_model *cm, int status, int line, int col, const char *fmt, ...)
+int spti_model_fail(spt_model *m, int status, int line, int col, const char *fmt, ...)
 {
-    /* The error record is the one mutable part of a model: a const call may fail. */
-    spt_model *m = (spt_model *)cm;
-    m->err_status = status;
-    m->err_line = line;
-    m->err_col = col;
+    /* a finalized model may be shared by threads: it is never written */
+    if (m->finalized)
+        return status;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(m->err_msg, sizeof m->err_msg, fmt, ap);
+    spti_error_vset(&m->err, status, line, col, fmt, ap);
     va_end(ap);
     return status;
 }
 
 const char *spt_model_error(const spt_model *m)
 {
-    return m ? m->err_msg : "no model";
+    return m ? m->err.text : "no model";
 }
 
 void spt_model_error_location(const spt_model *m, int *line, int *col)
 {
     if (line)
-        *line = m ? m->err_line : 0;
+        *line = m ? m->err.line : 0;
     if (col)
-        *col = m ? m->err_col : 0;
+        *col = m ? m->err.column : 0;
+}
+
+const spt_error *spt_model_last_error(const spt_model *m)
+{
+    return m ? &m->err : NULL;
 }
 
 /* Grow an array to hold one more element; 0 on success. */
@@ -127,15 +130,11 @@ void spt_model_free(spt_model *m)
     free(m);
 }
 
-static int building(spt_model *m)
+/* 0 once finalized: the building call fails with SPT_EINVAL and, as every call after
+ * finalize, leaves the model (its error record too) as it is. */
+static int building(const spt_model *m)
 {
-    if (!m)
-        return 0;
-    if (m->finalized) {
-        spti_model_fail(m, SPT_EINVAL, 0, 0, "the model is finalized: it can no longer change");
-        return 0;
-    }
-    return 1;
+    return m && !m->finalized;
 }
 
 static int valid_expr(const spt_model *m, spt_expr e)
@@ -226,16 +225,17 @@ spt_expr spt_binary(spt_model *m, spt_op op, spt_expr a, spt_expr b)
     return push_node(m, (expr_node){.kind = NODE_BINARY, .op = op, .a = a, .b = b});
 }
 
-int spt_expr_value(const spt_model *m, spt_expr e, double omega, double *value)
+int spt_expr_value(const spt_model *m, spt_expr e, double omega, double *value,
+                   spt_error *err)
 {
     if (!m || !valid_expr(m, e) || !value)
-        return SPT_EINVAL;
+        return spti_error_set(err, SPT_EINVAL, 0, 0, "spt_expr_value: bad arguments");
     double *param = malloc((size_t)m->nparam * sizeof *param);
     double *tape = malloc((size_t)(e + 1) * sizeof *tape);
     if (!param || !tape) {
         free(param);
         free(tape);
-        return spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return spti_error_set(err, SPT_ENOMEM, 0, 0, "out of memory");
     }
     memcpy(param, m->param_nominal, (size_t)m->nparam * sizeof *param);
     param[0] = omega;
@@ -245,9 +245,9 @@ int spt_expr_value(const spt_model *m, spt_expr e, double omega, double *value)
     free(param);
     free(tape);
     if (!isfinite(*value))
-        return spti_model_fail(m, SPT_EDOMAIN, 0, 0,
-                          "expression is not finite (division by zero or a function "
-                          "outside its domain)");
+        return spti_error_set(err, SPT_EDOMAIN, 0, 0,
+                              "expression is not finite (division by zero or a function "
+                              "outside its domain)");
     return SPT_OK;
 }
 
@@ -400,7 +400,7 @@ int spt_set_gravity(spt_model *m, const spt_expr g[3])
 
 void spt_set_location(spt_model *m, int line, int col)
 {
-    if (m) {
+    if (building(m)) {
         m->next_line = line;
         m->next_col = col;
     }
@@ -478,7 +478,7 @@ int spt_model_finalize(spt_model *m)
     if (!tape)
         return spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     spti_tape_real(m, m->nnodes, m->param_nominal, tape);
-    int status = spti_model_validate_tape(m, tape);
+    int status = spti_model_validate_tape(m, tape, &m->err);
     if (!status)
         status = spti_correlation_validate(m);
     free(tape);
@@ -509,9 +509,8 @@ int spt_model_finalize(spt_model *m)
         if (m->bodies[b].pres_index >= 0)
             m->pres_body[m->bodies[b].pres_index] = b;
     }
+    spti_error_clear(&m->err);
     m->finalized = 1;
-    m->err_status = SPT_OK;
-    m->err_msg[0] = '\0';
     return SPT_OK;
 }
 

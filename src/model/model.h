@@ -2,7 +2,7 @@
 #ifndef SPT_MODEL_INTERNAL_H
 #define SPT_MODEL_INTERNAL_H
 
-#include "spintol.h"
+#include "src/base/error.h"
 
 #define SPT_MSG_LEN 512
 
@@ -64,31 +64,33 @@ struct spt_model {
     int *pres_body; /* npres */
     int finalized;
     int next_line, next_col; /* spt_set_location, for the next mass element */
-    /* last error */
-    int err_status, err_line, err_col;
-    char err_msg[SPT_MSG_LEN];
+    /* the last building error; after finalize nothing writes it (nor the model) */
+    spt_error err;
 };
 
 /* A parameter name an expression can use: a letter or _, then letters, digits and _,
  * and not a word of the expression language (Omega, pi, the functions). */
 int spti_model_valid_name(const char *name);
 
-/* Record an error (printf-style message) and return status: `return spti_model_fail(...)`. */
-int spti_model_fail(const spt_model *m, int status, int line, int col, const char *fmt, ...)
+/* Record an error of a building call in the model (printf-style message) and return
+ * status: `return spti_model_fail(...)`.  A finalized model is not written. */
+int spti_model_fail(spt_model *m, int status, int line, int col, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 5, 6)))
 #endif
     ;
 
-/* SPT_EDOMAIN, naming the joint or body, if a value the model uses is not finite in
- * this evaluation of the tape. */
-int spti_model_nonfinite(const spt_model *m, const double *tape);
+/* SPT_EDOMAIN, naming the joint or body (and its location) in err, if a value the
+ * model uses is not finite in this evaluation of the tape. */
+int spti_model_nonfinite(const spt_model *m, const double *tape, spt_error *err);
 
 /* The finalize checks of values (finite, positive masses and lengths, non-zero axes,
- * physical inertias) on one evaluation of the tape; the error goes to the model. */
-int spti_model_validate_tape(const spt_model *m, const double *tape);
+ * physical inertias) on one evaluation of the tape; the error goes to err (the
+ * model's own record while building, a workspace's after finalize). */
+int spti_model_validate_tape(const spt_model *m, const double *tape, spt_error *err);
 
-/* Check that the correlation matrix of the model's own tolerances is valid. */
+/* Check that the correlation matrix of the model's own tolerances is valid (finalize;
+ * the error goes to the model). */
 int spti_correlation_validate(spt_model *m);
 
 /* The arguments every statistics call shares: tolerances on existing parameters with a

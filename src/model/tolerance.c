@@ -42,10 +42,11 @@ double spti_tolerance_sigma(const spt_tolerance *t, double value)
     return t->dist == SPT_DIST_UNIFORM ? T / sqrt(3.0) : T / 3.0;
 }
 
-int spt_correlation_matrix(const spt_model *m, int ntol, const spt_tolerance *tol, double *R)
+int spt_correlation_matrix(const spt_model *m, int ntol, const spt_tolerance *tol, double *R,
+                           spt_error *err)
 {
     if (!m || ntol < 0 || (ntol > 0 && (!tol || !R)))
-        return SPT_EINVAL;
+        return spti_error_set(err, SPT_EINVAL, 0, 0, "spt_correlation_matrix: bad arguments");
     for (int j = 0; j < ntol; j++)
         for (int i = 0; i < ntol; i++)
             R[i + ntol * j] = i == j;
@@ -64,13 +65,13 @@ int spt_correlation_matrix(const spt_model *m, int ntol, const spt_tolerance *to
         return SPT_OK;
     double *F = malloc((size_t)ntol * ntol * sizeof *F);
     if (!F)
-        return spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+        return spti_error_set(err, SPT_ENOMEM, 0, 0, "out of memory");
     int status = spti_psd_factor(ntol, R, F);
     free(F);
     if (status)
-        return spti_model_fail(m, SPT_EMODEL, m->corr_line, m->corr_col,
-                          "the correlation matrix of the tolerances is not positive "
-                          "semi-definite");
+        return spti_error_set(err, SPT_EMODEL, m->corr_line, m->corr_col,
+                              "the correlation matrix of the tolerances is not positive "
+                              "semi-definite");
     return SPT_OK;
 }
 
@@ -81,7 +82,7 @@ int spti_correlation_validate(spt_model *m)
     double *R = malloc((size_t)m->ntol * m->ntol * sizeof *R);
     if (!R)
         return spti_model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
-    int status = spt_correlation_matrix(m, m->ntol, m->tols, R);
+    int status = spt_correlation_matrix(m, m->ntol, m->tols, R, &m->err);
     free(R);
     return status;
 }

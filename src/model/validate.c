@@ -2,6 +2,7 @@
  * lengths, physical inertias, non-zero axes (spt_model_finalize, spt_validate). */
 #include <math.h>
 
+#include "src/base/error.h"
 #include "src/base/linalg.h"
 #include "src/model/model.h"
 
@@ -10,24 +11,24 @@ static double norm3(const double *v)
     return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
 }
 
-static int check_masses(spt_model *m, const double *tape)
+static int check_masses(const spt_model *m, const double *tape, spt_error *err)
 {
     for (int i = 0; i < m->nmass; i++) {
         const mass_element *e = &m->masses[i];
         const char *body = m->bodies[e->body].name;
         if (!(tape[e->mass] > 0))
-            return spti_model_fail(m, SPT_EMODEL, e->line, e->col,
-                              "body '%s': mass must be positive (it is %g)", body,
-                              tape[e->mass]);
+            return spti_error_set(err, SPT_EMODEL, e->line, e->col,
+                                  "body '%s': mass must be positive (it is %g)", body,
+                                  tape[e->mass]);
         double v[3] = {tape[e->vec[0]], tape[e->vec[1]], tape[e->vec[2]]};
         if (e->kind == MASS_ROD) {
             if (!(tape[e->length] > 0))
-                return spti_model_fail(m, SPT_EMODEL, e->line, e->col,
-                                  "body '%s': rod length must be positive (it is %g)", body,
-                                  tape[e->length]);
+                return spti_error_set(err, SPT_EMODEL, e->line, e->col,
+                                      "body '%s': rod length must be positive (it is %g)", body,
+                                      tape[e->length]);
             if (norm3(v) == 0)
-                return spti_model_fail(m, SPT_EMODEL, e->line, e->col,
-                                  "body '%s': rod direction has zero length", body);
+                return spti_error_set(err, SPT_EMODEL, e->line, e->col,
+                                      "body '%s': rod direction has zero length", body);
         }
         if (e->kind == MASS_INERTIA) {
             const spt_expr *ie = e->inertia;
@@ -36,20 +37,20 @@ static int check_masses(spt_model *m, const double *tape)
                            tape[ie[5]], tape[ie[4]], tape[ie[5]], tape[ie[2]]};
             double p[3];
             if (spti_sym_eigenvalues(3, J, p))
-                return spti_model_fail(m, SPT_ELAPACK, e->line, e->col, "dsyev failed");
+                return spti_error_set(err, SPT_ELAPACK, e->line, e->col, "dsyev failed");
             /* principal moments: non-negative, and none larger than the other two */
             double tol = 1e-12 * (fabs(p[0]) + fabs(p[1]) + fabs(p[2]));
             if (p[0] < -tol || p[2] > p[0] + p[1] + tol)
-                return spti_model_fail(m, SPT_EMODEL, e->line, e->col,
-                                  "body '%s': inertia is not physical: principal moments "
-                                  "%g, %g, %g (negative, or one larger than the other two)",
-                                  body, p[0], p[1], p[2]);
+                return spti_error_set(err, SPT_EMODEL, e->line, e->col,
+                                      "body '%s': inertia is not physical: principal moments "
+                                      "%g, %g, %g (negative, or one larger than the other two)",
+                                      body, p[0], p[1], p[2]);
         }
     }
     return SPT_OK;
 }
 
-static int check_joints(spt_model *m, const double *tape)
+static int check_joints(const spt_model *m, const double *tape, spt_error *err)
 {
     for (int b = 1; b <= m->nbody; b++) {
         const spt_joint *j = &m->bodies[b].joint;
@@ -57,14 +58,14 @@ static int check_joints(spt_model *m, const double *tape)
         double rot[3] = {tape[j->rotation_axis[0]], tape[j->rotation_axis[1]],
                          tape[j->rotation_axis[2]]};
         if (j->type != SPT_FIXED && norm3(axis) == 0)
-            return spti_model_fail(m, SPT_EMODEL, j->line, j->col,
-                              "joint '%s': axis has zero length", j->name);
+            return spti_error_set(err, SPT_EMODEL, j->line, j->col,
+                                  "joint '%s': axis has zero length", j->name);
         if (tape[j->rotation_angle] != 0 && norm3(rot) == 0)
-            return spti_model_fail(m, SPT_EMODEL, j->line, j->col,
-                              "joint '%s': rotation axis has zero length", j->name);
+            return spti_error_set(err, SPT_EMODEL, j->line, j->col,
+                                  "joint '%s': rotation axis has zero length", j->name);
         if (j->prescribed && j->type == SPT_FIXED)
-            return spti_model_fail(m, SPT_EMODEL, j->line, j->col,
-                              "joint '%s': a fixed joint cannot have a speed", j->name);
+            return spti_error_set(err, SPT_EMODEL, j->line, j->col,
+                                  "joint '%s': a fixed joint cannot have a speed", j->name);
     }
     return SPT_OK;
 }
@@ -77,13 +78,12 @@ static int all_finite(const double *tape, const spt_expr *e, int count)
     return 1;
 }
 
-int spti_model_nonfinite(const spt_model *cm, const double *tape)
+int spti_model_nonfinite(const spt_model *m, const double *tape, spt_error *err)
 {
-    spt_model *m = (spt_model *)cm;
     const char *what = "is not finite at these parameter values (division by zero, or a "
                        "function outside its domain)";
     if (!all_finite(tape, m->gravity, 3))
-        return spti_model_fail(m, SPT_EDOMAIN, 0, 0, "gravity %s", what);
+        return spti_error_set(err, SPT_EDOMAIN, 0, 0, "gravity %s", what);
     for (int b = 1; b <= m->nbody; b++) {
         const spt_joint *j = &m->bodies[b].joint;
         const spt_expr v[] = {j->at[0], j->at[1], j->at[2], j->rotation_axis[0],
@@ -91,8 +91,8 @@ int spti_model_nonfinite(const spt_model *cm, const double *tape)
                               j->axis[0], j->axis[1], j->axis[2], j->speed, j->stiffness,
                               j->rest, j->damping, j->force, j->initial};
         if (!all_finite(tape, v, (int)(sizeof v / sizeof *v)))
-            return spti_model_fail(m, SPT_EDOMAIN, j->line, j->col, "joint '%s': a value %s",
-                              j->name, what);
+            return spti_error_set(err, SPT_EDOMAIN, j->line, j->col, "joint '%s': a value %s",
+                                  j->name, what);
     }
     for (int i = 0; i < m->nmass; i++) {
         const mass_element *e = &m->masses[i];
@@ -100,20 +100,19 @@ int spti_model_nonfinite(const spt_model *cm, const double *tape)
                               e->at[0], e->at[1], e->at[2], e->inertia[0], e->inertia[1],
                               e->inertia[2], e->inertia[3], e->inertia[4], e->inertia[5]};
         if (!all_finite(tape, v, (int)(sizeof v / sizeof *v)))
-            return spti_model_fail(m, SPT_EDOMAIN, e->line, e->col,
-                              "body '%s': a mass element's value %s", m->bodies[e->body].name,
-                              what);
+            return spti_error_set(err, SPT_EDOMAIN, e->line, e->col,
+                                  "body '%s': a mass element's value %s", m->bodies[e->body].name,
+                                  what);
     }
     return SPT_OK;
 }
 
-int spti_model_validate_tape(const spt_model *cm, const double *tape)
+int spti_model_validate_tape(const spt_model *m, const double *tape, spt_error *err)
 {
-    spt_model *m = (spt_model *)cm; /* only its error record changes */
-    int status = spti_model_nonfinite(m, tape);
+    int status = spti_model_nonfinite(m, tape, err);
     if (!status)
-        status = check_joints(m, tape);
+        status = check_joints(m, tape, err);
     if (!status)
-        status = check_masses(m, tape);
+        status = check_masses(m, tape, err);
     return status;
 }

@@ -150,7 +150,7 @@ static int sweep(search *s, double a, double b, int norder, const double *orders
              * stands, the search of this branch ends here */
             if (!s->stop_status || W < s->stop_omega) {
                 s->stop_status = status, s->stop_omega = W;
-                snprintf(s->stop_msg, sizeof s->stop_msg, "%s", d->err);
+                snprintf(s->stop_msg, sizeof s->stop_msg, "%s", spt_data_error(d));
             }
             return SPT_OK;
         }

@@ -13,14 +13,19 @@ int spti_data_fail(spt_data *d, int status, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(d->err, sizeof d->err, fmt, ap);
+    spti_error_vset(&d->error, status, 0, 0, fmt, ap);
     va_end(ap);
     return status;
 }
 
 const char *spt_data_error(const spt_data *d)
 {
-    return d ? d->err : "no workspace";
+    return d ? d->error.text : "no workspace";
+}
+
+const spt_error *spt_data_last_error(const spt_data *d)
+{
+    return d ? &d->error : NULL;
 }
 
 /* Allocation of the three parameter sets of one type. */
@@ -186,7 +191,7 @@ void spt_reset_q(spt_data *d)
     for (int i = 0; i < d->n; i++) {
         double v = 0;
         const spt_joint *j = &m->bodies[m->free_body[i]].joint;
-        if (spt_expr_value(m, j->initial, d->param[0], &v) != SPT_OK)
+        if (spt_expr_value(m, j->initial, d->param[0], &v, NULL) != SPT_OK)
             v = 0;
         d->q[i] = v;
     }

@@ -43,10 +43,10 @@ struct spt_data {
     int lwork;
     int *ipiv;
 
-    char err[SPT_MSG_LEN];
+    spt_error error;  /* the last failure (spti_data_fail); the model is never written */
 };
 
-/* Record an error in the workspace (printf-style); returns status. */
+/* Record an error in the workspace (printf-style, no location); returns status. */
 int spti_data_fail(spt_data *d, int status, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))

@@ -16,7 +16,8 @@ int spti_data_prepare(spt_data *d)
 {
     const spt_model *m = d->m;
     spti_tape_real(m, m->nnodes, d->param, d->pr.tape);
-    if (spti_model_nonfinite(m, d->pr.tape)) {
+    spt_error e;
+    if (spti_model_nonfinite(m, d->pr.tape, &e)) {
         /* which value is the element's, which parameters made it so is the user's call:
          * give both */
         char values[256];
@@ -26,7 +27,8 @@ int spti_data_prepare(spt_data *d)
                              m->param_names[i], d->param[i]);
             used += w > 0 ? (size_t)w : 0;
         }
-        return spti_data_fail(d, SPT_EDOMAIN, "%s, at %s", spt_model_error(m), values);
+        return spti_error_set(&d->error, SPT_EDOMAIN, e.line, e.column, "%s, at %s", e.text,
+                              values);
     }
     spti_mech_geometry_real(m, &d->pr);
     for (int i = 0; i < m->nparam; i++) {
@@ -188,10 +190,7 @@ int spt_validate(spt_data *d)
         return SPT_EINVAL;
     const spt_model *m = d->m;
     spti_tape_real(m, m->nnodes, d->param, d->pr.tape);
-    int status = spti_model_validate_tape(m, d->pr.tape);
-    if (status)
-        return spti_data_fail(d, status, "%s", spt_model_error(m));
-    return SPT_OK;
+    return spti_model_validate_tape(m, d->pr.tape, &d->error);
 }
 
 int spt_residual(spt_data *d, const double *q, double *F)

@@ -1,6 +1,7 @@
 /* libFuzzer target: any bytes as a model file (the YAML loader, the expression parser
  * and the evaluation of every field), and the same bytes as one expression.  Nothing may
- * crash, leak, hang, or leave the message unterminated.  Build and run: tests/fuzz/run.sh;
+ * crash, leak, hang, or leave the error record inconsistent (unterminated text or
+ * source, a negative location, a status that disagrees with the result).  Build and run: tests/fuzz/run.sh;
  * replay the corpus without libFuzzer: tests/fuzz/run-corpus.sh. */
 #include <stdint.h>
 #include <stdlib.h>
@@ -21,13 +22,13 @@ static void check_terminated(const char *err, size_t len)
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    char err[256];
-    int status = -1;
-    memset(err, 'x', sizeof err);
-    spt_model *m = spt_load_model_text((const char *)data, size, "fuzz.yaml", &status, err,
-                                       sizeof err);
-    check_terminated(err, sizeof err);
-    if ((m == NULL) != (status != SPT_OK))
+    spt_error err;
+    memset(&err, 'x', sizeof err);
+    spt_model *m = spt_load_model_text((const char *)data, size, "fuzz.yaml", &err);
+    check_terminated(err.text, sizeof err.text);
+    check_terminated(err.source, sizeof err.source);
+    if ((m == NULL) != (err.status != SPT_OK) || err.line < 0 || err.column < 0 ||
+        strcmp(err.source, "fuzz.yaml") != 0 || (m == NULL && err.text[0] == '\0'))
         abort();
     spt_model_free(m);
 
@@ -41,8 +42,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         int col = 0;
         spt_expr x = spt_parse(e, text, &col);
         double v;
-        if (x >= 0)
-            spt_expr_value(e, x, 1.3, &v);
+        if (x >= 0) {
+            memset(&err, 'x', sizeof err);
+            if (spt_expr_value(e, x, 1.3, &v, &err) != SPT_OK)
+                check_terminated(err.text, sizeof err.text);
+        }
         else if (col < 0 || (size_t)col > size + 1)
             abort(); /* the column must point into the text (or just past its end) */
     }
