@@ -1,4 +1,4 @@
-# spintol: make | make test | make test-asan | make examples | make bench | make install
+# spintol: make | make test | make test-asan | make test-tsan | make examples | make bench | make install
 CC      ?= cc
 PREFIX  ?= /usr/local
 BUILD   ?= build
@@ -22,12 +22,12 @@ CLI_OBJ  = $(CLI_SRC:%.c=$(BUILD)/%.o)
 TEST_OBJ = $(TEST_SRC:%.c=$(BUILD)/%.o)
 HEADERS  = $(wildcard include/*.h ad/*.h src/*/*.h)
 
-.PHONY: all deps test test-asan check-layout check-exports examples bench install clean figures
+.PHONY: all deps test test-asan test-tsan check-layout check-exports examples bench install clean figures
 all: $(BUILD)/libspintol.a $(BUILD)/libspintol.so $(BUILD)/spintol
 
 # Debian packages the build, the tests and the figures need (run as root, or with sudo).
 DEB_PACKAGES = build-essential pkg-config check liblapacke-dev liblapack-dev libblas-dev \
-	libyaml-dev gnuplot-nox valgrind clang
+	libyaml-dev gnuplot-nox valgrind clang libomp-dev
 deps:
 	@if dpkg -s $(DEB_PACKAGES) >/dev/null 2>&1; then echo "deps: all installed"; else \
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
@@ -57,6 +57,19 @@ test: $(BUILD)/check_spintol $(BUILD)/spintol
 test-asan:
 	$(MAKE) BUILD=build/asan OPT="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
 	LDFLAGS="-fsanitize=address,undefined" test
+
+# The same suite under ThreadSanitizer.  gcc's libgomp is not instrumented: TSan cannot
+# see its barriers and reports races that are not there.  So this build is clang's, with
+# LLVM's libomp and its Archer tool (libarcher.so, Debian's libomp-dev), which tells TSan
+# about OpenMP's synchronization; TSan ignores the libraries that are not instrumented
+# (libomp itself, LAPACK, libyaml, Check), and the first report fails the test.
+TSAN_CC ?= clang
+ARCHER  ?= $(firstword $(wildcard $(shell $(TSAN_CC) -print-resource-dir 2>/dev/null)/../../libarcher.so) \
+	$(wildcard /usr/lib/llvm-*/lib/libarcher.so))
+test-tsan:
+	@test -f "$(ARCHER)" || { echo "test-tsan: no libarcher.so for $(TSAN_CC) (Debian: libomp-dev)"; exit 1; }
+	OMP_TOOL_LIBRARIES="$(ARCHER)" TSAN_OPTIONS="ignore_noninstrumented_modules=1 halt_on_error=1 $(TSAN_OPTIONS)" \
+	$(MAKE) CC=$(TSAN_CC) BUILD=build/tsan OPT="-O1 -g -fsanitize=thread -fno-omit-frame-pointer" test
 
 # The include rules between the stages, and the symbols the libraries define.
 check-layout:
