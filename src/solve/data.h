@@ -79,7 +79,7 @@ struct spt_data {
     spti_sens_ws sens;
     spti_steady_ws steady;
 
-    char err[SPT_MSG_LEN];
+    spt_error error;  /* the last failure (spti_data_fail); the model is never written */
 };
 
 /* Allocate and free each stage's scratch for n free coordinates: 0, or -1 when out of
@@ -93,7 +93,7 @@ void spti_sens_ws_free(spti_sens_ws *w);
 int spti_steady_ws_alloc(spti_steady_ws *w, int n);
 void spti_steady_ws_free(spti_steady_ws *w);
 
-/* Record an error in the workspace (printf-style); returns status. */
+/* Record an error in the workspace (printf-style, no location); returns status. */
 int spti_data_fail(spt_data *d, int status, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
