@@ -43,6 +43,9 @@ $(BUILD)/libspintol.so: $(LIB_OBJ) src/spintol.map
 $(BUILD)/spintol: $(CLI_OBJ) $(BUILD)/libspintol.a
 	$(CC) $(CFLAGS) -o $@ $(CLI_OBJ) $(BUILD)/libspintol.a $(LIBS)
 
+# The suites also depend on the test headers (fixtures, helpers).
+$(TEST_OBJ): $(wildcard tests/*.h)
+
 $(BUILD)/check_spintol: $(TEST_OBJ) $(BUILD)/libspintol.a
 	$(CC) $(CFLAGS) -o $@ $(TEST_OBJ) $(BUILD)/libspintol.a $(LIBS) $(CHECK_LIBS)
 

@@ -11,39 +11,24 @@
 
 #include "spintol.h"
 #include "suites.h"
-#include "tests/models.h"
+#include "tests/fixtures.h"
 #include "tests/testutil.h"
 
-#define N MODEL3D_NFREE
+#define N FX_MODEL3D_NFREE
 #define NN (N * N)
 #define NNN (N * N * N)
 #define MAXN 4
 
-/* Central differences: the step (relative to the parameter, absolute in q) and the
- * normwise tolerance of AD against them (truncation ~1e-10, round-off ~1e-11; the worst
- * measured is 6.7e-9, total dM/dk2: build with -DFD_TOL=1e-8 to see the margins). */
-#define H_FD 1e-5
-#ifndef FD_TOL
-#define FD_TOL 1e-7
-#endif
-
-/* A configuration that is not an equilibrium, away from every symmetry. */
-static const double Q_ARB[N] = {0.387, -0.291, 0.0731};
+#define H_FD TU_FD_STEP
+#define FD_TOL TU_FD_TOL
+#define Q_ARB fx_model3d_q
 
 /* ------------------------------------------------------------ helpers ---- */
 
 static spt_model *model3d(double damping)
 {
-    model3d_options o = {.shaft_free = 0, .damping = damping};
-    return model3d_create(&o);
-}
-
-static spt_data *data_new(const spt_model *m, double omega)
-{
-    spt_data *d = spt_data_create(m);
-    ck_assert_ptr_nonnull(d);
-    ck_assert_int_eq(spt_set_omega(d, omega), SPT_OK);
-    return d;
+    fx_model3d_options o = {.shaft_free = 0, .damping = damping};
+    return fx_model3d(&o);
 }
 
 static int param(const spt_model *m, const char *name)
@@ -59,29 +44,6 @@ static double step_of(double value, double h)
     return h * fmax(fabs(value), 0.1);
 }
 
-/* Set q and linearize there (not an equilibrium in general). */
-static void linearize_at(spt_data *d, const double *q)
-{
-    int n = spt_nfree(spt_data_model(d));
-    memcpy(spt_q(d), q, (size_t)n * sizeof *q);
-    int status = spt_linearize(d);
-    ck_assert_msg(status == SPT_OK, "spt_linearize: %s", spt_data_error(d));
-}
-
-static void stiffness_at(spt_data *d, const double *q, double *K)
-{
-    int n = spt_nfree(spt_data_model(d));
-    linearize_at(d, q);
-    memcpy(K, spt_stiffness_matrix(d), (size_t)n * n * sizeof *K);
-}
-
-static void mass_at(spt_data *d, const double *q, double *M)
-{
-    int n = spt_nfree(spt_data_model(d));
-    linearize_at(d, q);
-    memcpy(M, spt_mass_matrix(d), (size_t)n * n * sizeof *M);
-}
-
 /* The equilibrium of w with parameter p = value, Newton from ref's equilibrium (so the
  * same branch is followed). */
 static void resolve(spt_data *w, const spt_data *ref, int p, double value)
@@ -91,16 +53,6 @@ static void resolve(spt_data *w, const spt_data *ref, int p, double value)
     int status = spt_equilibrium(w, NULL);
     ck_assert_msg(status == SPT_OK, "re-solve at %s = %.17g: %s",
                   spt_param_name(spt_data_model(w), p), value, spt_data_error(w));
-}
-
-/* The nominal equilibrium of the 3-D model at MODEL3D_OMEGA. */
-static spt_data *equilibrium3d(const spt_model *m)
-{
-    spt_data *d = data_new(m, MODEL3D_OMEGA);
-    int status = spt_equilibrium(d, NULL);
-    ck_assert_msg(status == SPT_OK, "equilibrium: %s", spt_data_error(d));
-    ck_assert_int_eq(spt_n_unstable(d), 0);
-    return d;
 }
 
 /* Cholesky succeeds: A (n x n) is positive definite. */
@@ -124,14 +76,6 @@ static int positive_definite(const double *A, int n)
     return 1;
 }
 
-static double max_abs(const double *a, int n)
-{
-    double m = 0;
-    for (int i = 0; i < n; i++)
-        m = fmax(m, fabs(a[i]));
-    return m;
-}
-
 /* Print step-study curves when SPT_TEST_VERBOSE is set (the report's tables). */
 static int verbose(void)
 {
@@ -146,13 +90,13 @@ static int verbose(void)
 START_TEST(stiffness_vs_residual)
 {
     spt_model *m = model3d(0);
-    const double omegas[] = {MODEL3D_OMEGA, 0.731};
+    const double omegas[] = {FX_MODEL3D_OMEGA, 0.731};
     const double qs[2][N] = {{0.387, -0.291, 0.0731}, {-0.613, 0.842, -0.0519}};
     for (int s = 0; s < 2; s++)
         for (int c = 0; c < 2; c++) {
-            spt_data *d = data_new(m, omegas[s]);
+            spt_data *d = fx_data_at(m, omegas[s]);
             double K[NN], Kfd[NN], q[N], Fp[N], Fm[N];
-            stiffness_at(d, qs[c], K);
+            fx_stiffness_at(d, qs[c], K);
             for (int k = 0; k < N; k++) {
                 memcpy(q, qs[c], sizeof q);
                 q[k] = qs[c][k] + H_FD;
@@ -165,7 +109,7 @@ START_TEST(stiffness_vs_residual)
             ck_assert_array_rel("K vs FD of F", K, Kfd, NN, FD_TOL);
             /* the fixture is not degenerate: off-diagonal coupling everywhere */
             for (int i = 0; i < NN; i++)
-                ck_assert_double_gt(fabs(K[i]), 1e-3 * max_abs(K, NN));
+                ck_assert_double_gt(fabs(K[i]), 1e-3 * tu_max_abs(K, NN));
             spt_data_free(d);
         }
     spt_model_free(m);
@@ -177,18 +121,18 @@ END_TEST
 START_TEST(mass_symmetric_positive_definite)
 {
     spt_model *m = model3d(0);
-    spt_data *d = data_new(m, MODEL3D_OMEGA);
+    spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA);
     const double qs[3][N] = {{0.387, -0.291, 0.0731}, {-2.613, 1.842, -0.219}, {0, 0, 0}};
     for (int c = 0; c < 3; c++) {
         double M[NN], Mt[NN];
-        mass_at(d, qs[c], M);
+        fx_mass_at(d, qs[c], M);
         for (int i = 0; i < N; i++)
             for (int j = 0; j < N; j++)
                 Mt[i + N * j] = M[j + N * i];
         ck_assert_array_rel("M symmetric", M, Mt, NN, 1e-13);
         ck_assert_msg(positive_definite(M, N), "M not positive definite at q %d", c);
         /* coupled: the chain is not decoupled by the fixture */
-        ck_assert_double_gt(fabs(M[0 + N * 1]), 1e-3 * max_abs(M, NN));
+        ck_assert_double_gt(fabs(M[0 + N * 1]), 1e-3 * tu_max_abs(M, NN));
     }
     spt_data_free(d);
     spt_model_free(m);
@@ -199,12 +143,12 @@ END_TEST
 START_TEST(mass_rod_pendulum_hand_value)
 {
     const double mass = 2.385, L = 0.731;
-    spt_model *m = rod_pendulum_create(mass, L);
+    spt_model *m = fx_pendulum(mass, L);
     const double omegas[] = {0, 1.713, 6.28};
     const double thetas[] = {0, 0.3817, -2.2};
     for (int s = 0; s < 3; s++) {
-        spt_data *d = data_new(m, omegas[s]);
-        linearize_at(d, &thetas[s]);
+        spt_data *d = fx_data_at(m, omegas[s]);
+        fx_linearize_at(d, &thetas[s]);
         ck_assert_double_rel(spt_mass_matrix(d)[0], mass * L * L / 3, 1e-13);
         spt_data_free(d);
     }
@@ -216,21 +160,21 @@ END_TEST
 START_TEST(partial_M_q_vs_fd)
 {
     spt_model *m = model3d(0);
-    spt_data *d = data_new(m, MODEL3D_OMEGA);
+    spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA);
     double T[NNN], Tfd[NNN], Mp[NN], Mm[NN], q[N];
     memcpy(spt_q(d), Q_ARB, sizeof Q_ARB);
     ck_assert_int_eq(spt_partial_M_q(d, T), SPT_OK);
     for (int k = 0; k < N; k++) {
         memcpy(q, Q_ARB, sizeof q);
         q[k] += H_FD;
-        mass_at(d, q, Mp);
+        fx_mass_at(d, q, Mp);
         q[k] -= 2 * H_FD;
-        mass_at(d, q, Mm);
+        fx_mass_at(d, q, Mm);
         for (int i = 0; i < NN; i++)
             Tfd[i + NN * k] = (Mp[i] - Mm[i]) / (2 * H_FD);
     }
     ck_assert_array_rel("dM/dq vs FD", T, Tfd, NNN, FD_TOL);
-    ck_assert_double_gt(max_abs(T, NNN), 1e-3);
+    ck_assert_double_gt(tu_max_abs(T, NNN), 1e-3);
     spt_data_free(d);
     spt_model_free(m);
 }
@@ -241,21 +185,21 @@ END_TEST
 START_TEST(partial_K_q_vs_fd)
 {
     spt_model *m = model3d(0);
-    spt_data *d = data_new(m, MODEL3D_OMEGA);
+    spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA);
     double T[NNN], Tfd[NNN], Kp[NN], Km[NN], q[N];
     memcpy(spt_q(d), Q_ARB, sizeof Q_ARB);
     ck_assert_int_eq(spt_partial_K_q(d, T), SPT_OK);
     for (int k = 0; k < N; k++) {
         memcpy(q, Q_ARB, sizeof q);
         q[k] += H_FD;
-        stiffness_at(d, q, Kp);
+        fx_stiffness_at(d, q, Kp);
         q[k] -= 2 * H_FD;
-        stiffness_at(d, q, Km);
+        fx_stiffness_at(d, q, Km);
         for (int i = 0; i < NN; i++)
             Tfd[i + NN * k] = (Kp[i] - Km[i]) / (2 * H_FD);
     }
     ck_assert_array_rel("dK/dq vs FD", T, Tfd, NNN, FD_TOL);
-    double scale = max_abs(T, NNN);
+    double scale = tu_max_abs(T, NNN);
     for (int i = 0; i < N; i++)
         for (int j = 0; j < N; j++)
             for (int k = 0; k < N; k++) {
@@ -276,16 +220,16 @@ END_TEST
 START_TEST(gyro_skew_without_damping)
 {
     spt_model *m = model3d(0);
-    spt_data *d = equilibrium3d(m);
+    spt_data *d = fx_equilibrium_at(m, FX_MODEL3D_OMEGA);
     double C[NN], C2[NN];
     const double *qeq = spt_q(d);
     double qe[N];
     memcpy(qe, qeq, sizeof qe);
     for (int c = 0; c < 2; c++) {
         const double *q = c == 0 ? qe : Q_ARB;
-        linearize_at(d, q);
+        fx_linearize_at(d, q);
         memcpy(C, spt_gyro_matrix(d), sizeof C);
-        double scale = max_abs(C, NN);
+        double scale = tu_max_abs(C, NN);
         ck_assert_double_gt(scale, 0.1); /* the 3-D model is gyroscopic */
         for (int i = 0; i < N; i++)
             for (int j = 0; j < N; j++)
@@ -297,12 +241,12 @@ START_TEST(gyro_skew_without_damping)
             fro += C[i] * C[i];
         ck_assert_double_rel(spt_gyro_norm(d), sqrt(fro), 1e-12);
         /* twice the speed, twice the gyroscopic matrix */
-        ck_assert_int_eq(spt_set_omega(d, 2 * MODEL3D_OMEGA), SPT_OK);
-        linearize_at(d, q);
+        ck_assert_int_eq(spt_set_omega(d, 2 * FX_MODEL3D_OMEGA), SPT_OK);
+        fx_linearize_at(d, q);
         for (int i = 0; i < NN; i++)
             C2[i] = 0.5 * spt_gyro_matrix(d)[i];
         ck_assert_array_rel("C(2 Omega) / 2", C2, C, NN, 1e-12);
-        ck_assert_int_eq(spt_set_omega(d, MODEL3D_OMEGA), SPT_OK);
+        ck_assert_int_eq(spt_set_omega(d, FX_MODEL3D_OMEGA), SPT_OK);
     }
     spt_data_free(d);
     spt_model_free(m);
@@ -315,9 +259,9 @@ START_TEST(gyro_damping_is_symmetric_part)
 {
     const double c = 0.613;
     spt_model *m0 = model3d(0), *m1 = model3d(c);
-    spt_data *d0 = data_new(m0, MODEL3D_OMEGA), *d1 = data_new(m1, MODEL3D_OMEGA);
-    linearize_at(d0, Q_ARB);
-    linearize_at(d1, Q_ARB);
+    spt_data *d0 = fx_data_at(m0, FX_MODEL3D_OMEGA), *d1 = fx_data_at(m1, FX_MODEL3D_OMEGA);
+    fx_linearize_at(d0, Q_ARB);
+    fx_linearize_at(d1, Q_ARB);
     const double *G = spt_gyro_matrix(d0), *C = spt_gyro_matrix(d1);
     const double damp[N] = {c, 0, 0.5 * c};
     double sym[NN], skew[NN], want[NN] = {0};
@@ -347,36 +291,36 @@ END_TEST
 START_TEST(gyro_from_christoffel_symbols)
 {
     spt_model *m = model3d(0);
-    model3d_options o = {.shaft_free = 1, .damping = 0};
-    spt_model *mf = model3d_create(&o);
-    spt_data *d = data_new(m, MODEL3D_OMEGA), *df = data_new(mf, 0);
+    fx_model3d_options o = {.shaft_free = 1, .damping = 0};
+    spt_model *mf = fx_model3d(&o);
+    spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA), *df = fx_data_at(mf, 0);
     const int NF = N + 1;
     double qf[N + 1] = {0, Q_ARB[0], Q_ARB[1], Q_ARB[2]};
     double T[(N + 1) * (N + 1) * (N + 1)], Tfd[(N + 1) * (N + 1) * (N + 1)];
     double Mp[(N + 1) * (N + 1)], Mm[(N + 1) * (N + 1)], Mf[(N + 1) * (N + 1)];
     double q[N + 1], G[NN], Msub[NN];
-    linearize_at(d, Q_ARB);
+    fx_linearize_at(d, Q_ARB);
     memcpy(spt_q(df), qf, sizeof qf);
     ck_assert_int_eq(spt_partial_M_q(df, T), SPT_OK);
     /* ∂M/∂q of the 4-coordinate tree against FD as well (a fourth coordinate) */
     for (int k = 0; k < NF; k++) {
         memcpy(q, qf, sizeof q);
         q[k] += H_FD;
-        mass_at(df, q, Mp);
+        fx_mass_at(df, q, Mp);
         q[k] -= 2 * H_FD;
-        mass_at(df, q, Mm);
+        fx_mass_at(df, q, Mm);
         for (int i = 0; i < NF * NF; i++)
             Tfd[i + NF * NF * k] = (Mp[i] - Mm[i]) / (2 * H_FD);
     }
     ck_assert_array_rel("dM/dq (free shaft) vs FD", T, Tfd, NF * NF * NF, FD_TOL);
     /* M does not depend on the shaft angle: what makes a steady state */
-    ck_assert_double_le(max_abs(&T[0], NF * NF), 1e-13 * max_abs(T, NF * NF * NF));
-    mass_at(df, qf, Mf);
+    ck_assert_double_le(tu_max_abs(&T[0], NF * NF), 1e-13 * tu_max_abs(T, NF * NF * NF));
+    fx_mass_at(df, qf, Mf);
     for (int i = 0; i < N; i++)
         for (int j = 0; j < N; j++) {
             double dMi0_dqj = T[(i + 1) + NF * 0 + NF * NF * (j + 1)];
             double dMj0_dqi = T[(j + 1) + NF * 0 + NF * NF * (i + 1)];
-            G[i + N * j] = MODEL3D_OMEGA * (dMi0_dqj - dMj0_dqi);
+            G[i + N * j] = FX_MODEL3D_OMEGA * (dMi0_dqj - dMj0_dqi);
             Msub[i + N * j] = Mf[(i + 1) + NF * (j + 1)];
         }
     ck_assert_array_rel("C vs Christoffel", spt_gyro_matrix(d), G, NN, 1e-12);
@@ -391,8 +335,8 @@ END_TEST
 /* A planar pendulum on a spinning shaft: Ĉ = 0 exactly (DESIGN Sec. 3). */
 START_TEST(gyro_zero_for_planar_pendulum)
 {
-    spt_model *m = rod_pendulum_create(3, 1);
-    spt_data *d = data_new(m, 5.0);
+    spt_model *m = fx_pendulum(3, 1);
+    spt_data *d = fx_data_at(m, 5.0);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     ck_assert_double_eq(spt_gyro_matrix(d)[0], 0);
     ck_assert_double_eq(spt_gyro_norm(d), 0);
@@ -411,7 +355,7 @@ static const char *const PARAMS3D[] = {"Omega", "L1", "mB", "k2", "a", "kp"};
 START_TEST(partials_in_parameters_vs_fd)
 {
     spt_model *m = model3d(0);
-    spt_data *d = data_new(m, MODEL3D_OMEGA);
+    spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA);
     for (int t = 0; t < NPARAMS3D; t++) {
         int p = spt_param_index(m, PARAMS3D[t]);
         ck_assert_int_ge(p, 0);
@@ -424,12 +368,12 @@ START_TEST(partials_in_parameters_vs_fd)
         ck_assert_int_eq(spt_partial_M(d, p, dM), SPT_OK);
         ck_assert_int_eq(spt_set_param(d, p, b + h), SPT_OK);
         ck_assert_int_eq(spt_residual(d, Q_ARB, Fp), SPT_OK);
-        stiffness_at(d, Q_ARB, Kp);
-        mass_at(d, Q_ARB, Mp);
+        fx_stiffness_at(d, Q_ARB, Kp);
+        fx_mass_at(d, Q_ARB, Mp);
         ck_assert_int_eq(spt_set_param(d, p, b - h), SPT_OK);
         ck_assert_int_eq(spt_residual(d, Q_ARB, Fm), SPT_OK);
-        stiffness_at(d, Q_ARB, Km);
-        mass_at(d, Q_ARB, Mm);
+        fx_stiffness_at(d, Q_ARB, Km);
+        fx_mass_at(d, Q_ARB, Mm);
         ck_assert_int_eq(spt_set_param(d, p, b), SPT_OK);
         for (int i = 0; i < N; i++)
             dFfd[i] = (Fp[i] - Fm[i]) / (2 * h);
@@ -445,12 +389,12 @@ START_TEST(partials_in_parameters_vs_fd)
         snprintf(what, sizeof what, "dM/d%s", PARAMS3D[t]);
         ck_assert_array_rel(what, dM, dMfd, NN, FD_TOL);
         /* every parameter moves F; the mass ones move M, the springs do not */
-        ck_assert_double_gt(max_abs(dF, N), 1e-6);
+        ck_assert_double_gt(tu_max_abs(dF, N), 1e-6);
         if (strcmp(PARAMS3D[t], "k2") == 0 || strcmp(PARAMS3D[t], "kp") == 0 ||
             strcmp(PARAMS3D[t], "Omega") == 0)
-            ck_assert_double_eq(max_abs(dM, NN), 0);
+            ck_assert_double_eq(tu_max_abs(dM, NN), 0);
         else
-            ck_assert_double_gt(max_abs(dM, NN), 1e-6);
+            ck_assert_double_gt(tu_max_abs(dM, NN), 1e-6);
     }
     spt_data_free(d);
     spt_model_free(m);
@@ -464,7 +408,7 @@ END_TEST
 static void check_totals(const char *const *names, int nvar)
 {
     spt_model *m = model3d(0);
-    spt_data *d = equilibrium3d(m), *w = spt_data_create(m);
+    spt_data *d = fx_equilibrium_at(m, FX_MODEL3D_OMEGA), *w = spt_data_create(m);
     ck_assert_ptr_nonnull(w);
     int params[3];
     for (int i = 0; i < nvar; i++)
@@ -519,8 +463,8 @@ static void check_totals(const char *const *names, int nvar)
         for (int j = 0; j < N; j++) {
             /* per mode (each λ_j has its own scale), but not below 1e-2 of the largest
              * mode's: the FD of a derivative that is nearly 0 is all round-off */
-            double sl = fmax(fabs(fl[j]), 1e-2 * max_abs(fl, N));
-            double sw = fmax(fabs(fw[j]), 1e-2 * max_abs(fw, N));
+            double sl = fmax(fabs(fl[j]), 1e-2 * tu_max_abs(fl, N));
+            double sw = fmax(fabs(fw[j]), 1e-2 * tu_max_abs(fw, N));
             ck_assert_msg(fabs(dl[j + N * i] - fl[j]) <= FD_TOL * sl,
                           "dlambda_%d/d%s = %.12g, FD %.12g", j, names[i], dl[j + N * i], fl[j]);
             ck_assert_msg(fabs(dw[j + N * i] - fw[j]) <= FD_TOL * sw,
@@ -531,7 +475,7 @@ static void check_totals(const char *const *names, int nvar)
         /* the equilibrium really moves with b: the totals differ from the partials */
         double pK[NN];
         ck_assert_int_eq(spt_partial_K(d, p, pK), SPT_OK);
-        ck_assert_double_gt(max_abs(&dq[N * i], N), 1e-4);
+        ck_assert_double_gt(tu_max_abs(&dq[N * i], N), 1e-4);
         ck_assert_double_gt(tu_max_rel_err(pK, dK, NN), 1e-4);
     }
     spt_data_free(w);
@@ -560,7 +504,7 @@ END_TEST
 START_TEST(dlambda_matches_matrix_form)
 {
     spt_model *m = model3d(0);
-    spt_data *d = equilibrium3d(m);
+    spt_data *d = fx_equilibrium_at(m, FX_MODEL3D_OMEGA);
     const char *const names[] = {"Omega", "L1", "mB", "k2", "a", "kp"};
     int params[NPARAMS3D];
     for (int i = 0; i < NPARAMS3D; i++)
@@ -672,9 +616,9 @@ static void fd_K_q(void *vctx, double h, double *out)
     for (int k = 0; k < N; k++) {
         memcpy(q, c->q, sizeof q);
         q[k] += h;
-        stiffness_at(c->d, q, Kp);
+        fx_stiffness_at(c->d, q, Kp);
         q[k] = c->q[k] - h;
-        stiffness_at(c->d, q, Km);
+        fx_stiffness_at(c->d, q, Km);
         for (int i = 0; i < NN; i++)
             out[i + NN * k] = (Kp[i] - Km[i]) / (2 * h);
     }
@@ -683,7 +627,7 @@ static void fd_K_q(void *vctx, double h, double *out)
 START_TEST(step_study_dlambda)
 {
     spt_model *m = model3d(0);
-    spt_data *d = equilibrium3d(m), *w = spt_data_create(m);
+    spt_data *d = fx_equilibrium_at(m, FX_MODEL3D_OMEGA), *w = spt_data_create(m);
     ck_assert_ptr_nonnull(w);
     const char *const names[] = {"L1", "k2"};
     for (int t = 0; t < 2; t++) {
@@ -704,7 +648,7 @@ END_TEST
 START_TEST(step_study_dK_dq)
 {
     spt_model *m = model3d(0);
-    spt_data *d = data_new(m, MODEL3D_OMEGA);
+    spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA);
     double T[NNN], err[NSTEP];
     memcpy(spt_q(d), Q_ARB, sizeof Q_ARB);
     ck_assert_int_eq(spt_partial_K_q(d, T), SPT_OK);
@@ -750,7 +694,7 @@ static spt_model *twin_pendulums(int shared, int only_a)
         spt_joint_init(&j);
         j.name = side == 0 ? "theta_a" : "theta_b";
         j.parent = shaft;
-        j.at[0] = tm_expr(m, side == 0 ? "r" : "-r");
+        j.at[0] = fx_expr(m, side == 0 ? "r" : "-r");
         j.axis[1] = SPT_ONE, j.axis[2] = SPT_ZERO;
         int bar = spt_body_add(m, side == 0 ? "bar_a" : "bar_b", &j);
         ck_assert_int_gt(bar, 0);
@@ -764,7 +708,7 @@ static spt_model *twin_pendulums(int shared, int only_a)
 static double single_dlambda_dL(void)
 {
     spt_model *m = twin_pendulums(0, 1);
-    spt_data *d = data_new(m, TWIN_OMEGA);
+    spt_data *d = fx_data_at(m, TWIN_OMEGA);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     int p = param(m, "La");
     double dl;
@@ -779,7 +723,7 @@ START_TEST(repeated_eigenvalue_own_length)
     double s = single_dlambda_dL();
     ck_assert_double_gt(fabs(s), 1e-3);
     spt_model *m = twin_pendulums(0, 0);
-    spt_data *d = data_new(m, TWIN_OMEGA), *w = spt_data_create(m);
+    spt_data *d = fx_data_at(m, TWIN_OMEGA), *w = spt_data_create(m);
     ck_assert_ptr_nonnull(w);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     const double *lambda = spt_lambda(d);
@@ -832,7 +776,7 @@ START_TEST(repeated_eigenvalue_shared_length)
 {
     double s = single_dlambda_dL();
     spt_model *m = twin_pendulums(1, 0);
-    spt_data *d = data_new(m, TWIN_OMEGA), *w = spt_data_create(m);
+    spt_data *d = fx_data_at(m, TWIN_OMEGA), *w = spt_data_create(m);
     ck_assert_ptr_nonnull(w);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     ck_assert_double_rel(spt_lambda(d)[1], spt_lambda(d)[0], 1e-10);

@@ -9,59 +9,10 @@
 
 #include "spintol.h"
 #include "suites.h"
-#include "tests/models.h"
+#include "tests/fixtures.h"
 #include "tests/testutil.h"
 
 #define G 9.80665
-
-/* The message is non-empty and, when `name` is given, mentions it. */
-#define ck_assert_message(msg, name)                                                       \
-    do {                                                                                   \
-        const char *m_ = (msg), *n_ = (name);                                              \
-        ck_assert_ptr_nonnull(m_);                                                         \
-        ck_assert_msg(m_[0] != '\0', "empty message");                                     \
-        ck_assert_msg(!n_ || strstr(m_, n_), "message \"%s\" does not mention '%s'", m_,   \
-                      n_);                                                                 \
-    } while (0)
-
-static void ck_assert_location(const spt_model *m, int line, int col)
-{
-    int l = -1, c = -1;
-    spt_model_error_location(m, &l, &c);
-    ck_assert_msg(l == line && c == col, "location %d:%d, expected %d:%d (%s)", l, c, line, col,
-                  spt_model_error(m));
-}
-
-/* A shaft spinning about z (joint "spin"), nothing on it yet. */
-static int add_shaft(spt_model *m)
-{
-    spt_joint j;
-    spt_joint_init(&j);
-    j.name = "spin";
-    j.prescribed = 1;
-    j.speed = spt_omega(m);
-    j.line = 1, j.col = 1;
-    int s = spt_body_add(m, "shaft", &j);
-    ck_assert_int_eq(s, 1);
-    return s;
-}
-
-/* A free revolute joint about y on `parent`. */
-static void hinge_init(spt_joint *j, const char *name, int parent)
-{
-    spt_joint_init(j);
-    j->name = name;
-    j->parent = parent;
-    j->axis[1] = SPT_ONE, j->axis[2] = SPT_ZERO;
-}
-
-static spt_data *data_new(const spt_model *m, double omega)
-{
-    spt_data *d = spt_data_create(m);
-    ck_assert_ptr_nonnull(d);
-    ck_assert_int_eq(spt_set_omega(d, omega), SPT_OK);
-    return d;
-}
 
 /* ------------------------------------------------------------ statuses ---- */
 
@@ -198,13 +149,13 @@ START_TEST(body_add_errors)
     for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
         spt_model *m = spt_model_create();
         ck_assert_ptr_nonnull(m);
-        int s = add_shaft(m);
+        int s = fx_shaft(m);
         spt_joint j;
-        hinge_init(&j, "hinge", s);
+        fx_hinge(&j, "hinge", s);
         ck_assert_int_eq(spt_body_add(m, "arm", &j), 2);
         /* the candidate: joint "elbow" of body "forearm" on arm, at line 31 col 4 */
         const char *body = "forearm";
-        hinge_init(&j, "elbow", 2);
+        fx_hinge(&j, "elbow", 2);
         j.line = 31, j.col = 4;
         const spt_joint *jp = &j;
         switch (cases[i].defect) {
@@ -254,9 +205,9 @@ START_TEST(mass_element_errors)
 
     spt_model *m = spt_model_create();
     ck_assert_ptr_nonnull(m);
-    int s = add_shaft(m);
+    int s = fx_shaft(m);
     spt_joint j;
-    hinge_init(&j, "hinge", s);
+    fx_hinge(&j, "hinge", s);
     ck_assert_int_eq(spt_body_add(m, "arm", &j), 2);
     spt_set_location(m, 44, 6);
     /* missing arrays */
@@ -293,7 +244,7 @@ START_TEST(mass_element_errors)
     ck_assert_int_eq(spt_add_rod(m, 2, spt_const(m, 2.385), spt_const(m, 0.731), down, origin),
                      SPT_OK);
     ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
-    spt_data *d = data_new(m, 0);
+    spt_data *d = fx_data_at(m, 0);
     ck_assert_int_eq(spt_nfree(m), 1);
     double q = 0.3;
     memcpy(spt_q(d), &q, sizeof q);
@@ -342,10 +293,10 @@ END_TEST
 /* After finalize every building call fails with SPT_EINVAL and says why. */
 START_TEST(building_after_finalize)
 {
-    spt_model *m = rod_pendulum_create(2.385, 0.731);
+    spt_model *m = fx_pendulum(2.385, 0.731);
     spt_expr v[3] = {SPT_ZERO, SPT_ZERO, SPT_ONE}, I[6] = {SPT_ONE, SPT_ONE, SPT_ONE};
     spt_joint j;
-    hinge_init(&j, "late", 2);
+    fx_hinge(&j, "late", 2);
     spt_tolerance t = {.param = 2, .tol = 0.03};
     const int r[] = {
         spt_const(m, 2.385),
@@ -370,7 +321,7 @@ START_TEST(building_after_finalize)
     ck_assert_int_eq(spt_nbody(m), 2);
     ck_assert_int_eq(spt_nparam(m), 3);
     ck_assert_int_eq(spt_ntolerance(m), 0);
-    spt_data *d = data_new(m, 2.1);
+    spt_data *d = fx_data_at(m, 2.1);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     spt_data_free(d);
     spt_model_free(m);
@@ -397,7 +348,7 @@ static spt_model *model_with(enum defect defect)
     ck_assert_int_ge(mp, 0);
     if (defect == D_EMPTY)
         return m;
-    int s = add_shaft(m);
+    int s = fx_shaft(m);
     if (defect == D_NO_FREE) {
         spt_joint j;
         spt_joint_init(&j);
@@ -410,7 +361,7 @@ static spt_model *model_with(enum defect defect)
         return m;
     }
     spt_joint j;
-    hinge_init(&j, "hinge", s);
+    fx_hinge(&j, "hinge", s);
     j.line = 2, j.col = 3;
     int arm = spt_body_add(m, "arm", &j);
     ck_assert_int_eq(arm, 2);
@@ -435,23 +386,23 @@ static spt_model *model_with(enum defect defect)
     case D_NEG_MASS: r = spt_add_point(m, arm, spt_const(m, -0.5), c); break;
     case D_ZERO_MASS_PARAM: r = spt_add_point(m, arm, mp, c); break;
     case D_ZERO_ROD: r = spt_add_rod(m, arm, SPT_ONE, SPT_ZERO, down, c); break;
-    case D_NEG_ROD: r = spt_add_rod(m, arm, SPT_ONE, tm_expr(m, "0.2 - L"), down, c); break;
+    case D_NEG_ROD: r = spt_add_rod(m, arm, SPT_ONE, fx_expr(m, "0.2 - L"), down, c); break;
     case D_ZERO_ROD_DIR: r = spt_add_rod(m, arm, SPT_ONE, L, dir0, c); break;
     case D_NEG_INERTIA:
     case D_TRIANGLE_INERTIA:
     case D_NONE: r = spt_add_inertia(m, arm, spt_const(m, 0.4), c, I); break;
-    case D_NOT_FINITE: r = spt_add_rod(m, arm, SPT_ONE, tm_expr(m, "1/(L - 0.731)"), down, c); break;
+    case D_NOT_FINITE: r = spt_add_rod(m, arm, SPT_ONE, fx_expr(m, "1/(L - 0.731)"), down, c); break;
     default: break;
     }
     ck_assert_int_eq(r, SPT_OK); /* values are checked at finalize */
 
     if (defect == D_ZERO_AXIS || defect == D_ZERO_AXIS_PRISMATIC || defect == D_ZERO_ROT_AXIS ||
         defect == D_FIXED_PRESCRIBED) {
-        hinge_init(&j, "wrist", arm);
+        fx_hinge(&j, "wrist", arm);
         j.line = 23, j.col = 9;
-        j.at[2] = tm_expr(m, "-L");
+        j.at[2] = fx_expr(m, "-L");
         if (defect == D_ZERO_AXIS || defect == D_ZERO_AXIS_PRISMATIC)
-            j.axis[1] = tm_expr(m, "L - 0.731"); /* zero only by value */
+            j.axis[1] = fx_expr(m, "L - 0.731"); /* zero only by value */
         if (defect == D_ZERO_AXIS_PRISMATIC)
             j.type = SPT_PRISMATIC;
         if (defect == D_ZERO_ROT_AXIS)
@@ -526,9 +477,9 @@ START_TEST(finalize_inertia_products)
     for (int c = 0; c < 2; c++) {
         spt_model *m = spt_model_create();
         ck_assert_ptr_nonnull(m);
-        int s = add_shaft(m);
+        int s = fx_shaft(m);
         spt_joint j;
-        hinge_init(&j, "hinge", s);
+        fx_hinge(&j, "hinge", s);
         int arm = spt_body_add(m, "arm", &j);
         spt_expr c3[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -0.4)};
         spt_expr I[6] = {SPT_ONE, SPT_ONE, SPT_ONE, spt_const(m, Ixy[c]), SPT_ZERO, SPT_ZERO};
@@ -549,8 +500,8 @@ END_TEST
 
 START_TEST(introspection)
 {
-    model3d_options o = {0, 0};
-    spt_model *m = model3d_create(&o);
+    fx_model3d_options o = {0, 0};
+    spt_model *m = fx_model3d(&o);
     ck_assert_int_eq(spt_nbody(m), 4);
     ck_assert_int_eq(spt_nfree(m), 3);
     ck_assert_int_eq(spt_nprescribed(m), 1);
@@ -607,8 +558,8 @@ END_TEST
 
 START_TEST(workspace_errors)
 {
-    spt_model *m = rod_pendulum_create(2.385, 0.731), *m2 = rod_pendulum_create(3, 1);
-    spt_data *d = data_new(m, 2.1), *d2 = data_new(m2, 2.1);
+    spt_model *m = fx_pendulum(2.385, 0.731), *m2 = fx_pendulum(3, 1);
+    spt_data *d = fx_data_at(m, 2.1), *d2 = fx_data_at(m2, 2.1);
     int np = spt_nparam(m);
     /* no workspace */
     ck_assert_int_eq(spt_set_param(NULL, 0, 1), SPT_EINVAL);
@@ -719,7 +670,7 @@ START_TEST(workspace_errors)
     ck_assert_int_eq(spt_sensitivity(d, 1, &p, NULL, &dl, NULL), SPT_EINVAL);
 
     /* copying and resetting the state */
-    spt_data *d3 = data_new(m, 0);
+    spt_data *d3 = fx_data_at(m, 0);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     ck_assert_int_eq(spt_data_copy_state(d3, d), SPT_OK);
     ck_assert_double_eq(spt_get_param(d3, 2), 0.9);
@@ -742,8 +693,8 @@ END_TEST
  * underflow (ASan), and derivatives "with respect to" nothing. */
 START_TEST(partials_negative_index)
 {
-    spt_model *m = rod_pendulum_create(2.385, 0.731);
-    spt_data *d = data_new(m, 2.1);
+    spt_model *m = fx_pendulum(2.385, 0.731);
+    spt_data *d = fx_data_at(m, 2.1);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     double T[1], dq = 0;
     const int bad[] = {-1, -2};
@@ -767,8 +718,8 @@ END_TEST
  * regression test: spt_q() used to drop the linearization on every call.) */
 START_TEST(reading_q_keeps_the_linearization)
 {
-    spt_model *m = rod_pendulum_create(3, 1);
-    spt_data *d = data_new(m, 5.0);
+    spt_model *m = fx_pendulum(3, 1);
+    spt_data *d = fx_data_at(m, 5.0);
     int p = spt_param_index(m, "L");
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     double theta = spt_q(d)[0];
@@ -795,14 +746,14 @@ START_TEST(massless_body_emass)
     for (int spring = 0; spring < 2; spring++) {
         spt_model *m = spt_model_create();
         ck_assert_ptr_nonnull(m);
-        int s = add_shaft(m);
+        int s = fx_shaft(m);
         spt_joint j;
-        hinge_init(&j, "ghost_hinge", s);
+        fx_hinge(&j, "ghost_hinge", s);
         if (spring)
             j.stiffness = spt_const(m, 3.7);
         ck_assert_int_eq(spt_body_add(m, "ghost", &j), 2);
         ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
-        spt_data *d = data_new(m, 2.1);
+        spt_data *d = fx_data_at(m, 2.1);
         ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_EMASS);
         ck_assert_message(spt_data_error(d), NULL);
         ck_assert_int_eq(spt_linearize(d), SPT_EMASS);
@@ -828,7 +779,7 @@ static spt_model *shaft_about_x_at(double hinge_tilt, double phi)
     j.speed = spt_omega(m);
     j.axis[0] = SPT_ONE, j.axis[2] = SPT_ZERO;
     int s = spt_body_add(m, "shaft", &j);
-    hinge_init(&j, "theta", s);
+    fx_hinge(&j, "theta", s);
     if (hinge_tilt != 0)
         j.axis[0] = spt_const(m, hinge_tilt);
     if (phi != 0) { /* the shaft frozen at the angle phi */
@@ -851,7 +802,7 @@ static spt_model *shaft_about_x(double hinge_tilt)
 START_TEST(no_steady_state)
 {
     spt_model *m = shaft_about_x(0.3);
-    spt_data *d = data_new(m, 2.1);
+    spt_data *d = fx_data_at(m, 2.1);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_ENOSTEADY);
     ck_assert_message(spt_data_error(d), "steady");
     spt_data_free(d);
@@ -874,7 +825,7 @@ START_TEST(no_steady_state_symmetric_start)
     const double phis[2] = {0, 1.1};
     for (int k = 0; k < 2; k++) {
         spt_model *mf = shaft_about_x_at(0, phis[k]);
-        spt_data *df = data_new(mf, 2.1);
+        spt_data *df = fx_data_at(mf, 2.1);
         double q = 0, F = 1;
         ck_assert_int_eq(spt_residual(df, &q, &F), SPT_OK);
         ck_assert_double_le(fabs(F), 1e-12);
@@ -886,7 +837,7 @@ START_TEST(no_steady_state_symmetric_start)
     ck_assert_double_gt(fabs(K[0] - K[1]), 0.1 * fabs(K[0]));
 
     spt_model *m = shaft_about_x(0);
-    spt_data *d = data_new(m, 2.1);
+    spt_data *d = fx_data_at(m, 2.1);
     int status = spt_equilibrium(d, NULL);
     ck_assert_msg(status == SPT_ENOSTEADY,
                   "shaft about x, gravity -z: status %d (%s), expected SPT_ENOSTEADY", status,
@@ -902,7 +853,7 @@ START_TEST(no_convergence)
 {
     spt_model *m = spt_model_create();
     ck_assert_ptr_nonnull(m);
-    int s = add_shaft(m);
+    int s = fx_shaft(m);
     spt_joint j;
     spt_joint_init(&j);
     j.name = "slide";
@@ -914,7 +865,7 @@ START_TEST(no_convergence)
     spt_expr origin[3] = {0};
     ck_assert_int_eq(spt_add_point(m, b, spt_const(m, 0.5), origin), SPT_OK);
     ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
-    spt_data *d = data_new(m, 3.0);
+    spt_data *d = fx_data_at(m, 3.0);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_ENOCONV);
     ck_assert_message(spt_data_error(d), NULL);
     ck_assert_msg(fabs(spt_q(d)[0]) > 1e3, "q left at the last iterate: %g", spt_q(d)[0]);
@@ -933,8 +884,8 @@ START_TEST(no_convergence)
     spt_model_free(m);
 
     /* and a solvable problem with one iteration allowed */
-    m = rod_pendulum_create(3, 1);
-    d = data_new(m, 5.0);
+    m = fx_pendulum(3, 1);
+    d = fx_data_at(m, 5.0);
     spt_solve_default_options(&o);
     o.max_iter = 1;
     spt_q(d)[0] = 0.3;
@@ -957,9 +908,9 @@ static spt_model *inverse_length(double L)
     spt_model *m = spt_model_create();
     ck_assert_ptr_nonnull(m);
     ck_assert_int_ge(spt_param(m, "L", L), 0);
-    int s = add_shaft(m);
+    int s = fx_shaft(m);
     spt_joint j;
-    hinge_init(&j, "theta", s);
+    fx_hinge(&j, "theta", s);
     int b = spt_body_add(m, "bar", &j);
     spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)}, origin[3] = {0};
     int col = 0;
@@ -979,7 +930,7 @@ START_TEST(expression_not_finite)
 
     m = inverse_length(2.0);
     ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
-    spt_data *d = data_new(m, 2.1);
+    spt_data *d = fx_data_at(m, 2.1);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     ck_assert_int_eq(spt_set_param_by_name(d, "L", 1.0), SPT_OK);
     const double q = 0.2;
@@ -1036,7 +987,7 @@ START_TEST(solver_messages_name_the_culprit)
 
     m = inverse_length(2.0);
     ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
-    spt_data *d = data_new(m, 2.1);
+    spt_data *d = fx_data_at(m, 2.1);
     ck_assert_int_eq(spt_set_param_by_name(d, "L", 1.0), SPT_OK);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_EDOMAIN);
     EXPECT_NAME("solve EDOMAIN", spt_data_error(d), "L");
@@ -1044,19 +995,19 @@ START_TEST(solver_messages_name_the_culprit)
     spt_model_free(m);
 
     m = spt_model_create();
-    int s = add_shaft(m);
+    int s = fx_shaft(m);
     spt_joint j;
-    hinge_init(&j, "ghost_hinge", s);
+    fx_hinge(&j, "ghost_hinge", s);
     ck_assert_int_eq(spt_body_add(m, "ghost", &j), 2);
     ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
-    d = data_new(m, 2.1);
+    d = fx_data_at(m, 2.1);
     ck_assert_int_eq(spt_linearize(d), SPT_EMASS);
     EXPECT_NAME("EMASS", spt_data_error(d), "ghost_hinge");
     spt_data_free(d);
     spt_model_free(m);
 
     m = shaft_about_x(0.3);
-    d = data_new(m, 2.1);
+    d = fx_data_at(m, 2.1);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_ENOSTEADY);
     EXPECT_NAME("ENOSTEADY", spt_data_error(d), "spin_x");
     spt_data_free(d);
@@ -1075,15 +1026,15 @@ static spt_model *offset_pendulum(int second)
     spt_model *m = spt_model_create();
     ck_assert_ptr_nonnull(m);
     spt_expr mass = spt_param(m, "m", 3), L = spt_param(m, "L", 1), a = spt_param(m, "a", 0);
-    int s = add_shaft(m);
+    int s = fx_shaft(m);
     spt_joint j;
-    hinge_init(&j, "theta", s);
+    fx_hinge(&j, "theta", s);
     j.at[0] = a;
     int b = spt_body_add(m, "bar", &j);
     spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)}, origin[3] = {0};
     ck_assert_int_eq(spt_add_rod(m, b, mass, L, down, origin), SPT_OK);
     if (second) {
-        hinge_init(&j, "stiff", s);
+        fx_hinge(&j, "stiff", s);
         j.at[0] = spt_const(m, -0.2);
         j.axis[0] = SPT_ONE, j.axis[1] = SPT_ZERO; /* tangential: no centrifugal torque */
         j.stiffness = spt_const(m, 50);
@@ -1097,7 +1048,7 @@ static spt_model *offset_pendulum(int second)
 static void check_singular(int second)
 {
     spt_model *m = offset_pendulum(second);
-    spt_data *d = data_new(m, sqrt(1.5 * G)); /* Ω_c = √(3g/2L) */
+    spt_data *d = fx_data_at(m, sqrt(1.5 * G)); /* Ω_c = √(3g/2L) */
     memset(spt_q(d), 0, (size_t)spt_nfree(m) * sizeof(double));
     ck_assert_int_eq(spt_linearize(d), SPT_OK); /* θ = 0 is the equilibrium at a = 0 */
     double F[2];
@@ -1140,8 +1091,8 @@ END_TEST
 /* From upside down (θ = 3 rad) at Ω = 5: the stable branch cos θ* = 3g/(2LΩ²). */
 START_TEST(pendulum_from_upside_down)
 {
-    spt_model *m = rod_pendulum_create(3, 1);
-    spt_data *d = data_new(m, 5.0);
+    spt_model *m = fx_pendulum(3, 1);
+    spt_data *d = fx_data_at(m, 5.0);
     spt_q(d)[0] = 3.0;
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     double want = acos(3 * G / (2 * 25.0));
@@ -1159,8 +1110,8 @@ END_TEST
  * (F = 0 there) is never returned; the solver escapes to the stable branch. */
 START_TEST(pendulum_escapes_unstable_start)
 {
-    spt_model *m = rod_pendulum_create(3, 1);
-    spt_data *d = data_new(m, 4.5);
+    spt_model *m = fx_pendulum(3, 1);
+    spt_data *d = fx_data_at(m, 4.5);
     double want = acos(3 * G / (2 * 4.5 * 4.5));
     const double starts[] = {0.0, -0.0, 1e-14};
     for (size_t i = 0; i < sizeof starts / sizeof *starts; i++) {
@@ -1180,8 +1131,8 @@ END_TEST
  * λ = 3g/(2L) - Ω² < 0, ω reported as -√(-λ), never NaN. */
 START_TEST(pendulum_unstable_branch)
 {
-    spt_model *m = rod_pendulum_create(3, 1);
-    spt_data *d = data_new(m, 4.5);
+    spt_model *m = fx_pendulum(3, 1);
+    spt_data *d = fx_data_at(m, 4.5);
     spt_solve_options o;
     spt_solve_default_options(&o);
     o.stable_branch = 0;
@@ -1211,8 +1162,8 @@ END_TEST
  * modes with the sign of spt_omega_n()" does not say which. */
 START_TEST(pendulum_unstable_domega_sign)
 {
-    spt_model *m = rod_pendulum_create(3, 1);
-    spt_data *d = data_new(m, 4.5), *w = spt_data_create(m);
+    spt_model *m = fx_pendulum(3, 1);
+    spt_data *d = fx_data_at(m, 4.5), *w = spt_data_create(m);
     ck_assert_ptr_nonnull(w);
     spt_solve_options o;
     spt_solve_default_options(&o);

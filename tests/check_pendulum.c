@@ -8,13 +8,13 @@
 #include "spintol.h"
 #include "suites.h"
 #include "testutil.h"
-#include "paper_models.h"
+#include "tests/fixtures.h"
 
 #define G 9.80665
 
 START_TEST(simple_closed_form)
 {
-    spt_model *m = paper_pendulum(1);
+    spt_model *m = fx_paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     int iL = spt_param_index(m, "L");
     double L = 1, wc = sqrt(1.5 * G / L);
@@ -56,7 +56,7 @@ END_TEST
 /* Continuation along a sweep that crosses the critical speed upward and back down. */
 START_TEST(simple_sweep_continuation)
 {
-    spt_model *m = paper_pendulum(1);
+    spt_model *m = fx_paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     for (int k = 0; k <= 120; k++) {
         double W = k <= 60 ? 0.1 * k : 0.1 * (120 - k);
@@ -76,7 +76,7 @@ END_TEST
  * gravity eigenvalues (42 ∓ √1008) g / 14 of two uniform 1 m bars. */
 START_TEST(double_below_critical)
 {
-    spt_model *m = paper_pendulum(2);
+    spt_model *m = fx_paper_pendulum(2);
     spt_data *d = spt_data_create(m);
     double mu[2] = {(42 - sqrt(1008)) / 14 * G, (42 + sqrt(1008)) / 14 * G};
     for (double W = 0; W < 2.6; W += 0.4321) {
@@ -110,7 +110,7 @@ START_TEST(critical_speeds)
     spt_critical c[16];
     int nc = 0;
     /* simple pendulum: Ω_c = √(3g/2L), dΩ_c/dL = -Ω_c/(2L); T = 3 % normal */
-    spt_model *m = paper_pendulum(1);
+    spt_model *m = fx_paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     spt_tolerance tol = {.param = spt_param_index(m, "L"), .tol = 0.03, .relative = 1,
                          .dist = SPT_DIST_NORMAL};
@@ -124,7 +124,7 @@ START_TEST(critical_speeds)
     spt_model_free(m);
 
     /* double pendulum: instability 2.6797 = √μ₁, resonance Ω = ω₁ at 1.8948 = √(μ₁/2) */
-    m = paper_pendulum(2);
+    m = fx_paper_pendulum(2);
     d = spt_data_create(m);
     double order = 1, mu1 = (42 - sqrt(1008)) / 14 * G;
     ck_assert_int_eq(spt_critical_speeds(d, 0, 6, 1, &order, 0, NULL, NULL, c, 16, &nc),

@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "paper_models.h"
+#include "tests/fixtures.h"
 #include "suites.h"
 #include "testutil.h"
 
@@ -81,7 +81,7 @@ static spt_tolerance tol_L(const spt_model *m, double T)
 
 START_TEST(quadrature_smooth)
 {
-    spt_model *m = paper_pendulum(1);
+    spt_model *m = fx_paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     spt_tolerance t = tol_L(m, 0.03);
     const double speeds[] = {0.5, 2.0, 3.5, 4.5, 6.0};
@@ -105,7 +105,7 @@ END_TEST
 
 START_TEST(quadrature_across_critical)
 {
-    spt_model *m = paper_pendulum(1);
+    spt_model *m = fx_paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     spt_tolerance t = tol_L(m, 0.03);
     double wc = sqrt(1.5 * G);
@@ -128,7 +128,7 @@ END_TEST
 
 START_TEST(monte_carlo_converges)
 {
-    spt_model *m = paper_pendulum(1);
+    spt_model *m = fx_paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     spt_tolerance t = tol_L(m, 0.03);
     const double speeds[] = {2.0, 3.81, 5.0};
@@ -161,7 +161,7 @@ END_TEST
 
 START_TEST(monte_carlo_thread_independent)
 {
-    spt_model *m = paper_pendulum(2);
+    spt_model *m = fx_paper_pendulum(2);
     spt_data *d = spt_data_create(m);
     spt_tolerance t[2] = {{.param = spt_param_index(m, "L1"), .tol = 0.06, .relative = 1},
                           {.param = spt_param_index(m, "L2"), .tol = 0.02,
@@ -199,7 +199,7 @@ END_TEST
 /* First order misses the O(σ²) terms: its error against the exact std grows as T². */
 START_TEST(first_order_is_second_order_accurate)
 {
-    spt_model *m = paper_pendulum(1);
+    spt_model *m = fx_paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     int iL = spt_param_index(m, "L");
     double err[2];
@@ -224,7 +224,7 @@ END_TEST
 
 START_TEST(first_order_near_critical)
 {
-    spt_model *m = paper_pendulum(1);
+    spt_model *m = fx_paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     int iL = spt_param_index(m, "L");
     spt_tolerance t = tol_L(m, 0.03);
@@ -247,7 +247,7 @@ END_TEST
 
 START_TEST(shares_and_correlation)
 {
-    spt_model *m = paper_pendulum(2);
+    spt_model *m = fx_paper_pendulum(2);
     spt_data *d = spt_data_create(m);
     int p[3] = {spt_param_index(m, "L1"), spt_param_index(m, "L2"), spt_param_index(m, "m")};
     spt_tolerance t[3] = {{.param = p[0], .tol = 0.03, .relative = 1},
@@ -319,7 +319,7 @@ END_TEST
  * smooth. */
 START_TEST(quadrature_reports_no_convergence)
 {
-    spt_model *m = paper_pendulum(2);
+    spt_model *m = fx_paper_pendulum(2);
     spt_data *d = spt_data_create(m);
     spt_tolerance t[2] = {{.param = spt_param_index(m, "L1"), .tol = 0.03, .relative = 1},
                           {.param = spt_param_index(m, "L2"), .tol = 0.03, .relative = 1}};
@@ -345,7 +345,7 @@ END_TEST
  * negative tolerance and a matrix that is no correlation matrix. */
 START_TEST(statistics_bad_arguments)
 {
-    spt_model *m = paper_pendulum(1);
+    spt_model *m = fx_paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     spt_set_omega(d, 2);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
@@ -382,7 +382,7 @@ END_TEST
  * L0 + T] (smooth at Ω = 2). */
 START_TEST(quadrature_uniform)
 {
-    spt_model *m = paper_pendulum(1);
+    spt_model *m = fx_paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     spt_tolerance t = {.param = spt_param_index(m, "L"), .tol = 0.03, .relative = 1,
                        .dist = SPT_DIST_UNIFORM};

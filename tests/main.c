@@ -1,7 +1,22 @@
 /* Runs every suite; exit status 0 only if all tests pass. */
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "suites.h"
+#include "tests/fixtures.h"
+
+/* A fixture that cannot be built fails the test that asked for it, at the fixture's
+ * line. */
+void fx_fail(const char *file, int line, const char *fmt, ...)
+{
+    char msg[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    ck_abort_msg("fixture %s:%d: %s", file, line, msg);
+}
 
 int main(void)
 {

@@ -1,11 +1,43 @@
 /* Small helpers shared by the Check suites: relative-tolerance assertions (Check's
- * ck_assert_double_eq_tol is absolute), scalar and normwise for arrays. */
+ * ck_assert_double_eq_tol is absolute), scalar and normwise for arrays; assertions on
+ * error messages and their source locations; the finite-difference settings that AD is
+ * judged by. */
 #ifndef SPT_TESTUTIL_H
 #define SPT_TESTUTIL_H
 
 #include <check.h>
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
+
+#include "spintol.h"
+
+/* Central differences: the step (relative to a parameter, absolute in q) and the
+ * normwise tolerance of AD against them (truncation ~1e-10, round-off ~1e-11; the worst
+ * measured is 6.7e-9, total dM/dk2: build with -DTU_FD_TOL=1e-8 to see the margins). */
+#define TU_FD_STEP 1e-5
+#ifndef TU_FD_TOL
+#define TU_FD_TOL 1e-7
+/* The message is non-empty and, when `name` is given, mentions it. */
+#define ck_assert_message(msg, name)                                                       \
+    do {                                                                                   \
+        const char *m_ = (msg), *n_ = (name);                                              \
+        ck_assert_ptr_nonnull(m_);                                                         \
+        ck_assert_msg(m_[0] != '\0', "empty message");                                     \
+        ck_assert_msg(!n_ || strstr(m_, n_), "message \"%s\" does not mention '%s'", m_,   \
+                      n_);                                                                 \
+    } while (0)
+
+/* The model's last error is located at line:col. */
+#define ck_assert_location(m, line, col)                                                   \
+    do {                                                                                   \
+        int l_ = -1, c_ = -1;                                                              \
+        spt_model_error_location((m), &l_, &c_);                                           \
+        ck_assert_msg(l_ == (line) && c_ == (col), "location %d:%d, expected %d:%d (%s)",  \
+                      l_, c_, (line), (col), spt_model_error(m));                          \
+    } while (0)
+
+#endif
 
 /* |got - want| / |want|; 0 when they are equal (zeros included), +inf for NaN or a
  * non-zero got against want = 0. */
@@ -34,6 +66,15 @@ static inline double tu_max_rel_err(const double *got, const double *want, size_
     return scale > 0 ? diff / scale : INFINITY;
 }
 
+/* The largest |a_i| of n values. */
+static inline double tu_max_abs(const double *a, int n)
+{
+    double m = 0;
+    for (int i = 0; i < n; i++)
+        m = fmax(m, fabs(a[i]));
+    return m;
+}
+
 /* Assert got = want to relative tolerance rtol (exact equality always passes). */
 #define ck_assert_double_rel(got, want, rtol)                                              \
     do {                                                                                   \
@@ -58,6 +99,25 @@ static inline double tu_max_rel_err(const double *got, const double *want, size_
         ck_assert_msg(isfinite(g_) && fabs(g_ - w_) <= r_ * s_,                            \
                       "%s at Omega = %g: got %.17g, want %.17g (rel err %.3g > %.1g)",     \
                       (what), (double)(at), g_, w_, fabs(g_ - w_) / s_, r_);               \
+    } while (0)
+
+/* The message is non-empty and, when `name` is given, mentions it. */
+#define ck_assert_message(msg, name)                                                       \
+    do {                                                                                   \
+        const char *m_ = (msg), *n_ = (name);                                              \
+        ck_assert_ptr_nonnull(m_);                                                         \
+        ck_assert_msg(m_[0] != '\0', "empty message");                                     \
+        ck_assert_msg(!n_ || strstr(m_, n_), "message \"%s\" does not mention '%s'", m_,   \
+                      n_);                                                                 \
+    } while (0)
+
+/* The model's last error is located at line:col. */
+#define ck_assert_location(m, line, col)                                                   \
+    do {                                                                                   \
+        int l_ = -1, c_ = -1;                                                              \
+        spt_model_error_location((m), &l_, &c_);                                           \
+        ck_assert_msg(l_ == (line) && c_ == (col), "location %d:%d, expected %d:%d (%s)",  \
+                      l_, c_, (line), (col), spt_model_error(m));                          \
     } while (0)
 
 #endif

@@ -1,0 +1,377 @@
+/* The fixture catalogue (see tests/fixtures.h): models built through the public API. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tests/fixtures.h"
+
+/* A construction step that must hold; the message says which and why not. */
+#define REQUIRE(cond, ...)                                                                 \
+    do {                                                                                   \
+        if (!(cond))                                                                       \
+            fx_fail(__FILE__, __LINE__, __VA_ARGS__);                                      \
+    } while (0)
+
+/* A building call that must return SPT_OK. */
+#define REQUIRE_OK(m, call)                                                                \
+    do {                                                                                   \
+        int s_ = (call);                                                                   \
+        REQUIRE(s_ == SPT_OK, "%s: %s (%s)", #call, spt_strerror(s_), spt_model_error(m)); \
+    } while (0)
+
+/* A handle-returning call (expression, parameter, body) that must not fail. */
+static int handle(const spt_model *m, int h, const char *what)
+{
+    REQUIRE(h >= 0, "%s: %s (%s)", what, spt_strerror(-h), spt_model_error(m));
+    return h;
+}
+
+static spt_model *model_new(void)
+{
+    spt_model *m = spt_model_create();
+    REQUIRE(m != NULL, "spt_model_create: out of memory");
+    return m;
+}
+
+/* ------------------------------------------------------------ building blocks ---- */
+
+void fx_spin_joint(spt_model *m, spt_joint *j)
+{
+    spt_joint_init(j);
+    j->name = "spin";
+    j->prescribed = 1;
+    j->speed = handle(m, spt_omega(m), "Omega");
+}
+
+int fx_shaft(spt_model *m)
+{
+    spt_joint j;
+    fx_spin_joint(m, &j);
+    j.line = 1, j.col = 1;
+    int shaft = handle(m, spt_body_add(m, "shaft", &j), "the shaft");
+    REQUIRE(shaft == 1, "the shaft is body %d, not 1", shaft);
+    return shaft;
+}
+
+void fx_hinge(spt_joint *j, const char *name, int parent)
+{
+    spt_joint_init(j);
+    j->name = name;
+    j->parent = parent;
+    j->axis[1] = SPT_ONE, j->axis[2] = SPT_ZERO;
+}
+
+void fx_hanging_rod(spt_model *m, int body, spt_expr mass, spt_expr length)
+{
+    spt_expr down[3] = {SPT_ZERO, SPT_ZERO, handle(m, spt_const(m, -1), "-1")};
+    spt_expr origin[3] = {SPT_ZERO, SPT_ZERO, SPT_ZERO};
+    REQUIRE_OK(m, spt_add_rod(m, body, mass, length, down, origin));
+}
+
+spt_expr fx_expr(spt_model *m, const char *text)
+{
+    int col = 0;
+    spt_expr e = spt_parse(m, text, &col);
+    REQUIRE(e >= 0, "spt_parse(\"%s\"): %s (column %d)", text, spt_model_error(m), col);
+    return e;
+}
+
+void fx_finalize(spt_model *m)
+{
+    REQUIRE_OK(m, spt_model_finalize(m));
+}
+
+/* ---------------------------------------------------------------------- models ---- */
+
+/* nbars uniform bars of `mass` and `length`, hinged about y end to end on the shaft;
+ * one bar has the simple pendulum's names (L, bar, theta), more are numbered. */
+static spt_model *bars(int nbars, double mass, double length)
+{
+    spt_model *m = model_new();
+    spt_expr em = handle(m, spt_param(m, "m", mass), "parameter m");
+    if (nbars == 1)
+        handle(m, spt_param(m, "L", length), "parameter L");
+    int parent = fx_shaft(m);
+    spt_expr prev_length = SPT_ZERO;
+    for (int i = 0; i < nbars; i++) {
+        char pname[24], bname[24], jname[24];
+        if (nbars == 1) {
+            snprintf(pname, sizeof pname, "L");
+            snprintf(bname, sizeof bname, "bar");
+            snprintf(jname, sizeof jname, "theta");
+        } else {
+            snprintf(pname, sizeof pname, "L%d", i + 1);
+            snprintf(bname, sizeof bname, "bar%d", i + 1);
+            snprintf(jname, sizeof jname, "theta%d", i + 1);
+        }
+        spt_expr L = nbars == 1 ? spt_param_ref(m, pname) : spt_param(m, pname, length);
+        handle(m, L, pname);
+        spt_joint j;
+        fx_hinge(&j, jname, parent);
+        if (i > 0)
+            j.at[2] = handle(m, spt_unary(m, SPT_OP_NEG, prev_length), "-L");
+        parent = handle(m, spt_body_add(m, bname, &j), bname);
+        fx_hanging_rod(m, parent, em, L);
+        prev_length = L;
+    }
+    fx_finalize(m);
+    return m;
+}
+
+spt_model *fx_pendulum(double mass, double L)
+{
+    return bars(1, mass, L);
+}
+
+spt_model *fx_paper_pendulum(int nbars)
+{
+    REQUIRE(nbars >= 1, "a pendulum of %d bars", nbars);
+    return bars(nbars, 3.0, 1.0);
+}
+
+const double fx_model3d_q[FX_MODEL3D_NFREE] = {0.387, -0.291, 0.0731};
+
+/* Three expressions from text. */
+static void vec3(spt_model *m, spt_expr v[3], const char *x, const char *y, const char *z)
+{
+    v[0] = fx_expr(m, x);
+    v[1] = fx_expr(m, y);
+    v[2] = fx_expr(m, z);
+}
+
+/* A rigid body with the inertia tensor [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] about its centre of
+ * mass.  The tensors below are physical: their principal moments (shaft 0.02121,
+ * 0.02876, 0.03213; A 0.002203, 0.003538, 0.004359; B 0.00169, 0.002608, 0.003302;
+ * C 0.00078, 0.001064, 0.001357) are positive and obey the triangle inequality. */
+static void inertia(spt_model *m, int body, const char *mass, const char *com[3],
+                    const double I[6])
+{
+    spt_expr c[3], J[6];
+    vec3(m, c, com[0], com[1], com[2]);
+    for (int k = 0; k < 6; k++)
+        J[k] = handle(m, spt_const(m, I[k]), "an inertia");
+    REQUIRE_OK(m, spt_add_inertia(m, body, fx_expr(m, mass), c, J));
+}
+
+/* A joint's frame: position in the parent, the turn of its frame, its axis in it. */
+typedef struct {
+    const char *at[3], *rotation_axis[3], *rotation_angle, *axis[3];
+} joint_frame;
+
+static void set_frame(spt_model *m, spt_joint *j, const joint_frame *f)
+{
+    vec3(m, j->at, f->at[0], f->at[1], f->at[2]);
+    vec3(m, j->rotation_axis, f->rotation_axis[0], f->rotation_axis[1], f->rotation_axis[2]);
+    j->rotation_angle = fx_expr(m, f->rotation_angle);
+    vec3(m, j->axis, f->axis[0], f->axis[1], f->axis[2]);
+}
+
+static int add_body(spt_model *m, const char *name, const spt_joint *j, int want)
+{
+    int b = handle(m, spt_body_add(m, name, j), name);
+    REQUIRE(b == want, "%s is body %d, not %d", name, b, want);
+    return b;
+}
+
+spt_model *fx_model3d(const fx_model3d_options *o)
+{
+    spt_model *m = model_new();
+    handle(m, spt_param(m, "L1", 0.731), "L1");
+    handle(m, spt_param(m, "mB", 1.237), "mB");
+    handle(m, spt_param(m, "k2", 11.37), "k2");
+    handle(m, spt_param(m, "a", 0.0837), "a");
+    handle(m, spt_param(m, "kp", 83.1), "kp");
+    handle(m, spt_param(m, "c", o ? o->damping : 0), "c");
+    int shaft_free = o && o->shaft_free;
+
+    /* the shaft: spins about z; its own inertia matters only when it is free */
+    spt_joint j;
+    fx_spin_joint(m, &j);
+    j.line = 3, j.col = 5;
+    if (shaft_free) {
+        j.prescribed = 0;
+        j.speed = SPT_ZERO;
+    }
+    int shaft = add_body(m, "shaft", &j, 1);
+    const char *c0[3] = {"0.011", "-0.007", "0.153"};
+    inertia(m, shaft, "2.113", c0, (const double[6]){0.0317, 0.0291, 0.0213, 0.0011, -0.0007, 0.0005});
+
+    /* A: tilted revolute, placed off the axis in every direction, turned joint frame */
+    static const joint_frame frame_a = {
+        {"0.213", "-0.087", "0.131"}, {"0.4", "-0.2", "1"}, "0.37", {"0.3", "1", "0.2"}};
+    spt_joint_init(&j);
+    j.name = "hinge_a";
+    j.line = 7, j.col = 9;
+    j.parent = shaft;
+    set_frame(m, &j, &frame_a);
+    j.stiffness = fx_expr(m, "7.913");
+    j.rest = fx_expr(m, "0.117");
+    j.damping = handle(m, spt_param_ref(m, "c"), "c");
+    j.initial = fx_expr(m, "0.05");
+    int A = add_body(m, "arm_a", &j, 2);
+    spt_expr dir[3], at[3];
+    vec3(m, dir, "0.1", "-0.2", "-1");
+    vec3(m, at, "0.05", "0.02", "-0.03");
+    REQUIRE_OK(m, spt_add_rod(m, A, fx_expr(m, "0.853"), fx_expr(m, "L1"), dir, at));
+    const char *ca[3] = {"0.031", "-0.024", "-0.21"};
+    inertia(m, A, "0.317", ca, (const double[6]){0.0041, 0.0037, 0.0023, 0.0004, -0.0003, 0.0002});
+
+    /* B: revolute about a second, non-parallel axis, hinged near A's tip */
+    static const joint_frame frame_b = {{"0.1 + a/2", "0.02 - 0.1*L1", "-0.03 - 0.97*L1"},
+                                        {"1", "0.3", "-0.2"}, "-0.52", {"1", "-0.4", "0.5"}};
+    spt_joint_init(&j);
+    j.name = "hinge_b";
+    j.line = 12, j.col = 9;
+    j.parent = A;
+    set_frame(m, &j, &frame_b);
+    j.stiffness = fx_expr(m, "k2");
+    j.rest = fx_expr(m, "-0.083");
+    int B = add_body(m, "arm_b", &j, 3);
+    spt_expr p[3];
+    vec3(m, p, "0.043", "0.119", "-0.287");
+    REQUIRE_OK(m, spt_add_point(m, B, fx_expr(m, "mB"), p));
+    vec3(m, dir, "-0.3", "0.8", "-0.5");
+    vec3(m, at, "0", "0", "0");
+    REQUIRE_OK(m, spt_add_rod(m, B, fx_expr(m, "0.291"), fx_expr(m, "0.412"), dir, at));
+    const char *cb[3] = {"-0.017", "0.052", "-0.143"};
+    inertia(m, B, "0.2", cb, (const double[6]){0.0026, 0.0031, 0.0019, -0.0003, 0.0002, 0.0004});
+
+    /* C: a slider with a linear spring */
+    static const joint_frame frame_c = {
+        {"0.071", "-0.052", "-0.318"}, {"0.2", "1", "0.1"}, "0.61", {"0.2", "0.5", "-1"}};
+    spt_joint_init(&j);
+    j.name = "slider_c";
+    j.line = 18, j.col = 9;
+    j.type = SPT_PRISMATIC;
+    j.parent = B;
+    set_frame(m, &j, &frame_c);
+    j.stiffness = fx_expr(m, "kp");
+    j.rest = fx_expr(m, "0.043");
+    j.damping = fx_expr(m, "0.5*c");
+    int C = add_body(m, "slider", &j, 4);
+    vec3(m, p, "0.012", "-0.031", "-0.02");
+    REQUIRE_OK(m, spt_add_point(m, C, fx_expr(m, "0.419"), p));
+    const char *cc[3] = {"0.01", "0.02", "-0.015"};
+    inertia(m, C, "0.15", cc, (const double[6]){0.0012, 0.0009, 0.0011, 0.0001, -0.0002, 0.0001});
+
+    fx_finalize(m);
+    REQUIRE(spt_nfree(m) == (shaft_free ? 4 : 3), "model3d: %d free coordinates", spt_nfree(m));
+    return m;
+}
+
+spt_model *fx_chain(int n)
+{
+    REQUIRE(n >= 1, "a chain of %d links", n);
+    spt_model *m = model_new();
+    spt_expr mass = handle(m, spt_param(m, "m", 0.731), "m");
+    spt_expr L = handle(m, spt_param(m, "L", 0.5), "L");
+    spt_expr k = handle(m, spt_param(m, "k", 25.0), "k");
+    spt_expr minus_L = handle(m, spt_unary(m, SPT_OP_NEG, L), "-L");
+    int parent = fx_shaft(m);
+    for (int i = 0; i < n; i++) {
+        char name[32], jname[32];
+        snprintf(name, sizeof name, "link%d", i + 1);
+        snprintf(jname, sizeof jname, "q%d", i + 1);
+        spt_joint j;
+        spt_joint_init(&j);
+        j.name = jname;
+        j.parent = parent;
+        j.at[2] = i ? minus_L : SPT_ZERO;
+        j.axis[2] = SPT_ZERO;
+        j.axis[i % 2 ? 0 : 1] = SPT_ONE;
+        j.stiffness = k;
+        parent = handle(m, spt_body_add(m, name, &j), name);
+        fx_hanging_rod(m, parent, mass, L);
+    }
+    fx_finalize(m);
+    return m;
+}
+
+/* ------------------------------------------------------------------ workspaces ---- */
+
+spt_data *fx_data_at(const spt_model *m, double omega)
+{
+    spt_data *d = spt_data_create(m);
+    REQUIRE(d != NULL, "spt_data_create: NULL (model not finalized, or out of memory)");
+    int status = spt_set_omega(d, omega);
+    REQUIRE(status == SPT_OK, "spt_set_omega(%g): %s", omega, spt_data_error(d));
+    return d;
+}
+
+spt_data *fx_equilibrium_at(const spt_model *m, double omega)
+{
+    spt_data *d = fx_data_at(m, omega);
+    int status = spt_equilibrium(d, NULL);
+    REQUIRE(status == SPT_OK, "equilibrium at Omega = %g: %s", omega, spt_data_error(d));
+    REQUIRE(spt_n_unstable(d) == 0, "equilibrium at Omega = %g: %d unstable modes", omega,
+            spt_n_unstable(d));
+    return d;
+}
+
+void fx_linearize_at(spt_data *d, const double *q)
+{
+    size_t n = (size_t)spt_nfree(spt_data_model(d));
+    memcpy(spt_q(d), q, n * sizeof *q);
+    int status = spt_linearize(d);
+    REQUIRE(status == SPT_OK, "spt_linearize: %s", spt_data_error(d));
+}
+
+void fx_stiffness_at(spt_data *d, const double *q, double *K)
+{
+    size_t n = (size_t)spt_nfree(spt_data_model(d));
+    fx_linearize_at(d, q);
+    memcpy(K, spt_stiffness_matrix(d), n * n * sizeof *K);
+}
+
+void fx_mass_at(spt_data *d, const double *q, double *M)
+{
+    size_t n = (size_t)spt_nfree(spt_data_model(d));
+    fx_linearize_at(d, q);
+    memcpy(M, spt_mass_matrix(d), n * n * sizeof *M);
+}
+
+/* ----------------------------------------------------------------------- files ---- */
+
+spt_model *fx_load_text(const char *text)
+{
+    char err[1024];
+    int status = -1;
+    spt_model *m = spt_load_model_text(text, strlen(text), "test.yaml", &status, err, sizeof err);
+    REQUIRE(m != NULL && status == SPT_OK, "loading test.yaml: %s (status %d)", err, status);
+    return m;
+}
+
+spt_model *fx_load_file(const char *path)
+{
+    char err[1024];
+    int status = -1;
+    spt_model *m = spt_load_model(path, &status, err, sizeof err);
+    REQUIRE(m != NULL && status == SPT_OK, "loading %s: %s (status %d)", path, err, status);
+    return m;
+}
+
+char *fx_read_file(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    size_t cap = 1 << 16, len = 0, got;
+    char *buf = malloc(cap + 1);
+    while (buf && (got = fread(buf + len, 1, cap - len, f)) > 0) {
+        len += got;
+        if (len == cap) {
+            char *grown = realloc(buf, 2 * cap + 1);
+            if (!grown) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = grown;
+            cap *= 2;
+        }
+    }
+    fclose(f);
+    if (buf)
+        buf[len] = '\0';
+    return buf;
+}
