@@ -1,5 +1,6 @@
 /* The spintol command, run as a user would: exit statuses, messages, the exact CSV of
- * sweep, --tol and --set, and -o that is complete or absent, also when interrupted. */
+ * sweep, --tol and --set, -o that is complete or absent, also when interrupted, and the
+ * output of the examples against their stored answers. */
 #include <dirent.h>
 #include <math.h>
 #include <signal.h>
@@ -12,9 +13,9 @@
 #include <unistd.h>
 
 #include "suites.h"
-#include "testutil.h"
-
-#define G 9.80665
+#include "tests/csv.h"
+#include "tests/fixtures.h"
+#include "tests/testutil.h"
 
 static const char *spintol(void)
 {
@@ -39,33 +40,6 @@ static void teardown(void)
         fprintf(stderr, "could not remove %s\n", scratch);
 }
 
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    size_t cap = 1 << 16, len = 0;
-    char *buf = malloc(cap + 1);
-    size_t got;
-    while (buf && (got = fread(buf + len, 1, cap - len, f)) > 0) {
-        len += got;
-        if (len == cap) {
-            char *nb = realloc(buf, 2 * cap + 1);
-            if (!nb) {
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = nb;
-            cap *= 2;
-        }
-    }
-    fclose(f);
-    if (buf)
-        buf[len] = '\0';
-    return buf;
-}
-
 /* Run "spintol ARGS" through the shell; *out and *err (if not NULL) get its stdout and
  * stderr (free them).  Returns the exit status, or 128 + signal. */
 static int run(const char *args, char **out, char **err)
@@ -77,9 +51,9 @@ static int run(const char *args, char **out, char **err)
     int st = system(cmd);
     ck_assert_int_ne(st, -1);
     if (out)
-        *out = slurp(o);
+        *out = fx_read_file(o);
     if (err)
-        *err = slurp(e);
+        *err = fx_read_file(e);
     unlink(o);
     unlink(e);
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
@@ -205,81 +179,6 @@ START_TEST(test_invalid_models)
 }
 END_TEST
 
-/* ------------------------------------------------------------------ CSV ---- */
-
-typedef struct {
-    int ncol, nrow;
-    char **cell; /* (nrow + 1) x ncol, row 0 the header */
-    char *text;
-} csv;
-
-/* Split CSV text (no quoting: spintol never quotes); every row must have the header's
- * number of fields. */
-static csv csv_parse(char *text)
-{
-    csv c = {0, 0, NULL, text};
-    int lines = 0;
-    for (char *p = text; *p; p++)
-        lines += *p == '\n';
-    ck_assert_msg(lines >= 1, "no CSV header");
-    for (char *p = text; *p && *p != '\n'; p++)
-        c.ncol += *p == ',';
-    c.ncol++;
-    c.cell = malloc((size_t)lines * c.ncol * sizeof *c.cell);
-    ck_assert_ptr_nonnull(c.cell);
-    char *p = text;
-    for (int r = 0; r < lines; r++) {
-        char *end = strchr(p, '\n');
-        ck_assert_ptr_nonnull(end);
-        *end = '\0';
-        int k = 0;
-        for (char *f = p;; k++) {
-            char *comma = strchr(f, ',');
-            ck_assert_msg(k < c.ncol, "row %d has more than %d fields", r, c.ncol);
-            c.cell[r * c.ncol + k] = f;
-            if (!comma)
-                break;
-            *comma = '\0';
-            f = comma + 1;
-        }
-        ck_assert_msg(k + 1 == c.ncol, "row %d has %d fields, the header %d", r, k + 1, c.ncol);
-        p = end + 1;
-    }
-    c.nrow = lines - 1;
-    return c;
-}
-
-static void csv_free(csv *c)
-{
-    free(c->cell);
-    free(c->text);
-}
-
-static int csv_col(const csv *c, const char *name)
-{
-    for (int k = 0; k < c->ncol; k++)
-        if (strcmp(c->cell[k], name) == 0)
-            return k;
-    ck_abort_msg("no column %s", name);
-    return -1;
-}
-
-static const char *csv_at(const csv *c, int row, int col)
-{
-    return c->cell[(row + 1) * c->ncol + col];
-}
-
-/* A numeric cell: the whole field is a finite number. */
-static double csv_num(const csv *c, int row, const char *name)
-{
-    const char *s = csv_at(c, row, csv_col(c, name));
-    char *end;
-    double v = strtod(s, &end);
-    ck_assert_msg(*s && *end == '\0' && isfinite(v), "row %d %s = '%s' is not a number", row,
-                  name, s);
-    return v;
-}
-
 static csv run_csv(const char *args, int want_rc)
 {
     char *out, *err;
@@ -303,7 +202,7 @@ START_TEST(test_modes_csv)
         ck_assert_str_eq(c.cell[k], header[k]);
     ck_assert_int_eq(c.nrow, 2);
     for (int j = 0; j < 2; j++) {
-        double lam = (42 + (j ? 1 : -1) * sqrt(1008.0)) / 14 * G - 1.25 * 1.25;
+        double lam = (42 + (j ? 1 : -1) * sqrt(1008.0)) / 14 * FX_G - 1.25 * 1.25;
         ck_assert_double_rel(csv_num(&c, j, "lambda"), lam, 1e-10);
         ck_assert_double_rel(csv_num(&c, j, "freq"), sqrt(lam), 1e-10);
         ck_assert_str_eq(csv_at(&c, j, csv_col(&c, "status")), "ok");
@@ -312,7 +211,7 @@ START_TEST(test_modes_csv)
     csv_free(&c);
     /* --set: the simple pendulum with L = 2 */
     c = run_csv("modes examples/simple_pendulum.yaml --omega 1 --set L=2 --csv", 0);
-    ck_assert_double_rel(csv_num(&c, 0, "freq"), sqrt(0.75 * G - 1), 1e-10);
+    ck_assert_double_rel(csv_num(&c, 0, "freq"), sqrt(0.75 * FX_G - 1), 1e-10);
     csv_free(&c);
 }
 END_TEST
@@ -340,9 +239,9 @@ START_TEST(test_sens)
         ck_assert_str_eq(c.cell[k], header[k]);
     ck_assert_int_eq(c.nrow, 2);
     ck_assert_str_eq(csv_at(&c, 0, 0), "L");
-    double w = sqrt(1.5 * G - 4);
-    ck_assert_double_rel(csv_num(&c, 0, "dfreq1"), -3 * G / (4 * w), 1e-10);
-    ck_assert_double_rel(csv_num(&c, 0, "dlambda1"), -1.5 * G, 1e-10);
+    double w = sqrt(1.5 * FX_G - 4);
+    ck_assert_double_rel(csv_num(&c, 0, "dfreq1"), -3 * FX_G / (4 * w), 1e-10);
+    ck_assert_double_rel(csv_num(&c, 0, "dlambda1"), -1.5 * FX_G, 1e-10);
     ck_assert_str_eq(csv_at(&c, 1, 0), "m");
     ck_assert(fabs(csv_num(&c, 1, "dfreq1")) < 1e-12); /* the mass cancels */
     csv_free(&c);
@@ -416,10 +315,10 @@ START_TEST(test_sweep_closed_form)
     csv c = run_csv("sweep examples/simple_pendulum.yaml --omega 0.5:6:0.5", 0);
     ck_assert_int_eq(c.nrow, 12);
     for (int r = 0; r < c.nrow; r++) {
-        double W = csv_num(&c, r, "Omega"), k = 1.5 * G, w, d;
+        double W = csv_num(&c, r, "Omega"), k = 1.5 * FX_G, w, d;
         if (W * W < k) {
             w = sqrt(k - W * W);
-            d = -3 * G / (4 * w);
+            d = -3 * FX_G / (4 * w);
         } else {
             double cs = k / (W * W);
             w = W * sqrt(1 - cs * cs);
@@ -447,9 +346,7 @@ static void write_file(const char *name, const char *text, char *path, size_t le
  * tolerances of its own. */
 static const char sprung[] =
     "parameters: {m: 3, L1: 1, L2: 1}\n"
-    "bodies:\n"
-    "  - name: shaft\n"
-    "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
+    "bodies:\n" FX_YAML_SHAFT
     "  - name: bar1\n"
     "    joint: {name: theta1, parent: shaft, axis: [0, 1, 0], stiffness: 20}\n"
     "    rod: {mass: m, length: L1, direction: [0, 0, -1]}\n"
@@ -516,9 +413,7 @@ START_TEST(test_sweep_failure_goes_on)
     char model[256], args[512], *out, *err;
     write_file("fail.yaml",
                "parameters: {m: 3, L: 1}\n"
-               "bodies:\n"
-               "  - name: shaft\n"
-               "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
+               "bodies:\n" FX_YAML_SHAFT
                "  - name: bar\n"
                "    joint: {name: theta, parent: shaft, axis: [0, 1, 0],\n"
                "            stiffness: 1/(Omega - 2)}\n"
@@ -583,7 +478,7 @@ START_TEST(test_output_file)
     ck_assert_str_eq(out, "");
     free(out);
     ck_assert_int_eq(count_entries(dir), 1);
-    char *file = slurp(path);
+    char *file = fx_read_file(path);
     ck_assert_ptr_nonnull(file);
     ck_assert_int_eq(run("sweep examples/double_pendulum.yaml --omega 0:3:0.5", &out, NULL), 0);
     ck_assert_str_eq(file, out);
@@ -636,7 +531,7 @@ static void interrupt_sweep(int sig, const char *old)
                   "the interrupted sweep exited with 0");
     ck_assert_int_eq(count_entries(dir), before);
     if (old) {
-        char *now = slurp(path);
+        char *now = fx_read_file(path);
         ck_assert_ptr_nonnull(now);
         ck_assert_str_eq(now, old);
         free(now);
@@ -653,7 +548,6 @@ START_TEST(test_output_interrupted)
 }
 END_TEST
 
-
 /* critical --csv: the paper's three check values and the scatter of Ω_c = √(3g/2L)
  * (dΩ_c/dL = -Ω_c/(2L), σ_L = 0.01). */
 START_TEST(test_critical)
@@ -665,7 +559,7 @@ START_TEST(test_critical)
         ck_assert_str_eq(c.cell[k], header[k]);
     ck_assert_int_eq(c.nrow, 1);
     ck_assert_str_eq(csv_at(&c, 0, 0), "instability");
-    double wc = sqrt(1.5 * G);
+    double wc = sqrt(1.5 * FX_G);
     ck_assert_double_rel(csv_num(&c, 0, "Omega"), wc, 1e-10);
     ck_assert_double_rel(csv_num(&c, 0, "std"), wc / 2 * 0.01, 1e-8);
     csv_free(&c);
@@ -797,7 +691,7 @@ START_TEST(test_p_crossed_from_rest)
     }
     csv_free(&c);
     /* the double pendulum started from its bent shape at 6 rad/s */
-    char *text = slurp("examples/double_pendulum.yaml");
+    char *text = fx_read_file("examples/double_pendulum.yaml");
     ck_assert_ptr_nonnull(text);
     char bent[8192];
     const char *t1 = strstr(text, "axis: [0, 1, 0]}"), *t2 = strstr(t1 + 1, "axis: [0, 1, 0]}");
@@ -857,12 +751,118 @@ START_TEST(test_output_link)
     struct stat st;
     ck_assert_int_eq(lstat(link, &st), 0);
     ck_assert(S_ISLNK(st.st_mode));
-    char *text = slurp(target);
+    char *text = fx_read_file(target);
     ck_assert_ptr_nonnull(text);
     ck_assert(strncmp(text, "Omega,", 6) == 0);
     free(text);
     unlink(link);
     unlink(target);
+}
+END_TEST
+
+/* ------------------------------------------------------------ answers ---- */
+
+/* Stored answers (tests/data/answers/README.md): NAME.args holds the arguments of a
+ * spintol command, NAME.csv its output when it was last checked by hand.  The output of
+ * today's build must match it cell by cell to ANSWER_RTOL relative, or ANSWER_ATOL for
+ * values near 0 (cells that are 0 to round-off differ in every digit); non-numeric
+ * cells exactly.  Not byte for byte: a last digit may move with the compiler. */
+#define ANSWERS_DIR "tests/data/answers"
+#define ANSWER_RTOL 1e-9
+#define ANSWER_ATOL 1e-12
+
+/* Compare one answer; returns 1 if it matches, with what differs on stderr if not. */
+static int matches_answer(const char *name)
+{
+    char path[512], args[1024];
+    snprintf(path, sizeof path, "%s/%s.args", ANSWERS_DIR, name);
+    char *text = fx_read_file(path);
+    ck_assert_msg(text != NULL, "no %s", path);
+    text[strcspn(text, "\n")] = '\0';
+    snprintf(args, sizeof args, "%s", text);
+    free(text);
+    snprintf(path, sizeof path, "%s/%s.csv", ANSWERS_DIR, name);
+    char *stored = fx_read_file(path);
+    ck_assert_msg(stored != NULL, "no %s (generate it: see %s/README.md)", path, ANSWERS_DIR);
+    char *out, *err;
+    int rc = run(args, &out, &err);
+    ck_assert_msg(rc == 0, "spintol %s: exit %d, %s", args, rc, err);
+    free(err);
+    csv got = csv_parse(out), want = csv_parse(stored);
+    char report[2048];
+    int differ = csv_compare(&got, &want, ANSWER_RTOL, ANSWER_ATOL, report, sizeof report);
+    if (differ)
+        fprintf(stderr, "answer %s (spintol %s): %d cells differ:%s\n", name, args, differ,
+                report);
+    ck_assert_int_gt(want.nrow, 0);
+    csv_free(&got);
+    csv_free(&want);
+    return differ == 0;
+}
+
+/* Every answer in the folder matches, and every example has one. */
+START_TEST(test_answers)
+{
+    DIR *dir = opendir(ANSWERS_DIR);
+    ck_assert_msg(dir != NULL, "no %s (run the tests from the project root)", ANSWERS_DIR);
+    int cases = 0, failures = 0;
+    struct dirent *e;
+    while ((e = readdir(dir))) {
+        size_t len = strlen(e->d_name);
+        if (len <= 5 || strcmp(e->d_name + len - 5, ".args") != 0)
+            continue;
+        char name[256];
+        snprintf(name, sizeof name, "%.*s", (int)(len - 5), e->d_name);
+        failures += !matches_answer(name);
+        cases++;
+    }
+    closedir(dir);
+    ck_assert_msg(failures == 0, "%d of %d answers differ (see stderr)", failures, cases);
+    dir = opendir("examples");
+    ck_assert_ptr_nonnull(dir);
+    int examples = 0;
+    while ((e = readdir(dir))) {
+        size_t len = strlen(e->d_name);
+        if (len <= 5 || strcmp(e->d_name + len - 5, ".yaml") != 0)
+            continue;
+        char path[512];
+        snprintf(path, sizeof path, "%s/%.*s.args", ANSWERS_DIR, (int)(len - 5), e->d_name);
+        ck_assert_msg(access(path, R_OK) == 0, "example %s has no answer %s", e->d_name, path);
+        examples++;
+    }
+    closedir(dir);
+    ck_assert_int_ge(examples, 3);
+    ck_assert_int_ge(cases, examples);
+}
+END_TEST
+
+/* The comparison itself: a change in the 9th digit passes, one in the 8th does not; a
+ * value near 0 is judged absolutely; a status or an empty cell must be the same. */
+START_TEST(test_answer_comparison)
+{
+    static const struct {
+        const char *got;
+        int differ;
+    } cases[] = {
+        {"Omega,freq,status\n1.5,2.000000001,ok\n2,1e-13,ok\n", 0},
+        {"Omega,freq,status\n1.5,2.00000001,ok\n2,1e-13,ok\n", 1},
+        {"Omega,freq,status\n1.5,2,ok\n2,2e-12,ok\n", 1},
+        {"Omega,freq,status\n1.5,2,failed\n2,0,ok\n", 1},
+        {"Omega,freq,status\n1.5,,ok\n2,0,ok\n", 1},
+        {"Omega,freq,state\n1.5,2,ok\n2,0,ok\n", 1},
+        {"Omega,freq,status\n1.5,2,ok\n", 1},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        char *w = strdup("Omega,freq,status\n1.5,2,ok\n2,0,ok\n"), *g = strdup(cases[i].got);
+        ck_assert(w && g);
+        csv want = csv_parse(w), got = csv_parse(g);
+        char report[512];
+        int differ = csv_compare(&got, &want, ANSWER_RTOL, ANSWER_ATOL, report, sizeof report);
+        ck_assert_msg(differ == cases[i].differ, "case %zu: %d cells differ:%s", i, differ,
+                      report);
+        csv_free(&got);
+        csv_free(&want);
+    }
 }
 END_TEST
 
@@ -874,9 +874,7 @@ Suite *cli_suite(void)
     tcase_set_timeout(tc, 60);
     tcase_add_test(tc, test_binary);
     tcase_add_test(tc, test_help);
-    tcase_add_test(tc, test_usage_errors);
     tcase_add_test(tc, test_check);
-    tcase_add_test(tc, test_invalid_models);
     tcase_add_test(tc, test_modes_csv);
     tcase_add_test(tc, test_modes_text);
     tcase_add_test(tc, test_sens);
@@ -894,6 +892,20 @@ Suite *cli_suite(void)
     tcase_add_test(tc, test_p_crossed_from_rest);
     tcase_add_test(tc, test_quadrature_robust);
     tcase_add_test(tc, test_output_link);
+    suite_add_tcase(s, tc);
+
+    tc = tcase_create("cli_errors");
+    tcase_add_checked_fixture(tc, setup, teardown);
+    tcase_set_timeout(tc, 60);
+    tcase_add_test(tc, test_usage_errors);
+    tcase_add_test(tc, test_invalid_models);
+    suite_add_tcase(s, tc);
+
+    tc = tcase_create("answers");
+    tcase_add_checked_fixture(tc, setup, teardown);
+    tcase_set_timeout(tc, 60);
+    tcase_add_test(tc, test_answers);
+    tcase_add_test(tc, test_answer_comparison);
     suite_add_tcase(s, tc);
     return s;
 }

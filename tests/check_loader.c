@@ -7,70 +7,17 @@
 
 #include "spintol.h"
 #include "suites.h"
-#include "testutil.h"
+#include "tests/closed_form.h"
+#include "tests/fixtures.h"
+#include "tests/testutil.h"
 
 #define INVALID_DIR "tests/data/invalid"
-
-static spt_model *load_text(const char *text)
-{
-    char err[1024];
-    int status = -1;
-    spt_model *m = spt_load_model_text(text, strlen(text), "test.yaml", &status, err, sizeof err);
-    ck_assert_msg(m != NULL, "%s", err);
-    ck_assert_int_eq(status, SPT_OK);
-    return m;
-}
-
-static spt_model *load_file(const char *path)
-{
-    char err[1024];
-    int status = -1;
-    spt_model *m = spt_load_model(path, &status, err, sizeof err);
-    ck_assert_msg(m != NULL, "%s", err);
-    return m;
-}
-
-/* The paper's double pendulum through the C API: parameters m, L1, L2. */
-static spt_model *double_pendulum_c(void)
-{
-    spt_model *m = spt_model_create();
-    ck_assert_ptr_nonnull(m);
-    spt_expr mass = spt_param(m, "m", 3), L1 = spt_param(m, "L1", 1), L2 = spt_param(m, "L2", 1);
-    ck_assert(mass >= 0 && L1 >= 0 && L2 >= 0);
-    spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)};
-    spt_expr origin[3] = {SPT_ZERO, SPT_ZERO, SPT_ZERO};
-    spt_joint j;
-    spt_joint_init(&j);
-    j.name = "spin";
-    j.prescribed = 1;
-    j.speed = spt_omega(m);
-    int shaft = spt_body_add(m, "shaft", &j);
-    spt_joint_init(&j);
-    j.name = "theta1";
-    j.parent = shaft;
-    j.axis[1] = SPT_ONE;
-    j.axis[2] = SPT_ZERO;
-    int bar1 = spt_body_add(m, "bar1", &j);
-    ck_assert_int_eq(spt_add_rod(m, bar1, mass, L1, down, origin), SPT_OK);
-    j.name = "theta2";
-    j.parent = bar1;
-    j.at[2] = spt_unary(m, SPT_OP_NEG, L1);
-    int bar2 = spt_body_add(m, "bar2", &j);
-    ck_assert_int_eq(spt_add_rod(m, bar2, mass, L2, down, origin), SPT_OK);
-    ck_assert_msg(spt_model_finalize(m) == SPT_OK, "%s", spt_model_error(m));
-    return m;
-}
 
 /* omega_j of two models at a speed (each solved from its initial guess), to rtol. */
 static void same_frequencies(const spt_model *a, const spt_model *b, double omega, double rtol)
 {
     ck_assert_int_eq(spt_nfree(a), spt_nfree(b));
-    spt_data *da = spt_data_create(a), *db = spt_data_create(b);
-    ck_assert(da && db);
-    ck_assert_int_eq(spt_set_omega(da, omega), SPT_OK);
-    ck_assert_int_eq(spt_set_omega(db, omega), SPT_OK);
-    ck_assert_msg(spt_equilibrium(da, NULL) == SPT_OK, "%s", spt_data_error(da));
-    ck_assert_msg(spt_equilibrium(db, NULL) == SPT_OK, "%s", spt_data_error(db));
+    spt_data *da = fx_equilibrium_at(a, omega), *db = fx_equilibrium_at(b, omega);
     for (int j = 0; j < spt_nfree(a); j++) {
         double wa = spt_omega_n(da)[j], wb = spt_omega_n(db)[j];
         ck_assert_msg(tu_rel_err(wa, wb) <= rtol, "Omega = %g: omega_%d %.17g vs %.17g",
@@ -82,8 +29,8 @@ static void same_frequencies(const spt_model *a, const spt_model *b, double omeg
 
 START_TEST(test_double_pendulum_example)
 {
-    spt_model *y = load_file("examples/double_pendulum.yaml");
-    spt_model *c = double_pendulum_c();
+    spt_model *y = fx_load_file("examples/double_pendulum.yaml");
+    spt_model *c = fx_paper_pendulum(2);
     ck_assert_int_eq(spt_nfree(y), 2);
     ck_assert_int_eq(spt_nprescribed(y), 1);
     ck_assert_str_eq(spt_joint_name(y, spt_free_body(y, 0)), "theta1");
@@ -112,71 +59,58 @@ END_TEST
 /* The simple pendulum file against its closed form, below and above the critical speed. */
 START_TEST(test_simple_pendulum_example)
 {
-    spt_model *m = load_file("examples/simple_pendulum.yaml");
+    spt_model *m = fx_load_file("examples/simple_pendulum.yaml");
     ck_assert_int_eq(spt_nfree(m), 1);
     ck_assert_str_eq(spt_joint_name(m, spt_free_body(m, 0)), "theta");
     ck_assert_double_eq(spt_param_nominal(m, spt_param_index(m, "m")), 3);
     ck_assert_double_eq(spt_param_nominal(m, spt_param_index(m, "L")), 1);
     spt_data *d = spt_data_create(m);
-    const double g = 9.80665, speeds[] = {1.5, 3, 4.5, 6};
+    const double speeds[] = {1.5, 3, 4.5, 6};
     for (size_t i = 0; i < sizeof speeds / sizeof *speeds; i++) {
-        double W = speeds[i], c = 1.5 * g / (W * W);
-        double want = c < 1 ? W * sqrt(1 - c * c) : sqrt(1.5 * g - W * W);
+        double W = speeds[i];
         ck_assert_int_eq(spt_set_omega(d, W), SPT_OK);
         ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
-        ck_assert_double_rel(spt_omega_n(d)[0], want, 1e-10);
+        ck_assert_double_rel(spt_omega_n(d)[0], cf_pendulum_omega(1, W), 1e-10);
     }
     spt_data_free(d);
     spt_model_free(m);
 }
 END_TEST
 
+/* A model file's parameters and bodies down to the bar's joint, without its mass: the
+ * simple pendulum with L = 1.2. */
+#define BAR_ON_THE_SHAFT                                                                   \
+    "parameters: {m: 3, L: 1.2}\n"                                                         \
+    "bodies:\n" FX_YAML_SHAFT                                                              \
+    "  - name: bar\n"                                                                      \
+    "    joint: {name: theta, parent: shaft, axis: [0, 1, 0]}\n"
+
 /* The same bar written four ways: a rod; an inertia about its centre; two half rods in a
  * mass list; a point mass plus the rest as an inertia.  All give the same frequencies. */
 static const char bar_rod[] =
-    "parameters: {m: 3, L: 1.2}\n"
-    "bodies:\n"
-    "  - name: shaft\n"
-    "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
-    "  - name: bar\n"
-    "    joint: {name: theta, parent: shaft, axis: [0, 1, 0]}\n"
+    BAR_ON_THE_SHAFT
     "    rod: {mass: m, length: L, direction: [0, 0, -1]}\n";
 static const char bar_inertia[] =
-    "parameters: {m: 3, L: 1.2}\n"
-    "bodies:\n"
-    "  - name: shaft\n"
-    "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
-    "  - name: bar\n"
-    "    joint: {name: theta, parent: shaft, axis: [0, 1, 0]}\n"
+    BAR_ON_THE_SHAFT
     "    inertia: {mass: m, com: [0, 0, -L/2], I: [m*L^2/12, m*L^2/12, 0, 0, 0, 0]}\n";
 static const char bar_halves[] =
-    "parameters: {m: 3, L: 1.2}\n"
-    "bodies:\n"
-    "  - name: shaft\n"
-    "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
-    "  - name: bar\n"
-    "    joint: {name: theta, parent: shaft, axis: [0, 1, 0]}\n"
+    BAR_ON_THE_SHAFT
     "    mass:\n"
     "      - rod: {mass: m/2, length: L/2, direction: [0, 0, -2]}\n"
     "      - rod: {mass: m/2, length: L/2, direction: [0, 0, -1], at: [0, 0, -L/2]}\n";
 /* Half the mass as a point at the centre, half as an inertia there carrying the whole
  * bar's m L^2/12 (the three-value, principal form of I). */
 static const char bar_point[] =
-    "parameters: {m: 3, L: 1.2}\n"
-    "bodies:\n"
-    "  - name: shaft\n"
-    "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
-    "  - name: bar\n"
-    "    joint: {name: theta, parent: shaft, axis: [0, 1, 0]}\n"
+    BAR_ON_THE_SHAFT
     "    point: {mass: m/2, at: [0, 0, -L/2]}\n"
     "    inertia: {mass: m/2, com: [0, 0, -L/2], I: [m*L^2/12, m*L^2/12, 0]}\n";
 
 START_TEST(test_mass_elements)
 {
-    spt_model *rod = load_text(bar_rod);
+    spt_model *rod = fx_load_text(bar_rod);
     const char *others[] = {bar_inertia, bar_halves, bar_point};
     for (size_t i = 0; i < sizeof others / sizeof *others; i++) {
-        spt_model *m = load_text(others[i]);
+        spt_model *m = fx_load_text(others[i]);
         same_frequencies(rod, m, 2, 1e-12);
         same_frequencies(rod, m, 5, 1e-12);
         spt_model_free(m);
@@ -208,7 +142,7 @@ static const char rotated[] =
 
 START_TEST(test_rotation_and_defaults)
 {
-    spt_model *a = load_text(bar_rod), *b = load_text(rotated);
+    spt_model *a = fx_load_text(bar_rod), *b = fx_load_text(rotated);
     ck_assert_str_eq(spt_joint_name(b, spt_free_body(b, 0)), "bar");
     ck_assert_int_eq(spt_joint_kind(b, spt_free_body(b, 0)), SPT_REVOLUTE);
     same_frequencies(a, b, 1.5, 1e-12);
@@ -232,7 +166,7 @@ static const char spring[] =
 
 START_TEST(test_prismatic_spring)
 {
-    spt_model *m = load_text(spring);
+    spt_model *m = fx_load_text(spring);
     ck_assert_int_eq(spt_nfree(m), 1);
     ck_assert_int_eq(spt_joint_kind(m, 1), SPT_FIXED);
     ck_assert_int_eq(spt_joint_kind(m, 2), SPT_PRISMATIC);
@@ -248,7 +182,7 @@ END_TEST
 
 START_TEST(test_tolerance_forms)
 {
-    spt_model *m = load_text("parameters: {a: 2, b: 3, c: 4, d: 5}\n"
+    spt_model *m = fx_load_text("parameters: {a: 2, b: 3, c: 4, d: 5}\n"
                              "bodies:\n"
                              "  - name: bar\n"
                              "    joint: {parent: ground, axis: [0, 1, 0]}\n"
@@ -280,7 +214,7 @@ END_TEST
 
 START_TEST(test_correlation)
 {
-    spt_model *m = load_text("parameters: {a: 2, b: 3, c: 4}\n"
+    spt_model *m = fx_load_text("parameters: {a: 2, b: 3, c: 4}\n"
                              "bodies:\n"
                              "  - name: bar\n"
                              "    joint: {parent: ground, axis: [0, 1, 0]}\n"
@@ -301,19 +235,6 @@ START_TEST(test_correlation)
 }
 END_TEST
 
-/* Read a whole small file; NULL if it cannot be read. */
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    char *buf = calloc(1, 4096);
-    if (buf)
-        fread(buf, 1, 4095, f);
-    fclose(f);
-    return buf;
-}
-
 /* Every folder of tests/data/invalid: model.yaml fails with "PATH:LINE:COL: ..." where
  * LINE:COL is the first line of `expected`, the message contains its second line, and the
  * status is its third. */
@@ -331,7 +252,7 @@ START_TEST(test_invalid_models)
         char path[512], exp_path[512];
         snprintf(path, sizeof path, "%s/%s/model.yaml", INVALID_DIR, e->d_name);
         snprintf(exp_path, sizeof exp_path, "%s/%s/expected", INVALID_DIR, e->d_name);
-        char *expected = slurp(exp_path);
+        char *expected = fx_read_file(exp_path);
         ck_assert_msg(expected != NULL, "%s: no expected file", e->d_name);
         char *loc = strtok(expected, "\n"), *sub = strtok(NULL, "\n"), *st = strtok(NULL, "\n");
         ck_assert_msg(loc && sub, "%s: expected needs LINE:COL and a message", e->d_name);
@@ -385,6 +306,34 @@ START_TEST(test_load_errors)
 }
 END_TEST
 
+/* No file name, no text: SPT_EINVAL and a message that says so. */
+START_TEST(test_load_nothing)
+{
+    char err[256];
+    int status = 0;
+    ck_assert_ptr_null(spt_load_model(NULL, &status, err, sizeof err));
+    ck_assert_int_eq(status, SPT_EINVAL);
+    ck_assert_str_eq(err, "no model file given");
+    status = 0;
+    ck_assert_ptr_null(spt_load_model_text(NULL, 5, "x.yaml", &status, err, sizeof err));
+    ck_assert_int_eq(status, SPT_EINVAL);
+    ck_assert_str_eq(err, "x.yaml: no text");
+    ck_assert_ptr_null(spt_load_model_text(NULL, 5, NULL, &status, err, sizeof err));
+    ck_assert_str_eq(err, "<model>: no text");
+    /* a status without a message buffer, and no status at all */
+    status = 0;
+    ck_assert_ptr_null(spt_load_model("no/such/file.yaml", &status, NULL, 0));
+    ck_assert_int_eq(status, SPT_EINVAL);
+    ck_assert_ptr_null(spt_load_model(NULL, NULL, NULL, 0));
+    /* a file that is not a model: the status says what kind of error */
+    status = 0;
+    ck_assert_ptr_null(spt_load_model_text("bodies: []\n", 11, "none.yaml", &status, err,
+                                           sizeof err));
+    ck_assert_int_eq(status, SPT_EMODEL);
+    ck_assert_ptr_nonnull(strstr(err, "none.yaml:"));
+}
+END_TEST
+
 Suite *loader_suite(void)
 {
     Suite *s = suite_create("loader");
@@ -396,7 +345,10 @@ Suite *loader_suite(void)
     tcase_add_test(tc, test_prismatic_spring);
     tcase_add_test(tc, test_tolerance_forms);
     tcase_add_test(tc, test_correlation);
+    suite_add_tcase(s, tc);
+    tc = tcase_create("loader_errors");
     tcase_add_test(tc, test_load_errors);
+    tcase_add_test(tc, test_load_nothing);
     suite_add_tcase(s, tc);
     TCase *bad = tcase_create("invalid");
     tcase_add_test(bad, test_invalid_models);

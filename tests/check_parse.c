@@ -1,15 +1,17 @@
-/* The expression parser: values against hand-computed ones, precedence, errors with
- * their columns, and derivatives that flow through an expression into the mechanics. */
+/* Expressions: the parser's values against hand-computed ones, precedence, errors with
+ * their columns, every error of the expression calls (no model, bad operators and
+ * handles, duplicate and unknown names, values that are not finite), and derivatives
+ * that flow through an expression into the mechanics. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "spintol.h"
 #include "suites.h"
-#include "testutil.h"
+#include "tests/fixtures.h"
+#include "tests/testutil.h"
 
 #define PI 3.14159265358979323846
-#define G 9.80665
 
 /* Parameters a = 2.385, b = -0.75, L1 = 1.5; Omega = 1.3 in every evaluation. */
 static spt_model *expr_model(void)
@@ -124,6 +126,80 @@ START_TEST(test_errors)
 }
 END_TEST
 
+START_TEST(expression_errors)
+{
+    /* no model */
+    ck_assert_int_eq(spt_const(NULL, 2.385), -SPT_EINVAL);
+    ck_assert_int_eq(spt_param(NULL, "L", 0.731), -SPT_EINVAL);
+    ck_assert_int_eq(spt_param_ref(NULL, "L"), -SPT_EINVAL);
+    ck_assert_int_eq(spt_omega(NULL), -SPT_EINVAL);
+    ck_assert_int_eq(spt_unary(NULL, SPT_OP_SIN, SPT_ONE), -SPT_EINVAL);
+    ck_assert_int_eq(spt_binary(NULL, SPT_OP_ADD, SPT_ONE, SPT_ONE), -SPT_EINVAL);
+    ck_assert_int_lt(spt_parse(NULL, "1", NULL), 0);
+    double v = 0;
+    ck_assert_int_eq(spt_expr_value(NULL, SPT_ONE, 0, &v), SPT_EINVAL);
+    ck_assert_message(spt_model_error(NULL), NULL);
+    int line = 7, col = 7;
+    spt_model_error_location(NULL, &line, &col);
+    ck_assert_int_eq(line, 0);
+    ck_assert_int_eq(col, 0);
+
+    spt_model *m = spt_model_create();
+    ck_assert_ptr_nonnull(m);
+    spt_expr L = spt_param(m, "L", 0.731);
+    ck_assert_int_ge(L, 0);
+    /* constants and parameters */
+    ck_assert_int_eq(spt_const(m, NAN), -SPT_EDOMAIN);
+    ck_assert_message(spt_model_error(m), NULL);
+    ck_assert_int_eq(spt_const(m, INFINITY), -SPT_EDOMAIN);
+    ck_assert_int_eq(spt_param(m, NULL, 1), -SPT_EINVAL);
+    ck_assert_int_eq(spt_param(m, "", 1), -SPT_EINVAL);
+    ck_assert_int_eq(spt_param(m, "L", 2.385), -SPT_ENAME);
+    ck_assert_message(spt_model_error(m), "'L'");
+    ck_assert_int_eq(spt_param(m, "Omega", 2.385), -SPT_ENAME);
+    ck_assert_message(spt_model_error(m), "Omega");
+    ck_assert_int_eq(spt_param(m, "k", NAN), -SPT_EDOMAIN);
+    ck_assert_message(spt_model_error(m), "'k'");
+    ck_assert_int_eq(spt_param_index(m, "k"), -1); /* the failed one was not added */
+    ck_assert_int_eq(spt_param_ref(m, "L2"), -SPT_ENAME);
+    ck_assert_message(spt_model_error(m), "'L2'");
+    ck_assert_int_eq(spt_param_ref(m, NULL), -SPT_EINVAL);
+    ck_assert_int_ge(spt_param_ref(m, "L"), 0);
+    ck_assert_int_ge(spt_param_ref(m, "Omega"), 0);
+    /* operations: wrong kind of operator, operand handles out of range */
+    const struct {
+        int binary;
+        spt_op op;
+        spt_expr a, b;
+    } bad[] = {
+        {0, SPT_OP_ADD, SPT_ONE, 0},   {0, SPT_OP_ATAN2, SPT_ONE, 0}, {0, SPT_OP_SIN, -1, 0},
+        {0, SPT_OP_NEG, 100000, 0},    {0, (spt_op)-1, SPT_ONE, 0},   {0, (spt_op)99, SPT_ONE, 0},
+        {1, SPT_OP_SIN, SPT_ONE, L},   {1, SPT_OP_NEG, SPT_ONE, L},   {1, SPT_OP_ADD, -3, L},
+        {1, SPT_OP_MUL, L, 100000},    {1, (spt_op)99, SPT_ONE, L},   {1, (spt_op)-1, SPT_ONE, L},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        spt_expr e = bad[i].binary ? spt_binary(m, bad[i].op, bad[i].a, bad[i].b)
+                                   : spt_unary(m, bad[i].op, bad[i].a);
+        ck_assert_msg(e == -SPT_EINVAL, "case %zu: %d", i, e);
+        ck_assert_message(spt_model_error(m), NULL);
+    }
+    /* values */
+    spt_expr inv = spt_binary(m, SPT_OP_DIV, SPT_ONE, spt_binary(m, SPT_OP_SUB, L, L));
+    ck_assert_int_ge(inv, 0);
+    ck_assert_int_eq(spt_expr_value(m, inv, 0, &v), SPT_EDOMAIN);
+    ck_assert_message(spt_model_error(m), NULL);
+    ck_assert_int_eq(spt_expr_value(m, -1, 0, &v), SPT_EINVAL);
+    ck_assert_int_eq(spt_expr_value(m, 100000, 0, &v), SPT_EINVAL);
+    ck_assert_int_eq(spt_expr_value(m, L, 0, NULL), SPT_EINVAL);
+    spt_expr w = spt_parse(m, "0.1 + L/2 + 2*Omega", NULL);
+    ck_assert_int_ge(w, 0);
+    ck_assert_int_eq(spt_expr_value(m, w, 2.385, &v), SPT_OK);
+    ck_assert_double_rel(v, 0.1 + 0.731 / 2 + 2 * 2.385, 1e-15);
+    spt_model_free(m);
+    spt_model_free(NULL);
+}
+END_TEST
+
 /* Deep nesting is an error, not a stack overflow; the limit is far above hand-written
  * formulas. */
 START_TEST(test_nesting)
@@ -221,25 +297,11 @@ static spt_model *pendulum(const char *length)
     ck_assert_ptr_nonnull(m);
     ck_assert_int_ge(spt_param(m, "a", 0.8), 0);
     spt_joint j;
-    spt_joint_init(&j);
-    j.name = "spin";
-    j.prescribed = 1;
-    j.speed = spt_omega(m);
-    int shaft = spt_body_add(m, "shaft", &j);
-    ck_assert_int_ge(shaft, 1);
-    spt_joint_init(&j);
-    j.name = "theta";
-    j.parent = shaft;
-    j.axis[1] = SPT_ONE;
-    j.axis[2] = SPT_ZERO;
+    fx_hinge(&j, "theta", fx_shaft(m));
     int bar = spt_body_add(m, "bar", &j);
     ck_assert_int_ge(bar, 1);
-    spt_expr l = spt_parse(m, length, NULL);
-    ck_assert_msg(l >= 0, "%s: %s", length, spt_model_error(m));
-    spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)};
-    spt_expr origin[3] = {SPT_ZERO, SPT_ZERO, SPT_ZERO};
-    ck_assert_int_eq(spt_add_rod(m, bar, spt_const(m, 3), l, down, origin), SPT_OK);
-    ck_assert_msg(spt_model_finalize(m) == SPT_OK, "%s", spt_model_error(m));
+    fx_hanging_rod(m, bar, spt_const(m, 3), fx_expr(m, length));
+    fx_finalize(m);
     return m;
 }
 
@@ -261,11 +323,11 @@ START_TEST(test_derivatives)
         ck_assert_ptr_nonnull(d);
         int p = spt_param_index(m, "a");
         double w = freq_at(d, p, a0, omega);
-        double l = lengths[i].l, want_w = sqrt(1.5 * G / l - omega * omega);
+        double l = lengths[i].l, want_w = sqrt(1.5 * FX_G / l - omega * omega);
         ck_assert_double_rel(w, want_w, 1e-12);
         double dw;
         ck_assert_int_eq(spt_sensitivity(d, 1, &p, NULL, NULL, &dw), SPT_OK);
-        double want = -3 * G / (4 * l * l * want_w) * lengths[i].dl;
+        double want = -3 * FX_G / (4 * l * l * want_w) * lengths[i].dl;
         ck_assert_msg(tu_rel_err(dw, want) <= 1e-10, "%s: domega/da = %.17g, hand %.17g",
                       lengths[i].length, dw, want);
         double fd = (freq_at(d, p, a0 + h, omega) - freq_at(d, p, a0 - h, omega)) / (2 * h);
@@ -295,12 +357,16 @@ Suite *parse_suite(void)
     Suite *s = suite_create("parse");
     TCase *tc = tcase_create("expressions");
     tcase_add_test(tc, test_values);
-    tcase_add_test(tc, test_errors);
-    tcase_add_test(tc, test_nesting);
     tcase_add_test(tc, test_long_sum);
-    tcase_add_test(tc, test_domain);
     tcase_add_test(tc, test_omega_expression);
     tcase_add_test(tc, test_derivatives);
+    suite_add_tcase(s, tc);
+
+    tc = tcase_create("expression_errors");
+    tcase_add_test(tc, test_errors);
+    tcase_add_test(tc, expression_errors);
+    tcase_add_test(tc, test_nesting);
+    tcase_add_test(tc, test_domain);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -1,23 +1,19 @@
 /* The paper's two systems against their closed forms (DESIGN Sec. 7): equilibrium,
- * frequency and dω/dL below and above the critical speed, the stable branch, and the
- * critical speeds found by the code's own root finding. */
+ * frequency and dω/dL below and above the critical speed, the stable branch, and a
+ * sweep's continuation across the critical speed and back. */
 #include <math.h>
-#include <stdio.h>
-#include <stdlib.h>
 
 #include "spintol.h"
 #include "suites.h"
-#include "testutil.h"
 #include "tests/fixtures.h"
-
-#define G 9.80665
+#include "tests/testutil.h"
 
 START_TEST(simple_closed_form)
 {
     spt_model *m = fx_paper_pendulum(1);
     spt_data *d = spt_data_create(m);
     int iL = spt_param_index(m, "L");
-    double L = 1, wc = sqrt(1.5 * G / L);
+    double L = 1, wc = sqrt(1.5 * FX_G / L);
     /* below, through and above the critical speed 3.8354 rad/s */
     const double speeds[] = {0, 0.731, 2.385, 3.7, 3.83, 3.84, 3.9, 4.4, 5.5, 6, 9.5};
     for (size_t k = 0; k < sizeof speeds / sizeof *speeds; k++) {
@@ -27,10 +23,10 @@ START_TEST(simple_closed_form)
         ck_assert_int_eq(spt_sensitivity(d, 1, &iL, &dq, NULL, &dw), SPT_OK);
         if (W < wc) {
             theta = 0;
-            w = sqrt(1.5 * G / L - W * W);
-            dwdL = -3 * G / (4 * L * L * w);
+            w = sqrt(1.5 * FX_G / L - W * W);
+            dwdL = -3 * FX_G / (4 * L * L * w);
         } else {
-            double c = 1.5 * G / (L * W * W);
+            double c = 1.5 * FX_G / (L * W * W);
             theta = acos(c);
             w = W * sqrt(1 - c * c);
             dwdL = W * c * c / (L * sqrt(1 - c * c));
@@ -62,7 +58,7 @@ START_TEST(simple_sweep_continuation)
         double W = k <= 60 ? 0.1 * k : 0.1 * (120 - k);
         spt_set_omega(d, W);
         ck_assert_msg(spt_equilibrium(d, NULL) == SPT_OK, "%s", spt_data_error(d));
-        double c = 1.5 * G / (W * W);
+        double c = 1.5 * FX_G / (W * W);
         double theta = c < 1 ? acos(c) : 0;
         ck_assert_msg(fabs(spt_q(d)[0] - theta) < 1e-9, "Omega %g: theta %g want %g", W,
                       spt_q(d)[0], theta);
@@ -78,7 +74,7 @@ START_TEST(double_below_critical)
 {
     spt_model *m = fx_paper_pendulum(2);
     spt_data *d = spt_data_create(m);
-    double mu[2] = {(42 - sqrt(1008)) / 14 * G, (42 + sqrt(1008)) / 14 * G};
+    double mu[2] = {(42 - sqrt(1008)) / 14 * FX_G, (42 + sqrt(1008)) / 14 * FX_G};
     for (double W = 0; W < 2.6; W += 0.4321) {
         spt_set_omega(d, W);
         ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
@@ -96,53 +92,6 @@ START_TEST(double_below_critical)
 }
 END_TEST
 
-static const spt_critical *find(const spt_critical *c, int n, spt_critical_kind kind,
-                                int mode)
-{
-    for (int i = 0; i < n; i++)
-        if (c[i].kind == kind && c[i].mode == mode)
-            return &c[i];
-    return NULL;
-}
-
-START_TEST(critical_speeds)
-{
-    spt_critical c[16];
-    int nc = 0;
-    /* simple pendulum: Ω_c = √(3g/2L), dΩ_c/dL = -Ω_c/(2L); T = 3 % normal */
-    spt_model *m = fx_paper_pendulum(1);
-    spt_data *d = spt_data_create(m);
-    spt_tolerance tol = {.param = spt_param_index(m, "L"), .tol = 0.03, .relative = 1,
-                         .dist = SPT_DIST_NORMAL};
-    ck_assert_int_eq(spt_critical_speeds(d, 0, 6, 0, NULL, 1, &tol, NULL, c, 16, &nc), SPT_OK);
-    ck_assert_int_eq(nc, 1);
-    ck_assert_int_eq(c[0].kind, SPT_CRIT_INSTABILITY);
-    ck_assert(fabs(c[0].omega - 3.8354) < 1e-4);
-    ck_assert_rel_at(c[0].omega, sqrt(1.5 * G), 1e-10, "Omega_c", 0);
-    ck_assert_rel_at(c[0].std, sqrt(1.5 * G) / 2 * 0.01, 1e-8, "std Omega_c", 0);
-    spt_data_free(d);
-    spt_model_free(m);
-
-    /* double pendulum: instability 2.6797 = √μ₁, resonance Ω = ω₁ at 1.8948 = √(μ₁/2) */
-    m = fx_paper_pendulum(2);
-    d = spt_data_create(m);
-    double order = 1, mu1 = (42 - sqrt(1008)) / 14 * G;
-    ck_assert_int_eq(spt_critical_speeds(d, 0, 6, 1, &order, 0, NULL, NULL, c, 16, &nc),
-                     SPT_OK);
-    const spt_critical *inst = find(c, nc, SPT_CRIT_INSTABILITY, 1);
-    const spt_critical *res = find(c, nc, SPT_CRIT_RESONANCE, 1);
-    ck_assert_ptr_nonnull(inst);
-    ck_assert_ptr_nonnull(res);
-    ck_assert(fabs(inst->omega - 2.6797) < 1e-4);
-    ck_assert(fabs(res->omega - 1.8948) < 1e-4);
-    ck_assert_rel_at(inst->omega, sqrt(mu1), 1e-10, "Omega_c", 0);
-    ck_assert_rel_at(res->omega, sqrt(mu1 / 2), 1e-10, "resonance", 0);
-    ck_assert(res->omega < inst->omega); /* sorted by speed */
-    spt_data_free(d);
-    spt_model_free(m);
-}
-END_TEST
-
 Suite *pendulum_suite(void)
 {
     Suite *s = suite_create("pendulum");
@@ -151,7 +100,6 @@ Suite *pendulum_suite(void)
     tcase_add_test(tc, simple_closed_form);
     tcase_add_test(tc, simple_sweep_continuation);
     tcase_add_test(tc, double_below_critical);
-    tcase_add_test(tc, critical_speeds);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -1,4 +1,5 @@
 /* The fixture catalogue (see tests/fixtures.h): models built through the public API. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -153,24 +154,69 @@ static void inertia(spt_model *m, int body, const char *mass, const char *com[3]
     REQUIRE_OK(m, spt_add_inertia(m, body, fx_expr(m, mass), c, J));
 }
 
-/* A joint's frame: position in the parent, the turn of its frame, its axis in it. */
+/* The 3-D model's three arms: each a joint (its frame, spring, damper and start) and the
+ * body it moves, declared at line:col of an imagined model file. */
 typedef struct {
+    const char *body, *joint;
+    int line, col;
+    spt_joint_type type;
     const char *at[3], *rotation_axis[3], *rotation_angle, *axis[3];
-} joint_frame;
+    const char *stiffness, *rest, *damping, *initial; /* NULL: none */
+} arm;
 
-static void set_frame(spt_model *m, spt_joint *j, const joint_frame *f)
+static const arm arms[3] = {
+    /* A: tilted revolute, placed off the axis in every direction, turned joint frame */
+    {"arm_a", "hinge_a", 7, 9, SPT_REVOLUTE, {"0.213", "-0.087", "0.131"},
+     {"0.4", "-0.2", "1"}, "0.37", {"0.3", "1", "0.2"}, "7.913", "0.117", "c", "0.05"},
+    /* B: revolute about a second, non-parallel axis, hinged near A's tip */
+    {"arm_b", "hinge_b", 12, 9, SPT_REVOLUTE, {"0.1 + a/2", "0.02 - 0.1*L1", "-0.03 - 0.97*L1"},
+     {"1", "0.3", "-0.2"}, "-0.52", {"1", "-0.4", "0.5"}, "k2", "-0.083", NULL, NULL},
+    /* C: a slider with a linear spring */
+    {"slider", "slider_c", 18, 9, SPT_PRISMATIC, {"0.071", "-0.052", "-0.318"},
+     {"0.2", "1", "0.1"}, "0.61", {"0.2", "0.5", "-1"}, "kp", "0.043", "0.5*c", NULL},
+};
+
+/* Add arm a on `parent`; it must become body `want`. */
+static int add_arm(spt_model *m, const arm *a, int parent, int want)
 {
-    vec3(m, j->at, f->at[0], f->at[1], f->at[2]);
-    vec3(m, j->rotation_axis, f->rotation_axis[0], f->rotation_axis[1], f->rotation_axis[2]);
-    j->rotation_angle = fx_expr(m, f->rotation_angle);
-    vec3(m, j->axis, f->axis[0], f->axis[1], f->axis[2]);
+    spt_joint j;
+    spt_joint_init(&j);
+    j.name = a->joint;
+    j.type = a->type;
+    j.line = a->line, j.col = a->col;
+    j.parent = parent;
+    vec3(m, j.at, a->at[0], a->at[1], a->at[2]);
+    vec3(m, j.rotation_axis, a->rotation_axis[0], a->rotation_axis[1], a->rotation_axis[2]);
+    j.rotation_angle = fx_expr(m, a->rotation_angle);
+    vec3(m, j.axis, a->axis[0], a->axis[1], a->axis[2]);
+    j.stiffness = fx_expr(m, a->stiffness);
+    j.rest = fx_expr(m, a->rest);
+    if (a->damping)
+        j.damping = fx_expr(m, a->damping);
+    if (a->initial)
+        j.initial = fx_expr(m, a->initial);
+    int b = handle(m, spt_body_add(m, a->body, &j), a->body);
+    REQUIRE(b == want, "%s is body %d, not %d", a->body, b, want);
+    return b;
 }
 
-static int add_body(spt_model *m, const char *name, const spt_joint *j, int want)
+/* A point mass of `mass` at `at` on a body. */
+static void point(spt_model *m, int body, const char *mass, const char *x, const char *y,
+                  const char *z)
 {
-    int b = handle(m, spt_body_add(m, name, j), name);
-    REQUIRE(b == want, "%s is body %d, not %d", name, b, want);
-    return b;
+    spt_expr at[3];
+    vec3(m, at, x, y, z);
+    REQUIRE_OK(m, spt_add_point(m, body, fx_expr(m, mass), at));
+}
+
+/* A rod of `mass` and `length` along `dir` from `at` on a body. */
+static void rod(spt_model *m, int body, const char *mass, const char *length,
+                const char *dir[3], const char *at[3])
+{
+    spt_expr d[3], a[3];
+    vec3(m, d, dir[0], dir[1], dir[2]);
+    vec3(m, a, at[0], at[1], at[2]);
+    REQUIRE_OK(m, spt_add_rod(m, body, fx_expr(m, mass), fx_expr(m, length), d, a));
 }
 
 spt_model *fx_model3d(const fx_model3d_options *o)
@@ -192,67 +238,32 @@ spt_model *fx_model3d(const fx_model3d_options *o)
         j.prescribed = 0;
         j.speed = SPT_ZERO;
     }
-    int shaft = add_body(m, "shaft", &j, 1);
+    int shaft = handle(m, spt_body_add(m, "shaft", &j), "shaft");
+    REQUIRE(shaft == 1, "the shaft is body %d, not 1", shaft);
     const char *c0[3] = {"0.011", "-0.007", "0.153"};
-    inertia(m, shaft, "2.113", c0, (const double[6]){0.0317, 0.0291, 0.0213, 0.0011, -0.0007, 0.0005});
+    inertia(m, shaft, "2.113", c0,
+            (const double[6]){0.0317, 0.0291, 0.0213, 0.0011, -0.0007, 0.0005});
 
-    /* A: tilted revolute, placed off the axis in every direction, turned joint frame */
-    static const joint_frame frame_a = {
-        {"0.213", "-0.087", "0.131"}, {"0.4", "-0.2", "1"}, "0.37", {"0.3", "1", "0.2"}};
-    spt_joint_init(&j);
-    j.name = "hinge_a";
-    j.line = 7, j.col = 9;
-    j.parent = shaft;
-    set_frame(m, &j, &frame_a);
-    j.stiffness = fx_expr(m, "7.913");
-    j.rest = fx_expr(m, "0.117");
-    j.damping = handle(m, spt_param_ref(m, "c"), "c");
-    j.initial = fx_expr(m, "0.05");
-    int A = add_body(m, "arm_a", &j, 2);
-    spt_expr dir[3], at[3];
-    vec3(m, dir, "0.1", "-0.2", "-1");
-    vec3(m, at, "0.05", "0.02", "-0.03");
-    REQUIRE_OK(m, spt_add_rod(m, A, fx_expr(m, "0.853"), fx_expr(m, "L1"), dir, at));
+    int A = add_arm(m, &arms[0], shaft, 2);
+    rod(m, A, "0.853", "L1", (const char *[3]){"0.1", "-0.2", "-1"},
+        (const char *[3]){"0.05", "0.02", "-0.03"});
     const char *ca[3] = {"0.031", "-0.024", "-0.21"};
-    inertia(m, A, "0.317", ca, (const double[6]){0.0041, 0.0037, 0.0023, 0.0004, -0.0003, 0.0002});
+    inertia(m, A, "0.317", ca,
+            (const double[6]){0.0041, 0.0037, 0.0023, 0.0004, -0.0003, 0.0002});
 
-    /* B: revolute about a second, non-parallel axis, hinged near A's tip */
-    static const joint_frame frame_b = {{"0.1 + a/2", "0.02 - 0.1*L1", "-0.03 - 0.97*L1"},
-                                        {"1", "0.3", "-0.2"}, "-0.52", {"1", "-0.4", "0.5"}};
-    spt_joint_init(&j);
-    j.name = "hinge_b";
-    j.line = 12, j.col = 9;
-    j.parent = A;
-    set_frame(m, &j, &frame_b);
-    j.stiffness = fx_expr(m, "k2");
-    j.rest = fx_expr(m, "-0.083");
-    int B = add_body(m, "arm_b", &j, 3);
-    spt_expr p[3];
-    vec3(m, p, "0.043", "0.119", "-0.287");
-    REQUIRE_OK(m, spt_add_point(m, B, fx_expr(m, "mB"), p));
-    vec3(m, dir, "-0.3", "0.8", "-0.5");
-    vec3(m, at, "0", "0", "0");
-    REQUIRE_OK(m, spt_add_rod(m, B, fx_expr(m, "0.291"), fx_expr(m, "0.412"), dir, at));
+    int B = add_arm(m, &arms[1], A, 3);
+    point(m, B, "mB", "0.043", "0.119", "-0.287");
+    rod(m, B, "0.291", "0.412", (const char *[3]){"-0.3", "0.8", "-0.5"},
+        (const char *[3]){"0", "0", "0"});
     const char *cb[3] = {"-0.017", "0.052", "-0.143"};
-    inertia(m, B, "0.2", cb, (const double[6]){0.0026, 0.0031, 0.0019, -0.0003, 0.0002, 0.0004});
+    inertia(m, B, "0.2", cb,
+            (const double[6]){0.0026, 0.0031, 0.0019, -0.0003, 0.0002, 0.0004});
 
-    /* C: a slider with a linear spring */
-    static const joint_frame frame_c = {
-        {"0.071", "-0.052", "-0.318"}, {"0.2", "1", "0.1"}, "0.61", {"0.2", "0.5", "-1"}};
-    spt_joint_init(&j);
-    j.name = "slider_c";
-    j.line = 18, j.col = 9;
-    j.type = SPT_PRISMATIC;
-    j.parent = B;
-    set_frame(m, &j, &frame_c);
-    j.stiffness = fx_expr(m, "kp");
-    j.rest = fx_expr(m, "0.043");
-    j.damping = fx_expr(m, "0.5*c");
-    int C = add_body(m, "slider", &j, 4);
-    vec3(m, p, "0.012", "-0.031", "-0.02");
-    REQUIRE_OK(m, spt_add_point(m, C, fx_expr(m, "0.419"), p));
+    int C = add_arm(m, &arms[2], B, 4);
+    point(m, C, "0.419", "0.012", "-0.031", "-0.02");
     const char *cc[3] = {"0.01", "0.02", "-0.015"};
-    inertia(m, C, "0.15", cc, (const double[6]){0.0012, 0.0009, 0.0011, 0.0001, -0.0002, 0.0001});
+    inertia(m, C, "0.15", cc,
+            (const double[6]){0.0012, 0.0009, 0.0011, 0.0001, -0.0002, 0.0001});
 
     fx_finalize(m);
     REQUIRE(spt_nfree(m) == (shaft_free ? 4 : 3), "model3d: %d free coordinates", spt_nfree(m));
@@ -328,6 +339,30 @@ void fx_mass_at(spt_data *d, const double *q, double *M)
     size_t n = (size_t)spt_nfree(spt_data_model(d));
     fx_linearize_at(d, q);
     memcpy(M, spt_mass_matrix(d), n * n * sizeof *M);
+}
+
+spt_tolerance fx_tolerance(const spt_model *m, const char *param, double T)
+{
+    int p = spt_param_index(m, param);
+    REQUIRE(p > 0, "no parameter '%s' to put a tolerance on", param);
+    return (spt_tolerance){.param = p, .tol = T, .relative = 1, .dist = SPT_DIST_NORMAL};
+}
+
+void fx_bad_tolerances(const spt_model *m, const char *param,
+                       fx_bad_tolerance bad[FX_NBAD_TOLERANCES])
+{
+    spt_tolerance good = fx_tolerance(m, param, 0.03);
+    for (int k = 0; k < FX_NBAD_TOLERANCES; k++) {
+        bad[k].t = good;
+        snprintf(bad[k].named, sizeof bad[k].named, "'%s'", param);
+    }
+    bad[0].t.param = 100;
+    snprintf(bad[0].named, sizeof bad[0].named, "100");
+    bad[1].t.param = -1;
+    snprintf(bad[1].named, sizeof bad[1].named, "-1");
+    bad[2].t.tol = -0.1;
+    bad[3].t.tol = NAN;
+    bad[4].t.dist = (spt_dist)7;
 }
 
 /* ----------------------------------------------------------------------- files ---- */

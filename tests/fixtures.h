@@ -61,7 +61,7 @@ spt_model *fx_paper_pendulum(int nbars);
  * Named parameters: L1, mB, k2, a, kp, c (a damper c on A, c/2 on C; nominal
  * `damping`).  shaft_free: the shaft joint is a free coordinate (free index 0) instead
  * of moving at Omega, so that the joint-space mass matrix of the whole tree is
- * available.  Finalized. */
+ * available.  o NULL: the prescribed shaft, no damping.  Finalized. */
 typedef struct {
     int shaft_free;
     double damping;
@@ -93,6 +93,21 @@ spt_data *fx_equilibrium_at(const spt_model *m, double omega);
 void fx_linearize_at(spt_data *d, const double *q);
 void fx_stiffness_at(spt_data *d, const double *q, double *K);
 void fx_mass_at(spt_data *d, const double *q, double *M);
+
+/* A manufacturing tolerance of ±T relative (0.03 = 3 %), normal, on the named parameter
+ * (which must exist). */
+spt_tolerance fx_tolerance(const spt_model *m, const char *param, double T);
+
+/* Tolerances every statistics call must reject, for a model with the parameter `param`:
+ * on a parameter that does not exist (index 100, and -1), a negative and a NaN tol, an
+ * unknown distribution; `named` is what the message must name (the index, or 'param'). */
+typedef struct {
+    spt_tolerance t;
+    char named[40];
+} fx_bad_tolerance;
+#define FX_NBAD_TOLERANCES 5
+void fx_bad_tolerances(const spt_model *m, const char *param,
+                       fx_bad_tolerance bad[FX_NBAD_TOLERANCES]);
 
 /* ----------------------------------------------------------------------- files ---- */
 

@@ -20,12 +20,19 @@ void fx_fail(const char *file, int line, const char *fmt, ...)
 
 int main(void)
 {
+    /* in the order of the method: below the model, the model, its stages, above them */
     SRunner *sr = srunner_create(ad_suite());
-    srunner_add_suite(sr, model_suite());
-    srunner_add_suite(sr, dynamics_suite());
-    srunner_add_suite(sr, pendulum_suite());
-    srunner_add_suite(sr, statistics_suite());
     srunner_add_suite(sr, parse_suite());
+    srunner_add_suite(sr, model_suite());
+    srunner_add_suite(sr, workspace_suite());
+    srunner_add_suite(sr, equilibrium_suite());
+    srunner_add_suite(sr, linearize_suite());
+    srunner_add_suite(sr, sensitivity_suite());
+    srunner_add_suite(sr, pendulum_suite());
+    srunner_add_suite(sr, critical_suite());
+    srunner_add_suite(sr, first_order_suite());
+    srunner_add_suite(sr, montecarlo_suite());
+    srunner_add_suite(sr, quadrature_suite());
     srunner_add_suite(sr, loader_suite());
     srunner_add_suite(sr, cli_suite());
     srunner_run_all(sr, CK_NORMAL);

@@ -1,14 +1,21 @@
-/* Every Check suite of the project; tests/main.c runs them all. */
+/* Every Check suite of the project, one per stage of the method; tests/main.c runs them
+ * all. */
 #ifndef SPT_TEST_SUITES_H
 #define SPT_TEST_SUITES_H
 #include <check.h>
 
 Suite *ad_suite(void);          /* tests/check_ad.c: dual and hyper-dual numbers */
-Suite *model_suite(void);       /* tests/check_model.c: building, validation, errors */
-Suite *dynamics_suite(void);    /* tests/check_dynamics.c: AD derivatives vs finite differences */
-Suite *pendulum_suite(void);    /* tests/check_pendulum.c: closed forms, critical speeds */
-Suite *statistics_suite(void);   /* tests/check_statistics.c: Monte Carlo, quadrature, first order */
 Suite *parse_suite(void);       /* tests/check_parse.c: expressions */
+Suite *model_suite(void);       /* tests/check_model.c: building, validation, introspection */
+Suite *workspace_suite(void);   /* tests/check_workspace.c: parameter values, state */
+Suite *equilibrium_suite(void); /* tests/check_equilibrium.c: the solve and its failures */
+Suite *linearize_suite(void);   /* tests/check_linearize.c: M̂, K̂, Ĉ and the modes */
+Suite *sensitivity_suite(void); /* tests/check_sensitivity.c: AD vs finite differences */
+Suite *pendulum_suite(void);    /* tests/check_pendulum.c: the paper's closed forms */
+Suite *critical_suite(void);    /* tests/check_critical.c: critical speeds */
+Suite *first_order_suite(void); /* tests/check_first_order.c: first-order statistics */
+Suite *montecarlo_suite(void);  /* tests/check_montecarlo.c: Monte Carlo */
+Suite *quadrature_suite(void);  /* tests/check_quadrature.c: the quadrature reference */
 Suite *loader_suite(void);      /* tests/check_loader.c: model files and their errors */
 Suite *cli_suite(void);         /* tests/check_cli.c: the spintol command */
 

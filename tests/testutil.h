@@ -18,25 +18,6 @@
 #define TU_FD_STEP 1e-5
 #ifndef TU_FD_TOL
 #define TU_FD_TOL 1e-7
-/* The message is non-empty and, when `name` is given, mentions it. */
-#define ck_assert_message(msg, name)                                                       \
-    do {                                                                                   \
-        const char *m_ = (msg), *n_ = (name);                                              \
-        ck_assert_ptr_nonnull(m_);                                                         \
-        ck_assert_msg(m_[0] != '\0', "empty message");                                     \
-        ck_assert_msg(!n_ || strstr(m_, n_), "message \"%s\" does not mention '%s'", m_,   \
-                      n_);                                                                 \
-    } while (0)
-
-/* The model's last error is located at line:col. */
-#define ck_assert_location(m, line, col)                                                   \
-    do {                                                                                   \
-        int l_ = -1, c_ = -1;                                                              \
-        spt_model_error_location((m), &l_, &c_);                                           \
-        ck_assert_msg(l_ == (line) && c_ == (col), "location %d:%d, expected %d:%d (%s)",  \
-                      l_, c_, (line), (col), spt_model_error(m));                          \
-    } while (0)
-
 #endif
 
 /* |got - want| / |want|; 0 when they are equal (zeros included), +inf for NaN or a

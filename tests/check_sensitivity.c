@@ -1,9 +1,10 @@
-/* Every AD derivative of the core against central finite differences, through the
- * public API only, on a non-planar 3-D mechanism (tests/models.c): K̂ = ∂F/∂q_R, M̂ and
- * ∂M̂/∂q_R, Ĉ (skew gyroscopic part, damping, and the Christoffel form from the whole
- * tree's mass matrix), the partials in the parameters, the totals through the moving
- * equilibrium, a step-size study, the production dλ/db against the matrices, and a
- * repeated eigenvalue (two identical pendulums). */
+/* Sensitivities (paper Eqs. 17-19, DESIGN Sec. 5): every AD derivative of the core
+ * against central finite differences, through the public API only, on the non-planar
+ * 3-D mechanism of tests/fixtures.c: ∂M̂/∂q_R and ∂K̂/∂q_R, the partials in the
+ * parameters, the totals through the moving equilibrium, a step-size study, the
+ * production dλ/db against the matrices, the unstable branch; repeated eigenvalues (two
+ * identical pendulums), a singular K̂ where the equilibrium must move, and every error
+ * of these calls. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -11,25 +12,13 @@
 
 #include "spintol.h"
 #include "suites.h"
+#include "tests/fdiff.h"
 #include "tests/fixtures.h"
 #include "tests/testutil.h"
 
 #define N FX_MODEL3D_NFREE
 #define NN (N * N)
 #define NNN (N * N * N)
-#define MAXN 4
-
-#define H_FD TU_FD_STEP
-#define FD_TOL TU_FD_TOL
-#define Q_ARB fx_model3d_q
-
-/* ------------------------------------------------------------ helpers ---- */
-
-static spt_model *model3d(double damping)
-{
-    fx_model3d_options o = {.shaft_free = 0, .damping = damping};
-    return fx_model3d(&o);
-}
 
 static int param(const spt_model *m, const char *name)
 {
@@ -55,27 +44,6 @@ static void resolve(spt_data *w, const spt_data *ref, int p, double value)
                   spt_param_name(spt_data_model(w), p), value, spt_data_error(w));
 }
 
-/* Cholesky succeeds: A (n x n) is positive definite. */
-static int positive_definite(const double *A, int n)
-{
-    double L[MAXN * MAXN] = {0};
-    for (int j = 0; j < n; j++) {
-        double s = A[j + n * j];
-        for (int k = 0; k < j; k++)
-            s -= L[j + n * k] * L[j + n * k];
-        if (!(s > 0))
-            return 0;
-        L[j + n * j] = sqrt(s);
-        for (int i = j + 1; i < n; i++) {
-            double t = A[i + n * j];
-            for (int k = 0; k < j; k++)
-                t -= L[i + n * k] * L[j + n * k];
-            L[i + n * j] = t / L[j + n * j];
-        }
-    }
-    return 1;
-}
-
 /* Print step-study curves when SPT_TEST_VERBOSE is set (the report's tables). */
 static int verbose(void)
 {
@@ -83,97 +51,18 @@ static int verbose(void)
     return v && *v && strcmp(v, "0") != 0;
 }
 
-/* ------------------------------------------------- 1. K̂ = ∂F/∂q_R ---- */
-
-/* K̂ against central differences of the residual, column by column, at two
- * configurations that are not equilibria and at two speeds. */
-START_TEST(stiffness_vs_residual)
-{
-    spt_model *m = model3d(0);
-    const double omegas[] = {FX_MODEL3D_OMEGA, 0.731};
-    const double qs[2][N] = {{0.387, -0.291, 0.0731}, {-0.613, 0.842, -0.0519}};
-    for (int s = 0; s < 2; s++)
-        for (int c = 0; c < 2; c++) {
-            spt_data *d = fx_data_at(m, omegas[s]);
-            double K[NN], Kfd[NN], q[N], Fp[N], Fm[N];
-            fx_stiffness_at(d, qs[c], K);
-            for (int k = 0; k < N; k++) {
-                memcpy(q, qs[c], sizeof q);
-                q[k] = qs[c][k] + H_FD;
-                ck_assert_int_eq(spt_residual(d, q, Fp), SPT_OK);
-                q[k] = qs[c][k] - H_FD;
-                ck_assert_int_eq(spt_residual(d, q, Fm), SPT_OK);
-                for (int i = 0; i < N; i++)
-                    Kfd[i + N * k] = (Fp[i] - Fm[i]) / (2 * H_FD);
-            }
-            ck_assert_array_rel("K vs FD of F", K, Kfd, NN, FD_TOL);
-            /* the fixture is not degenerate: off-diagonal coupling everywhere */
-            for (int i = 0; i < NN; i++)
-                ck_assert_double_gt(fabs(K[i]), 1e-3 * tu_max_abs(K, NN));
-            spt_data_free(d);
-        }
-    spt_model_free(m);
-}
-END_TEST
-
-/* ------------------------------------------------------------ 2. M̂ ---- */
-
-START_TEST(mass_symmetric_positive_definite)
-{
-    spt_model *m = model3d(0);
-    spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA);
-    const double qs[3][N] = {{0.387, -0.291, 0.0731}, {-2.613, 1.842, -0.219}, {0, 0, 0}};
-    for (int c = 0; c < 3; c++) {
-        double M[NN], Mt[NN];
-        fx_mass_at(d, qs[c], M);
-        for (int i = 0; i < N; i++)
-            for (int j = 0; j < N; j++)
-                Mt[i + N * j] = M[j + N * i];
-        ck_assert_array_rel("M symmetric", M, Mt, NN, 1e-13);
-        ck_assert_msg(positive_definite(M, N), "M not positive definite at q %d", c);
-        /* coupled: the chain is not decoupled by the fixture */
-        ck_assert_double_gt(fabs(M[0 + N * 1]), 1e-3 * tu_max_abs(M, NN));
-    }
-    spt_data_free(d);
-    spt_model_free(m);
-}
-END_TEST
-
-/* A uniform rod about its end: M̂ = m L²/3, whatever θ and Ω. */
-START_TEST(mass_rod_pendulum_hand_value)
-{
-    const double mass = 2.385, L = 0.731;
-    spt_model *m = fx_pendulum(mass, L);
-    const double omegas[] = {0, 1.713, 6.28};
-    const double thetas[] = {0, 0.3817, -2.2};
-    for (int s = 0; s < 3; s++) {
-        spt_data *d = fx_data_at(m, omegas[s]);
-        fx_linearize_at(d, &thetas[s]);
-        ck_assert_double_rel(spt_mass_matrix(d)[0], mass * L * L / 3, 1e-13);
-        spt_data_free(d);
-    }
-    spt_model_free(m);
-}
-END_TEST
+/* ------------------------------------------ 1. ∂M̂/∂q_R and ∂K̂/∂q_R ---- */
 
 /* ∂M̂/∂q_R (n x n x n) against central differences of M̂. */
 START_TEST(partial_M_q_vs_fd)
 {
-    spt_model *m = model3d(0);
+    spt_model *m = fx_model3d(NULL);
     spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA);
-    double T[NNN], Tfd[NNN], Mp[NN], Mm[NN], q[N];
-    memcpy(spt_q(d), Q_ARB, sizeof Q_ARB);
+    double T[NNN], Tfd[NNN];
+    memcpy(spt_q(d), fx_model3d_q, sizeof fx_model3d_q);
     ck_assert_int_eq(spt_partial_M_q(d, T), SPT_OK);
-    for (int k = 0; k < N; k++) {
-        memcpy(q, Q_ARB, sizeof q);
-        q[k] += H_FD;
-        fx_mass_at(d, q, Mp);
-        q[k] -= 2 * H_FD;
-        fx_mass_at(d, q, Mm);
-        for (int i = 0; i < NN; i++)
-            Tfd[i + NN * k] = (Mp[i] - Mm[i]) / (2 * H_FD);
-    }
-    ck_assert_array_rel("dM/dq vs FD", T, Tfd, NNN, FD_TOL);
+    fd_matrix_in_q(d, fx_model3d_q, TU_FD_STEP, FD_MASS, Tfd);
+    ck_assert_array_rel("dM/dq vs FD", T, Tfd, NNN, TU_FD_TOL);
     ck_assert_double_gt(tu_max_abs(T, NNN), 1e-3);
     spt_data_free(d);
     spt_model_free(m);
@@ -184,21 +73,13 @@ END_TEST
  * (K̂ is) and in the last two (second derivatives of F commute). */
 START_TEST(partial_K_q_vs_fd)
 {
-    spt_model *m = model3d(0);
+    spt_model *m = fx_model3d(NULL);
     spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA);
-    double T[NNN], Tfd[NNN], Kp[NN], Km[NN], q[N];
-    memcpy(spt_q(d), Q_ARB, sizeof Q_ARB);
+    double T[NNN], Tfd[NNN];
+    memcpy(spt_q(d), fx_model3d_q, sizeof fx_model3d_q);
     ck_assert_int_eq(spt_partial_K_q(d, T), SPT_OK);
-    for (int k = 0; k < N; k++) {
-        memcpy(q, Q_ARB, sizeof q);
-        q[k] += H_FD;
-        fx_stiffness_at(d, q, Kp);
-        q[k] -= 2 * H_FD;
-        fx_stiffness_at(d, q, Km);
-        for (int i = 0; i < NN; i++)
-            Tfd[i + NN * k] = (Kp[i] - Km[i]) / (2 * H_FD);
-    }
-    ck_assert_array_rel("dK/dq vs FD", T, Tfd, NNN, FD_TOL);
+    fd_matrix_in_q(d, fx_model3d_q, TU_FD_STEP, FD_STIFFNESS, Tfd);
+    ck_assert_array_rel("dK/dq vs FD", T, Tfd, NNN, TU_FD_TOL);
     double scale = tu_max_abs(T, NNN);
     for (int i = 0; i < N; i++)
         for (int j = 0; j < N; j++)
@@ -212,168 +93,35 @@ START_TEST(partial_K_q_vs_fd)
 }
 END_TEST
 
-/* ------------------------------------------------------------ 3. Ĉ ---- */
-
-/* Without dampers Ĉ = ∂F/∂q̇_R at q̇_R = 0 is the gyroscopic matrix G = Ω(∂M_ip/∂q_j -
- * ∂M_jp/∂q_i) (the Christoffel symbols with ∂M/∂q_p = 0 for the root shaft): skew at
- * every configuration, not only at an equilibrium, and linear in Ω. */
-START_TEST(gyro_skew_without_damping)
-{
-    spt_model *m = model3d(0);
-    spt_data *d = fx_equilibrium_at(m, FX_MODEL3D_OMEGA);
-    double C[NN], C2[NN];
-    const double *qeq = spt_q(d);
-    double qe[N];
-    memcpy(qe, qeq, sizeof qe);
-    for (int c = 0; c < 2; c++) {
-        const double *q = c == 0 ? qe : Q_ARB;
-        fx_linearize_at(d, q);
-        memcpy(C, spt_gyro_matrix(d), sizeof C);
-        double scale = tu_max_abs(C, NN);
-        ck_assert_double_gt(scale, 0.1); /* the 3-D model is gyroscopic */
-        for (int i = 0; i < N; i++)
-            for (int j = 0; j < N; j++)
-                ck_assert_msg(fabs(C[i + N * j] + C[j + N * i]) <= 1e-13 * scale,
-                              "C + C^T (%d,%d) = %g (max |C| %g)", i, j,
-                              C[i + N * j] + C[j + N * i], scale);
-        double fro = 0;
-        for (int i = 0; i < NN; i++)
-            fro += C[i] * C[i];
-        ck_assert_double_rel(spt_gyro_norm(d), sqrt(fro), 1e-12);
-        /* twice the speed, twice the gyroscopic matrix */
-        ck_assert_int_eq(spt_set_omega(d, 2 * FX_MODEL3D_OMEGA), SPT_OK);
-        fx_linearize_at(d, q);
-        for (int i = 0; i < NN; i++)
-            C2[i] = 0.5 * spt_gyro_matrix(d)[i];
-        ck_assert_array_rel("C(2 Omega) / 2", C2, C, NN, 1e-12);
-        ck_assert_int_eq(spt_set_omega(d, FX_MODEL3D_OMEGA), SPT_OK);
-    }
-    spt_data_free(d);
-    spt_model_free(m);
-}
-END_TEST
-
-/* With dampers c on A and c/2 on C the symmetric part of Ĉ is the damping, the skew part
- * the undamped gyroscopic matrix. */
-START_TEST(gyro_damping_is_symmetric_part)
-{
-    const double c = 0.613;
-    spt_model *m0 = model3d(0), *m1 = model3d(c);
-    spt_data *d0 = fx_data_at(m0, FX_MODEL3D_OMEGA), *d1 = fx_data_at(m1, FX_MODEL3D_OMEGA);
-    fx_linearize_at(d0, Q_ARB);
-    fx_linearize_at(d1, Q_ARB);
-    const double *G = spt_gyro_matrix(d0), *C = spt_gyro_matrix(d1);
-    const double damp[N] = {c, 0, 0.5 * c};
-    double sym[NN], skew[NN], want[NN] = {0};
-    for (int i = 0; i < N; i++) {
-        want[i + N * i] = damp[i];
-        for (int j = 0; j < N; j++) {
-            sym[i + N * j] = 0.5 * (C[i + N * j] + C[j + N * i]);
-            skew[i + N * j] = 0.5 * (C[i + N * j] - C[j + N * i]);
-        }
-    }
-    ck_assert_array_rel("sym(C) = damping", sym, want, NN, 1e-13);
-    ck_assert_array_rel("skew(C) = G", skew, G, NN, 1e-13);
-    /* the damper is invisible to K̂ and M̂ */
-    ck_assert_array_rel("K with damper", spt_stiffness_matrix(d1), spt_stiffness_matrix(d0), NN,
-                        1e-15);
-    ck_assert_array_rel("M with damper", spt_mass_matrix(d1), spt_mass_matrix(d0), NN, 1e-15);
-    spt_data_free(d0);
-    spt_data_free(d1);
-    spt_model_free(m0);
-    spt_model_free(m1);
-}
-END_TEST
-
-/* Ĉ's values, independently: the same tree with the shaft as a free coordinate (index
- * 0) has the full joint-space mass matrix M(q); then Ĉ_ij = Ω(∂M_{i0}/∂q_j - ∂M_{j0}/∂q_i)
- * over the free coordinates i, j of the spinning model (shifted by one). */
-START_TEST(gyro_from_christoffel_symbols)
-{
-    spt_model *m = model3d(0);
-    fx_model3d_options o = {.shaft_free = 1, .damping = 0};
-    spt_model *mf = fx_model3d(&o);
-    spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA), *df = fx_data_at(mf, 0);
-    const int NF = N + 1;
-    double qf[N + 1] = {0, Q_ARB[0], Q_ARB[1], Q_ARB[2]};
-    double T[(N + 1) * (N + 1) * (N + 1)], Tfd[(N + 1) * (N + 1) * (N + 1)];
-    double Mp[(N + 1) * (N + 1)], Mm[(N + 1) * (N + 1)], Mf[(N + 1) * (N + 1)];
-    double q[N + 1], G[NN], Msub[NN];
-    fx_linearize_at(d, Q_ARB);
-    memcpy(spt_q(df), qf, sizeof qf);
-    ck_assert_int_eq(spt_partial_M_q(df, T), SPT_OK);
-    /* ∂M/∂q of the 4-coordinate tree against FD as well (a fourth coordinate) */
-    for (int k = 0; k < NF; k++) {
-        memcpy(q, qf, sizeof q);
-        q[k] += H_FD;
-        fx_mass_at(df, q, Mp);
-        q[k] -= 2 * H_FD;
-        fx_mass_at(df, q, Mm);
-        for (int i = 0; i < NF * NF; i++)
-            Tfd[i + NF * NF * k] = (Mp[i] - Mm[i]) / (2 * H_FD);
-    }
-    ck_assert_array_rel("dM/dq (free shaft) vs FD", T, Tfd, NF * NF * NF, FD_TOL);
-    /* M does not depend on the shaft angle: what makes a steady state */
-    ck_assert_double_le(tu_max_abs(&T[0], NF * NF), 1e-13 * tu_max_abs(T, NF * NF * NF));
-    fx_mass_at(df, qf, Mf);
-    for (int i = 0; i < N; i++)
-        for (int j = 0; j < N; j++) {
-            double dMi0_dqj = T[(i + 1) + NF * 0 + NF * NF * (j + 1)];
-            double dMj0_dqi = T[(j + 1) + NF * 0 + NF * NF * (i + 1)];
-            G[i + N * j] = FX_MODEL3D_OMEGA * (dMi0_dqj - dMj0_dqi);
-            Msub[i + N * j] = Mf[(i + 1) + NF * (j + 1)];
-        }
-    ck_assert_array_rel("C vs Christoffel", spt_gyro_matrix(d), G, NN, 1e-12);
-    ck_assert_array_rel("M vs free-shaft M", spt_mass_matrix(d), Msub, NN, 1e-14);
-    spt_data_free(d);
-    spt_data_free(df);
-    spt_model_free(m);
-    spt_model_free(mf);
-}
-END_TEST
-
-/* A planar pendulum on a spinning shaft: Ĉ = 0 exactly (DESIGN Sec. 3). */
-START_TEST(gyro_zero_for_planar_pendulum)
-{
-    spt_model *m = fx_pendulum(3, 1);
-    spt_data *d = fx_data_at(m, 5.0);
-    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
-    ck_assert_double_eq(spt_gyro_matrix(d)[0], 0);
-    ck_assert_double_eq(spt_gyro_norm(d), 0);
-    ck_assert_double_eq(spt_gyro_ratio(d), 0);
-    spt_data_free(d);
-    spt_model_free(m);
-}
-END_TEST
-
-/* ------------------------------------- 4. partials in the parameters ---- */
+/* ------------------------------------- 2. partials in the parameters ---- */
 
 static const char *const PARAMS3D[] = {"Omega", "L1", "mB", "k2", "a", "kp"};
+
 #define NPARAMS3D 6
 
 /* ∂F/∂b, ∂K̂/∂b, ∂M̂/∂b at fixed q against central differences in b. */
 START_TEST(partials_in_parameters_vs_fd)
 {
-    spt_model *m = model3d(0);
+    spt_model *m = fx_model3d(NULL);
     spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA);
     for (int t = 0; t < NPARAMS3D; t++) {
         int p = spt_param_index(m, PARAMS3D[t]);
         ck_assert_int_ge(p, 0);
-        double b = spt_get_param(d, p), h = step_of(b, H_FD);
+        double b = spt_get_param(d, p), h = step_of(b, TU_FD_STEP);
         double dF[N], dK[NN], dM[NN], Fp[N], Fm[N], Kp[NN], Km[NN], Mp[NN], Mm[NN];
         double dFfd[N], dKfd[NN], dMfd[NN];
-        memcpy(spt_q(d), Q_ARB, sizeof Q_ARB);
+        memcpy(spt_q(d), fx_model3d_q, sizeof fx_model3d_q);
         ck_assert_int_eq(spt_partial_F(d, p, dF), SPT_OK);
         ck_assert_int_eq(spt_partial_K(d, p, dK), SPT_OK);
         ck_assert_int_eq(spt_partial_M(d, p, dM), SPT_OK);
         ck_assert_int_eq(spt_set_param(d, p, b + h), SPT_OK);
-        ck_assert_int_eq(spt_residual(d, Q_ARB, Fp), SPT_OK);
-        fx_stiffness_at(d, Q_ARB, Kp);
-        fx_mass_at(d, Q_ARB, Mp);
+        ck_assert_int_eq(spt_residual(d, fx_model3d_q, Fp), SPT_OK);
+        fx_stiffness_at(d, fx_model3d_q, Kp);
+        fx_mass_at(d, fx_model3d_q, Mp);
         ck_assert_int_eq(spt_set_param(d, p, b - h), SPT_OK);
-        ck_assert_int_eq(spt_residual(d, Q_ARB, Fm), SPT_OK);
-        fx_stiffness_at(d, Q_ARB, Km);
-        fx_mass_at(d, Q_ARB, Mm);
+        ck_assert_int_eq(spt_residual(d, fx_model3d_q, Fm), SPT_OK);
+        fx_stiffness_at(d, fx_model3d_q, Km);
+        fx_mass_at(d, fx_model3d_q, Mm);
         ck_assert_int_eq(spt_set_param(d, p, b), SPT_OK);
         for (int i = 0; i < N; i++)
             dFfd[i] = (Fp[i] - Fm[i]) / (2 * h);
@@ -383,11 +131,11 @@ START_TEST(partials_in_parameters_vs_fd)
         }
         char what[64];
         snprintf(what, sizeof what, "dF/d%s", PARAMS3D[t]);
-        ck_assert_array_rel(what, dF, dFfd, N, FD_TOL);
+        ck_assert_array_rel(what, dF, dFfd, N, TU_FD_TOL);
         snprintf(what, sizeof what, "dK/d%s", PARAMS3D[t]);
-        ck_assert_array_rel(what, dK, dKfd, NN, FD_TOL);
+        ck_assert_array_rel(what, dK, dKfd, NN, TU_FD_TOL);
         snprintf(what, sizeof what, "dM/d%s", PARAMS3D[t]);
-        ck_assert_array_rel(what, dM, dMfd, NN, FD_TOL);
+        ck_assert_array_rel(what, dM, dMfd, NN, TU_FD_TOL);
         /* every parameter moves F; the mass ones move M, the springs do not */
         ck_assert_double_gt(tu_max_abs(dF, N), 1e-6);
         if (strcmp(PARAMS3D[t], "k2") == 0 || strcmp(PARAMS3D[t], "kp") == 0 ||
@@ -401,13 +149,13 @@ START_TEST(partials_in_parameters_vs_fd)
 }
 END_TEST
 
-/* -------------------------------------- 5. totals at an equilibrium ---- */
+/* -------------------------------------- 3. totals at an equilibrium ---- */
 
 /* dq* / db, dK̂/db, dM̂/db (spt_total_K/M with dq given and computed), dλ/db and dω/db
  * against central differences of re-solved equilibria, three parameters at a time. */
 static void check_totals(const char *const *names, int nvar)
 {
-    spt_model *m = model3d(0);
+    spt_model *m = fx_model3d(NULL);
     spt_data *d = fx_equilibrium_at(m, FX_MODEL3D_OMEGA), *w = spt_data_create(m);
     ck_assert_ptr_nonnull(w);
     int params[3];
@@ -421,7 +169,7 @@ static void check_totals(const char *const *names, int nvar)
     ck_assert_array_rel("dlambda alone", dl_only, dl, N * nvar, 0);
     for (int i = 0; i < nvar; i++) {
         int p = params[i];
-        double b = spt_get_param(d, p), h = step_of(b, H_FD);
+        double b = spt_get_param(d, p), h = step_of(b, TU_FD_STEP);
         double dK[NN], dK2[NN], dM[NN], dM2[NN];
         ck_assert_int_eq(spt_total_K(d, p, &dq[N * i], dK), SPT_OK);
         ck_assert_int_eq(spt_total_K(d, p, NULL, dK2), SPT_OK);
@@ -455,19 +203,19 @@ static void check_totals(const char *const *names, int nvar)
         }
         char what[64];
         snprintf(what, sizeof what, "dq*/d%s", names[i]);
-        ck_assert_array_rel(what, &dq[N * i], fq, N, FD_TOL);
+        ck_assert_array_rel(what, &dq[N * i], fq, N, TU_FD_TOL);
         snprintf(what, sizeof what, "total dK/d%s", names[i]);
-        ck_assert_array_rel(what, dK, fK, NN, FD_TOL);
+        ck_assert_array_rel(what, dK, fK, NN, TU_FD_TOL);
         snprintf(what, sizeof what, "total dM/d%s", names[i]);
-        ck_assert_array_rel(what, dM, fM, NN, FD_TOL);
+        ck_assert_array_rel(what, dM, fM, NN, TU_FD_TOL);
         for (int j = 0; j < N; j++) {
             /* per mode (each λ_j has its own scale), but not below 1e-2 of the largest
              * mode's: the FD of a derivative that is nearly 0 is all round-off */
             double sl = fmax(fabs(fl[j]), 1e-2 * tu_max_abs(fl, N));
             double sw = fmax(fabs(fw[j]), 1e-2 * tu_max_abs(fw, N));
-            ck_assert_msg(fabs(dl[j + N * i] - fl[j]) <= FD_TOL * sl,
+            ck_assert_msg(fabs(dl[j + N * i] - fl[j]) <= TU_FD_TOL * sl,
                           "dlambda_%d/d%s = %.12g, FD %.12g", j, names[i], dl[j + N * i], fl[j]);
-            ck_assert_msg(fabs(dw[j + N * i] - fw[j]) <= FD_TOL * sw,
+            ck_assert_msg(fabs(dw[j + N * i] - fw[j]) <= TU_FD_TOL * sw,
                           "domega_%d/d%s = %.12g, FD %.12g", j, names[i], dw[j + N * i], fw[j]);
             ck_assert_double_rel(dw[j + N * i],
                                  dl[j + N * i] / (2 * spt_omega_n(d)[j]), 1e-14);
@@ -497,13 +245,13 @@ START_TEST(totals_springs_and_speed_vs_fd)
 }
 END_TEST
 
-/* ----------------------- 7. production dλ/db against the matrices ---- */
+/* ----------------------- 4. production dλ/db against the matrices ---- */
 
 /* spt_sensitivity forms φᵀ(dK̂/db - λ dM̂/db)φ from hyper-dual passes along φ; here the
  * matrices from spt_total_K / spt_total_M and the modes give the same numbers. */
 START_TEST(dlambda_matches_matrix_form)
 {
-    spt_model *m = model3d(0);
+    spt_model *m = fx_model3d(NULL);
     spt_data *d = fx_equilibrium_at(m, FX_MODEL3D_OMEGA);
     const char *const names[] = {"Omega", "L1", "mB", "k2", "a", "kp"};
     int params[NPARAMS3D];
@@ -541,9 +289,48 @@ START_TEST(dlambda_matches_matrix_form)
 }
 END_TEST
 
-/* ------------------------------------------------ 6. step-size study ---- */
+/* On the unstable branch spt_sensitivity's domega should be the derivative of the
+ * reported spt_omega_n() = -√(-λ), i.e. -dλ/db / (2 ω) = dλ/db / (2√(-λ)).
+ * DEFECT (or a documentation gap): spt_sensitivity (src/core/sensitivity.c) returns
+ * dλ/db / (2 ω) with ω < 0, the opposite sign of the FD of spt_omega_n() (pendulum,
+ * Ω = 4.5, θ = 0: +3.1248 against FD -3.1248 for d/dL); the header's "for unstable
+ * modes with the sign of spt_omega_n()" does not say which. */
+START_TEST(pendulum_unstable_domega_sign)
+{
+    spt_model *m = fx_pendulum(3, 1);
+    spt_data *d = fx_data_at(m, 4.5), *w = spt_data_create(m);
+    ck_assert_ptr_nonnull(w);
+    spt_solve_options o;
+    spt_solve_default_options(&o);
+    o.stable_branch = 0;
+    spt_q(d)[0] = 0;
+    ck_assert_int_eq(spt_equilibrium(d, &o), SPT_OK);
+    int p = spt_param_index(m, "L");
+    double dl, dw;
+    ck_assert_int_eq(spt_sensitivity(d, 1, &p, NULL, &dl, &dw), SPT_OK);
+    ck_assert_double_rel(dl, -1.5 * FX_G, 1e-10); /* dλ/dL = -3g/(2L²) */
+    double h = 1e-6, wp, wm;
+    ck_assert_int_eq(spt_data_copy_state(w, d), SPT_OK);
+    ck_assert_int_eq(spt_set_param(w, p, 1 + h), SPT_OK);
+    ck_assert_int_eq(spt_equilibrium(w, &o), SPT_OK);
+    wp = spt_omega_n(w)[0];
+    ck_assert_int_eq(spt_data_copy_state(w, d), SPT_OK);
+    ck_assert_int_eq(spt_set_param(w, p, 1 - h), SPT_OK);
+    ck_assert_int_eq(spt_equilibrium(w, &o), SPT_OK);
+    wm = spt_omega_n(w)[0];
+    double fd = (wp - wm) / (2 * h);
+    ck_assert_msg(tu_rel_err(dw, fd) <= 1e-7,
+                  "unstable mode: domega/dL = %.10g, FD of spt_omega_n %.10g", dw, fd);
+    spt_data_free(w);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+/* ------------------------------------------------ 5. step-size study ---- */
 
 #define NSTEP 9 /* h = 1e-1 ... 1e-9 */
+
 #define MAXOUT 64
 
 /* A finite-difference estimate of nout values with step h. */
@@ -612,21 +399,12 @@ typedef struct {
 static void fd_K_q(void *vctx, double h, double *out)
 {
     kq_ctx *c = vctx;
-    double q[N], Kp[NN], Km[NN];
-    for (int k = 0; k < N; k++) {
-        memcpy(q, c->q, sizeof q);
-        q[k] += h;
-        fx_stiffness_at(c->d, q, Kp);
-        q[k] = c->q[k] - h;
-        fx_stiffness_at(c->d, q, Km);
-        for (int i = 0; i < NN; i++)
-            out[i + NN * k] = (Kp[i] - Km[i]) / (2 * h);
-    }
+    fd_matrix_in_q(c->d, c->q, h, FD_STIFFNESS, out);
 }
 
 START_TEST(step_study_dlambda)
 {
-    spt_model *m = model3d(0);
+    spt_model *m = fx_model3d(NULL);
     spt_data *d = fx_equilibrium_at(m, FX_MODEL3D_OMEGA), *w = spt_data_create(m);
     ck_assert_ptr_nonnull(w);
     const char *const names[] = {"L1", "k2"};
@@ -647,25 +425,26 @@ END_TEST
 
 START_TEST(step_study_dK_dq)
 {
-    spt_model *m = model3d(0);
+    spt_model *m = fx_model3d(NULL);
     spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA);
     double T[NNN], err[NSTEP];
-    memcpy(spt_q(d), Q_ARB, sizeof Q_ARB);
+    memcpy(spt_q(d), fx_model3d_q, sizeof fx_model3d_q);
     ck_assert_int_eq(spt_partial_K_q(d, T), SPT_OK);
-    kq_ctx c = {d, Q_ARB};
+    kq_ctx c = {d, fx_model3d_q};
     step_study("dK/dq", fd_K_q, &c, T, NNN, err);
     spt_data_free(d);
     spt_model_free(m);
 }
 END_TEST
 
-/* ------------------------------------------ 8. repeated eigenvalues ---- */
+/* ------------------------------------------ 6. repeated eigenvalues ---- */
 
 /* Two identical rods (mass m, lengths La and Lb, or one shared L) hinged at [±r, 0, 0]
  * on the spinning shaft, each about y (perpendicular to its radial offset: both swing
  * radially).  They are mirror images under the half turn about z: λ₁ = λ₂.  Below
  * their critical speed the offset r only tilts them outwards a little. */
 #define TWIN_OMEGA 2.1
+
 #define TWIN_L 0.813
 
 static spt_model *twin_pendulums(int shared, int only_a)
@@ -683,24 +462,16 @@ static spt_model *twin_pendulums(int shared, int only_a)
     }
     ck_assert_int_ge(La, 0);
     ck_assert_int_ge(Lb, 0);
-    spt_joint j;
-    spt_joint_init(&j);
-    j.name = "spin";
-    j.prescribed = 1;
-    j.speed = spt_omega(m);
-    int shaft = spt_body_add(m, "shaft", &j);
-    spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)}, origin[3] = {0};
+    int shaft = fx_shaft(m);
     for (int side = 0; side < (only_a ? 1 : 2); side++) {
-        spt_joint_init(&j);
-        j.name = side == 0 ? "theta_a" : "theta_b";
-        j.parent = shaft;
+        spt_joint j;
+        fx_hinge(&j, side == 0 ? "theta_a" : "theta_b", shaft);
         j.at[0] = fx_expr(m, side == 0 ? "r" : "-r");
-        j.axis[1] = SPT_ONE, j.axis[2] = SPT_ZERO;
         int bar = spt_body_add(m, side == 0 ? "bar_a" : "bar_b", &j);
         ck_assert_int_gt(bar, 0);
-        ck_assert_int_eq(spt_add_rod(m, bar, mass, side == 0 ? La : Lb, down, origin), SPT_OK);
+        fx_hanging_rod(m, bar, mass, side == 0 ? La : Lb);
     }
-    ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
+    fx_finalize(m);
     return m;
 }
 
@@ -785,37 +556,242 @@ START_TEST(repeated_eigenvalue_shared_length)
     ck_assert_int_eq(spt_sensitivity(d, 1, &p, NULL, dl, NULL), SPT_OK);
     ck_assert_double_rel(dl[0], s, 1e-9);
     ck_assert_double_rel(dl[1], s, 1e-9);
-    double b = spt_get_param(d, p), h = step_of(b, H_FD), lp[2];
+    double b = spt_get_param(d, p), h = step_of(b, TU_FD_STEP), lp[2];
     resolve(w, d, p, b + h);
     memcpy(lp, spt_lambda(w), sizeof lp);
     resolve(w, d, p, b - h);
     for (int j = 0; j < 2; j++)
-        ck_assert_double_rel((lp[j] - spt_lambda(w)[j]) / (2 * h), dl[j], FD_TOL);
+        ck_assert_double_rel((lp[j] - spt_lambda(w)[j]) / (2 * h), dl[j], TU_FD_TOL);
     spt_data_free(w);
     spt_data_free(d);
     spt_model_free(m);
 }
 END_TEST
 
-Suite *dynamics_suite(void)
+/* spt_mode_repeated flags both modes of the twins' cluster, no mode of a lone pendulum,
+ * and nothing for a mode that does not exist or before a linearization. */
+START_TEST(mode_repeated_flags_the_cluster)
 {
-    Suite *s = suite_create("dynamics");
-    TCase *tc = tcase_create("stiffness_mass");
-    tcase_add_test(tc, stiffness_vs_residual);
-    tcase_add_test(tc, mass_symmetric_positive_definite);
-    tcase_add_test(tc, mass_rod_pendulum_hand_value);
+    spt_model *m = twin_pendulums(0, 0);
+    spt_data *d = fx_data_at(m, TWIN_OMEGA);
+    ck_assert_int_eq(spt_mode_repeated(d, 1), 0); /* not linearized yet */
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    ck_assert_int_eq(spt_mode_repeated(d, 1), 1);
+    ck_assert_int_eq(spt_mode_repeated(d, 2), 1);
+    const int bad[] = {0, 3, -1};
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++)
+        ck_assert_int_eq(spt_mode_repeated(d, bad[i]), 0);
+    ck_assert_int_eq(spt_mode_repeated(NULL, 1), 0);
+    spt_data_free(d);
+    spt_model_free(m);
+
+    m = fx_paper_pendulum(2);
+    d = fx_equilibrium_at(m, 1.3);
+    ck_assert_int_eq(spt_mode_repeated(d, 1), 0);
+    ck_assert_int_eq(spt_mode_repeated(d, 2), 0);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+/* ------------------------------------------------ 7. singular K̂ ---- */
+
+/* The equilibrium must move where K̂ is singular: SPT_ESINGULAR.  The pendulum with a
+ * radial hinge offset a (nominal 0) at exactly its critical speed sits at θ = 0 with
+ * λ₁ = 0, and ∂F/∂a ≠ 0 pushes along that mode; a second, stiff pendulum gives the
+ * problem a scale. */
+static spt_model *offset_pendulum(int second)
+{
+    spt_model *m = spt_model_create();
+    ck_assert_ptr_nonnull(m);
+    spt_expr mass = spt_param(m, "m", 3), L = spt_param(m, "L", 1), a = spt_param(m, "a", 0);
+    int s = fx_shaft(m);
+    spt_joint j;
+    fx_hinge(&j, "theta", s);
+    j.at[0] = a;
+    int b = spt_body_add(m, "bar", &j);
+    fx_hanging_rod(m, b, mass, L);
+    if (second) {
+        fx_hinge(&j, "stiff", s);
+        j.at[0] = spt_const(m, -0.2);
+        j.axis[0] = SPT_ONE, j.axis[1] = SPT_ZERO; /* tangential: no centrifugal torque */
+        j.stiffness = spt_const(m, 50);
+        int c = spt_body_add(m, "bar2", &j);
+        fx_hanging_rod(m, c, mass, L);
+    }
+    fx_finalize(m);
+    return m;
+}
+
+static void check_singular(int second)
+{
+    spt_model *m = offset_pendulum(second);
+    spt_data *d = fx_data_at(m, sqrt(1.5 * FX_G)); /* Ω_c = √(3g/2L) */
+    memset(spt_q(d), 0, (size_t)spt_nfree(m) * sizeof(double));
+    ck_assert_int_eq(spt_linearize(d), SPT_OK); /* θ = 0 is the equilibrium at a = 0 */
+    double F[2];
+    ck_assert_int_eq(spt_residual(d, spt_q(d), F), SPT_OK);
+    ck_assert_double_le(fabs(F[0]), 1e-12);
+    ck_assert_int_eq(spt_linearize(d), SPT_OK);
+    ck_assert_double_le(fabs(spt_lambda(d)[0]), 1e-12);
+    int pa = spt_param_index(m, "a"), pL = spt_param_index(m, "L");
+    double dq[2] = {0, 0}, dl[2];
+    int status = spt_sensitivity(d, 1, &pa, dq, dl, NULL);
+    ck_assert_msg(status == SPT_ESINGULAR, "%s: status %d, dq*/da = %g (%s)",
+                  second ? "two pendulums" : "one pendulum", status, dq[0], spt_data_error(d));
+    ck_assert_message(spt_data_error(d), "singular");
+    /* L keeps the symmetry: ∂F/∂L = 0 along the singular mode, that is allowed */
+    ck_assert_int_eq(spt_sensitivity(d, 1, &pL, dq, dl, NULL), SPT_OK);
+    ck_assert_double_eq(dq[0], 0);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+
+START_TEST(singular_stiffness)
+{
+    check_singular(1);
+}
+END_TEST
+
+/* DEFECT: equilibrium_shift (src/core/sensitivity.c) judges λ_j = 0 against
+ * max_j |λ_j| alone; with one free coordinate that is λ itself, so a singular K̂ is never
+ * detected: spt_sensitivity returns SPT_OK with dq* / da ≈ -1.2e16 (1/λ with λ ~ 1e-15).
+ * The scale must not vanish with λ (e.g. max(max|λ|, Ω²) as in eigen_derivatives, or
+ * ‖K̂‖ against ‖M̂‖ times the load scale). */
+START_TEST(singular_stiffness_one_dof)
+{
+    check_singular(0);
+}
+END_TEST
+
+/* ------------------------------------------------------------ errors ---- */
+
+/* No workspace, no output, a parameter index out of range, and sensitivities without a
+ * linearization of the current state: before any solve, after a parameter change, after
+ * a copy of the state. */
+START_TEST(sensitivity_errors)
+{
+    spt_model *m = fx_pendulum(2.385, 0.731);
+    spt_data *d = fx_data_at(m, 2.1);
+    int np = spt_nparam(m);
+    double T[1];
+    int p = 2;
+    ck_assert_int_eq(spt_sensitivity(NULL, 1, &p, NULL, NULL, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_partial_F(NULL, 1, T), SPT_EINVAL);
+    ck_assert_int_eq(spt_partial_K(NULL, 1, T), SPT_EINVAL);
+    ck_assert_int_eq(spt_partial_M(NULL, 1, T), SPT_EINVAL);
+    ck_assert_int_eq(spt_partial_K_q(NULL, T), SPT_EINVAL);
+    ck_assert_int_eq(spt_partial_M_q(NULL, T), SPT_EINVAL);
+    ck_assert_int_eq(spt_total_K(NULL, 1, NULL, T), SPT_EINVAL);
+    ck_assert_int_eq(spt_total_M(NULL, 1, NULL, T), SPT_EINVAL);
+    ck_assert_int_eq(spt_partial_F(d, 1, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_partial_K(d, 1, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_partial_M(d, 1, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_partial_K_q(d, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_partial_M_q(d, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_total_K(d, 1, NULL, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_total_M(d, 1, NULL, NULL), SPT_EINVAL);
+
+    /* indices past the end (negative ones: partials_negative_index) */
+    const int bad_index[] = {-1, np, 1000};
+    for (size_t i = 0; i < sizeof bad_index / sizeof *bad_index; i++) {
+        int b = bad_index[i];
+        if (b < 0)
+            continue;
+        char num[16];
+        snprintf(num, sizeof num, "%d", b);
+        ck_assert_int_eq(spt_partial_F(d, b, T), SPT_EINVAL);
+        ck_assert_message(spt_data_error(d), num);
+        ck_assert_int_eq(spt_partial_K(d, b, T), SPT_EINVAL);
+        ck_assert_int_eq(spt_partial_M(d, b, T), SPT_EINVAL);
+        ck_assert_int_eq(spt_total_K(d, b, NULL, T), SPT_EINVAL);
+        ck_assert_int_eq(spt_total_M(d, b, NULL, T), SPT_EINVAL);
+    }
+
+    /* sensitivities need a linearization: before any solve, after a parameter change */
+    ck_assert_int_eq(spt_sensitivity(d, 1, &p, NULL, NULL, NULL), SPT_EINVAL);
+    ck_assert_message(spt_data_error(d), NULL);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    double dl;
+    ck_assert_int_eq(spt_sensitivity(d, 1, &p, NULL, &dl, NULL), SPT_OK);
+    ck_assert_int_eq(spt_sensitivity(d, 0, NULL, NULL, NULL, NULL), SPT_OK);
+    ck_assert_int_eq(spt_sensitivity(d, -1, &p, NULL, NULL, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_sensitivity(d, 1, NULL, NULL, NULL, NULL), SPT_EINVAL);
+    for (size_t i = 0; i < sizeof bad_index / sizeof *bad_index; i++) {
+        int two[2] = {2, bad_index[i]};
+        ck_assert_int_eq(spt_sensitivity(d, 2, two, NULL, NULL, NULL), SPT_EINVAL);
+        ck_assert_message(spt_data_error(d), NULL);
+    }
+    ck_assert_int_eq(spt_set_param(d, 2, 0.9), SPT_OK);
+    ck_assert_int_eq(spt_sensitivity(d, 1, &p, NULL, &dl, NULL), SPT_EINVAL);
+    ck_assert_message(spt_data_error(d), "spt_equilibrium");
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    ck_assert_int_eq(spt_data_copy_state(d, d), SPT_OK);
+    ck_assert_int_eq(spt_sensitivity(d, 1, &p, NULL, &dl, NULL), SPT_EINVAL);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+/* A negative parameter index is out of range for every function that takes one.
+ * DEFECT: begin() in src/core/sensitivity.c treats p < 0 as "no parameter" (what
+ * spt_partial_K_q / spt_partial_M_q pass internally), so spt_partial_F / _K / _M and
+ * spt_total_K / _M with param = -1 return SPT_OK after data_seed_dual(d, -1)
+ * or data_seed_hdual(d, -1) wrote d->param_d[-1] / d->param_h[-1]: a heap-buffer
+ * underflow (ASan), and derivatives "with respect to" nothing. */
+START_TEST(partials_negative_index)
+{
+    spt_model *m = fx_pendulum(2.385, 0.731);
+    spt_data *d = fx_data_at(m, 2.1);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    double T[1], dq = 0;
+    const int bad[] = {-1, -2};
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        int b = bad[i];
+        ck_assert_int_eq(spt_partial_F(d, b, T), SPT_EINVAL);
+        ck_assert_int_eq(spt_partial_K(d, b, T), SPT_EINVAL);
+        ck_assert_int_eq(spt_partial_M(d, b, T), SPT_EINVAL);
+        ck_assert_int_eq(spt_total_K(d, b, &dq, T), SPT_EINVAL);
+        ck_assert_int_eq(spt_total_M(d, b, &dq, T), SPT_EINVAL);
+        ck_assert_int_eq(spt_total_K(d, b, NULL, T), SPT_EINVAL);
+        ck_assert_int_eq(spt_total_M(d, b, NULL, T), SPT_EINVAL);
+    }
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+/* Reading the equilibrium through spt_q() does not change it, so the sensitivities of
+ * that equilibrium stay available; a write through the pointer is noticed.  (A
+ * regression test: spt_q() used to drop the linearization on every call.) */
+START_TEST(reading_q_keeps_the_linearization)
+{
+    spt_model *m = fx_pendulum(3, 1);
+    spt_data *d = fx_data_at(m, 5.0);
+    int p = spt_param_index(m, "L");
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    double theta = spt_q(d)[0];
+    ck_assert_double_gt(theta, 0.5);
+    double dl = 0;
+    int status = spt_sensitivity(d, 1, &p, NULL, &dl, NULL);
+    ck_assert_msg(status == SPT_OK, "spt_sensitivity after reading spt_q: %d (%s)", status,
+                  spt_data_error(d));
+    spt_q(d)[0] = theta + 0.01;
+    ck_assert_int_eq(spt_sensitivity(d, 1, &p, NULL, &dl, NULL), SPT_EINVAL);
+    ck_assert_message(spt_data_error(d), NULL);
+    spt_q(d)[0] = theta;
+    ck_assert_int_eq(spt_sensitivity(d, 1, &p, NULL, &dl, NULL), SPT_OK);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+Suite *sensitivity_suite(void)
+{
+    Suite *s = suite_create("sensitivity");
+    TCase *tc = tcase_create("partials");
     tcase_add_test(tc, partial_M_q_vs_fd);
     tcase_add_test(tc, partial_K_q_vs_fd);
-    suite_add_tcase(s, tc);
-
-    tc = tcase_create("gyro");
-    tcase_add_test(tc, gyro_skew_without_damping);
-    tcase_add_test(tc, gyro_damping_is_symmetric_part);
-    tcase_add_test(tc, gyro_from_christoffel_symbols);
-    tcase_add_test(tc, gyro_zero_for_planar_pendulum);
-    suite_add_tcase(s, tc);
-
-    tc = tcase_create("partials");
     tcase_add_test(tc, partials_in_parameters_vs_fd);
     suite_add_tcase(s, tc);
 
@@ -823,6 +799,7 @@ Suite *dynamics_suite(void)
     tcase_add_test(tc, totals_geometry_vs_fd);
     tcase_add_test(tc, totals_springs_and_speed_vs_fd);
     tcase_add_test(tc, dlambda_matches_matrix_form);
+    tcase_add_test(tc, pendulum_unstable_domega_sign);
     suite_add_tcase(s, tc);
 
     tc = tcase_create("step_study");
@@ -833,6 +810,18 @@ Suite *dynamics_suite(void)
     tc = tcase_create("repeated");
     tcase_add_test(tc, repeated_eigenvalue_own_length);
     tcase_add_test(tc, repeated_eigenvalue_shared_length);
+    tcase_add_test(tc, mode_repeated_flags_the_cluster);
+    suite_add_tcase(s, tc);
+
+    tc = tcase_create("singular");
+    tcase_add_test(tc, singular_stiffness);
+    tcase_add_test(tc, singular_stiffness_one_dof);
+    suite_add_tcase(s, tc);
+
+    tc = tcase_create("sensitivity_errors");
+    tcase_add_test(tc, sensitivity_errors);
+    tcase_add_test(tc, partials_negative_index);
+    tcase_add_test(tc, reading_q_keeps_the_linearization);
     suite_add_tcase(s, tc);
     return s;
 }

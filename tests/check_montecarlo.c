@@ -1,0 +1,155 @@
+/* Monte Carlo (DESIGN Sec. 6), the paper's baseline, on the paper's pendulums: within
+ * its standard errors of the exact moments and crossing fractions, the same bits for
+ * any number of threads, and every error of the call. */
+#include <math.h>
+#include <string.h>
+
+#include "spintol.h"
+#include "suites.h"
+#include "tests/closed_form.h"
+#include "tests/fixtures.h"
+#include "tests/testutil.h"
+
+START_TEST(monte_carlo_converges)
+{
+    spt_model *m = fx_paper_pendulum(1);
+    spt_data *d = spt_data_create(m);
+    spt_tolerance t = fx_tolerance(m, "L", 0.03);
+    const double speeds[] = {2.0, 3.81, 5.0};
+    for (size_t k = 0; k < sizeof speeds / sizeof *speeds; k++) {
+        double W = speeds[k], mu, sd, mm, ms, se, cr;
+        long failed = -1;
+        cf_pendulum_moments(W, 0.01, &mu, &sd);
+        spt_set_omega(d, W);
+        ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+        spt_mc_options o;
+        spt_mc_default_options(&o);
+        o.samples = 3000;
+        o.seed = 20261214;
+        double straight = 0; /* the branch continued from low speeds: θ = 0 */
+        o.branch_q = &straight;
+        ck_assert_int_eq(spt_monte_carlo(d, 1, &t, NULL, &o, &mm, &ms, &se, &cr, &failed),
+                         SPT_OK);
+        ck_assert_int_eq(failed, 0);
+        ck_assert_msg(fabs(mm - mu) <= 4 * sd / sqrt(o.samples), "MC mean %g vs %g", mm, mu);
+        ck_assert_msg(se > 0 && fabs(ms - sd) <= 4 * se, "MC std %g vs %g (se %g)", ms, sd, se);
+        /* past their own critical speed: L > L_c(Ω), probability 1 - Φ(z_c) */
+        double zc = (1.5 * FX_G / (W * W) - 1) / 0.01, p = 0.5 * erfc(zc / sqrt(2.0));
+        double se_p = sqrt(p * (1 - p) / o.samples);
+        ck_assert_msg(fabs(cr - p) <= 4 * se_p + 1e-12, "crossed %g vs %g", cr, p);
+    }
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+START_TEST(monte_carlo_thread_independent)
+{
+    spt_model *m = fx_paper_pendulum(2);
+    spt_data *d = spt_data_create(m);
+    spt_tolerance t[2] = {{.param = spt_param_index(m, "L1"), .tol = 0.06, .relative = 1},
+                          {.param = spt_param_index(m, "L2"), .tol = 0.02,
+                           .dist = SPT_DIST_UNIFORM}};
+    spt_set_omega(d, 2.7);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    double r[2][4][2];
+    for (int threads = 1; threads <= 2; threads++) {
+        spt_mc_options o;
+        spt_mc_default_options(&o);
+        o.samples = 400;
+        o.seed = 7;
+        o.threads = threads;
+        ck_assert_int_eq(spt_monte_carlo(d, 2, t, NULL, &o, r[threads - 1][0],
+                                         r[threads - 1][1], r[threads - 1][2],
+                                         r[threads - 1][3], NULL),
+                         SPT_OK);
+    }
+    ck_assert(memcmp(r[0], r[1], sizeof r[0]) == 0);
+    /* and another seed gives other numbers */
+    spt_mc_options o;
+    spt_mc_default_options(&o);
+    o.samples = 400;
+    o.seed = 8;
+    double other[4][2];
+    ck_assert_int_eq(spt_monte_carlo(d, 2, t, NULL, &o, other[0], other[1], other[2], other[3],
+                                     NULL),
+                     SPT_OK);
+    ck_assert(other[1][0] != r[0][1][0]);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+START_TEST(mc_default_options)
+{
+    spt_mc_options o;
+    memset(&o, 0x5a, sizeof o);
+    spt_mc_default_options(&o);
+    ck_assert_int_eq(o.samples, 3000);
+    ck_assert(o.seed == 1);
+    ck_assert_int_eq(o.threads, 1);
+    ck_assert_ptr_null(o.branch_q);
+    ck_assert(o.progress == NULL);
+    ck_assert_ptr_null(o.progress_ctx);
+}
+END_TEST
+
+/* ------------------------------------------------------------ errors ---- */
+
+/* A tolerance on a parameter that does not exist, a negative tolerance, an unknown
+ * distribution, a matrix that is no correlation matrix, too few samples, a negative
+ * thread count: SPT_EINVAL, with the reason in the nominal workspace. */
+START_TEST(montecarlo_errors)
+{
+    spt_model *m = fx_paper_pendulum(1);
+    spt_data *d = fx_equilibrium_at(m, 2);
+    fx_bad_tolerance bad[FX_NBAD_TOLERANCES];
+    fx_bad_tolerances(m, "L", bad);
+    double mean, std, R4 = 4;
+    spt_mc_options o;
+    spt_mc_default_options(&o);
+    o.samples = 10;
+    for (int k = 0; k < FX_NBAD_TOLERANCES; k++) {
+        ck_assert_int_eq(spt_monte_carlo(d, 1, &bad[k].t, NULL, &o, &mean, &std, NULL, NULL, NULL),
+                         SPT_EINVAL);
+        ck_assert_message(spt_data_error(d), bad[k].named);
+    }
+    spt_tolerance good = fx_tolerance(m, "L", 0.03);
+    ck_assert_int_eq(spt_monte_carlo(d, 1, &good, &R4, &o, &mean, &std, NULL, NULL, NULL),
+                     SPT_EINVAL);
+    ck_assert_message(spt_data_error(d), "correlation matrix");
+    ck_assert_int_eq(spt_monte_carlo(d, -1, &good, NULL, &o, &mean, &std, NULL, NULL, NULL),
+                     SPT_EINVAL);
+    ck_assert_int_eq(spt_monte_carlo(d, 1, NULL, NULL, &o, &mean, &std, NULL, NULL, NULL),
+                     SPT_EINVAL);
+    ck_assert_int_eq(spt_monte_carlo(NULL, 1, &good, NULL, &o, &mean, &std, NULL, NULL, NULL),
+                     SPT_EINVAL);
+    o.samples = 1;
+    ck_assert_int_eq(spt_monte_carlo(d, 1, &good, NULL, &o, &mean, &std, NULL, NULL, NULL),
+                     SPT_EINVAL);
+    ck_assert_message(spt_data_error(d), "at least 2 samples");
+    o.samples = 10;
+    o.threads = -3;
+    ck_assert_int_eq(spt_monte_carlo(d, 1, &good, NULL, &o, &mean, &std, NULL, NULL, NULL),
+                     SPT_EINVAL);
+    ck_assert_message(spt_data_error(d), "threads >= 0");
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+Suite *montecarlo_suite(void)
+{
+    Suite *s = suite_create("montecarlo");
+    TCase *tc = tcase_create("montecarlo");
+    tcase_set_timeout(tc, 120);
+    tcase_add_test(tc, monte_carlo_converges);
+    tcase_add_test(tc, monte_carlo_thread_independent);
+    tcase_add_test(tc, mc_default_options);
+    suite_add_tcase(s, tc);
+
+    tc = tcase_create("montecarlo_errors");
+    tcase_add_test(tc, montecarlo_errors);
+    suite_add_tcase(s, tc);
+    return s;
+}
