@@ -65,8 +65,10 @@ $(BUILD)/examples/%: examples/%.c $(BUILD)/libspintol.a $(HEADERS)
 
 bench: $(BUILD)/bench_spintol
 	bench/run $(BUILD)
-$(BUILD)/bench_spintol: $(BENCH_SRC) $(BUILD)/libspintol.a $(HEADERS)
-	$(CC) $(CFLAGS) -Isrc -o $@ $(BENCH_SRC) $(BUILD)/libspintol.a $(LIBS)
+# bench/ builds its models from the tests' fixture catalogue (no Check needed).
+BENCH_FIXTURES = tests/fixtures.c tests/fixtures.h
+$(BUILD)/bench_spintol: $(BENCH_SRC) $(BENCH_FIXTURES) $(BUILD)/libspintol.a $(HEADERS)
+	$(CC) $(CFLAGS) -Isrc -o $@ $(BENCH_SRC) tests/fixtures.c $(BUILD)/libspintol.a $(LIBS)
 
 # The paper's figures and CPU-time tables, redrawn from this build (gnuplot).
 figures: all

@@ -13,6 +13,7 @@
  *                                         against the quadrature reference
  */
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,44 +21,26 @@
 
 #include "spintol.h"
 #include "src/core/data_internal.h"
+#include "tests/fixtures.h"
 
-/* A spinning shaft, then N links hinged end to end, axes alternating between y and x
- * so the chain is not planar, each with a torsional spring; N = 0: the paper's double
- * pendulum (two bars about y, no springs). */
+/* The models are the test suite's fixtures (tests/fixtures.c); one that cannot be
+ * built ends the run. */
+void fx_fail(const char *file, int line, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "bench: fixture %s:%d: ", file, line);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+    exit(1);
+}
+
+/* N = 0: the paper's double pendulum (two bars about y, no springs); otherwise a chain
+ * of N sprung links, axes alternating between y and x so that it is not planar. */
 static spt_model *chain(int N)
 {
-    spt_model *m = spt_model_create();
-    spt_expr mass = spt_param(m, "m", N ? 0.731 : 3.0);
-    spt_expr L = spt_param(m, "L", N ? 0.5 : 1.0);
-    spt_expr k = spt_param(m, "k", 25.0);
-    spt_joint j;
-    spt_joint_init(&j);
-    j.name = "spin";
-    j.prescribed = 1;
-    j.speed = spt_omega(m);
-    int parent = spt_body_add(m, "shaft", &j);
-    spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)}, origin[3] = {0};
-    int links = N ? N : 2;
-    for (int i = 0; i < links; i++) {
-        char name[32], jname[32];
-        snprintf(name, sizeof name, "link%d", i + 1);
-        snprintf(jname, sizeof jname, "q%d", i + 1);
-        spt_joint_init(&j);
-        j.name = jname;
-        j.parent = parent;
-        j.at[2] = i ? spt_unary(m, SPT_OP_NEG, L) : SPT_ZERO;
-        j.axis[2] = SPT_ZERO;
-        j.axis[i % 2 && N ? 0 : 1] = SPT_ONE;
-        if (N)
-            j.stiffness = k;
-        parent = spt_body_add(m, name, &j);
-        spt_add_rod(m, parent, mass, L, down, origin);
-    }
-    if (spt_model_finalize(m)) {
-        fprintf(stderr, "bench: %s\n", spt_model_error(m));
-        exit(1);
-    }
-    return m;
+    return N ? fx_chain(N) : fx_paper_pendulum(2);
 }
 
 /* The loops callgrind counts (--toggle-collect=bench_residual_*). */
@@ -234,7 +217,7 @@ int main(int argc, char **argv)
         int N = atoi(argv[2]);
         spt_model *m = chain(N);
         spt_data *d = spt_data_create(m);
-        int iL = spt_param_index(m, "L");
+        int iL = spt_param_index(m, N ? "L" : "L1"); /* a length */
         int n = spt_nfree(m);
         double *dw = malloc((size_t)n * sizeof *dw);
         double W = 3.0;
