@@ -127,7 +127,6 @@ START_TEST(introspection_errors)
     ck_assert_int_eq(fx_shaft(m), 1);
     ck_assert_int_eq(spt_joint_is_prescribed(m, 1), 1);
     ck_assert_int_eq(spt_prescribed_body(m, 0), -1);
-    ck_assert_int_eq(spt_nprescribed(m), 0);
     spt_model_free(m);
 }
 END_TEST

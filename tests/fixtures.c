@@ -90,8 +90,6 @@ static spt_model *bars(int nbars, double mass, double length)
 {
     spt_model *m = model_new();
     spt_expr em = handle(m, spt_param(m, "m", mass), "parameter m");
-    if (nbars == 1)
-        handle(m, spt_param(m, "L", length), "parameter L");
     int parent = fx_shaft(m);
     spt_expr prev_length = SPT_ZERO;
     for (int i = 0; i < nbars; i++) {
@@ -105,8 +103,7 @@ static spt_model *bars(int nbars, double mass, double length)
             snprintf(bname, sizeof bname, "bar%d", i + 1);
             snprintf(jname, sizeof jname, "theta%d", i + 1);
         }
-        spt_expr L = nbars == 1 ? spt_param_ref(m, pname) : spt_param(m, pname, length);
-        handle(m, L, pname);
+        spt_expr L = handle(m, spt_param(m, pname, length), pname);
         spt_joint j;
         fx_hinge(&j, jname, parent);
         if (i > 0)
