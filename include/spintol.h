@@ -302,6 +302,95 @@ int spt_partial_M_q(spt_data *d, double *T);
 int spt_total_K(spt_data *d, int param, const double *dq, double *dK);
 int spt_total_M(spt_data *d, int param, const double *dq, double *dM);
 
+/* ---------------------------------------------------- branch continuation ---- */
+
+/* An equilibrium branch followed along the speed Omega without the stable-branch escape
+ * (DESIGN Sec. 2 and 6): "the branch continued from rest", on which p_crossed, Monte
+ * Carlo's crossing count and the onsets of instability are measured.  Each step
+ * predicts q + (dq* / dΩ) ΔΩ (the tangent from spt_sensitivity with respect to Omega,
+ * parameter 0), corrects by plain Newton (spt_equilibrium, stable_branch = 0) and
+ * adapts ΔΩ: doubled after a fast correction, halved after a failed one, and the
+ * branch is lost when a step of min_step fails.  The branch owns its workspace
+ * (allocated by spt_branch_create; stepping does not allocate). */
+typedef struct spt_branch spt_branch;
+
+typedef struct {
+    double first_step;     /* the first ΔΩ tried from a new start, rad/s (0.5) */
+    double max_step;       /* the largest ΔΩ, rad/s (INFINITY: no limit) */
+    double min_step;       /* a failed step this short loses the branch, rad/s (1e-6) */
+    int fast_iter;         /* a correction in at most this many Newton iterations
+                              doubles the next step (4) */
+    int max_iter;          /* Newton iterations of one correction (20) */
+    double max_correction; /* a correction further than max_correction (1 + max|q|)
+                              from the prediction is refused unless it converged fast
+                              (it may have jumped to another branch) (0.1) */
+    spt_solve_options solve; /* the corrector's tolerances (spt_solve_default_options;
+                                stable_branch is ignored: 0 on the branch, 1 for the
+                                stable equilibrium of spt_branch_sweep_point) */
+} spt_branch_options;
+
+void spt_branch_default_options(spt_branch_options *o);
+
+/* A branch for a finalized model, with default options and no start yet.  NULL if out
+ * of memory or the model is not finalized. */
+spt_branch *spt_branch_create(const spt_model *m);
+/* Free a branch and its workspace.  NULL is allowed. */
+void spt_branch_free(spt_branch *b);
+/* Options for the next steps (copied).  SPT_EINVAL for non-positive steps or
+ * iterations, min_step > first_step or max_step, or a negative max_correction. */
+int spt_branch_set_options(spt_branch *b, const spt_branch_options *o);
+
+/* Start on the stable equilibrium at rest (Omega = 0), solved from the joints' initial
+ * values, with the other parameter values of `like` (NULL: the nominal ones; its speed
+ * and q are not used).  SPT_OK, SPT_EINVAL (like of another model) or the solver's
+ * failure (then the branch has no start). */
+int spt_branch_set_rest(spt_branch *b, const spt_data *like);
+/* Start at the parameter values, speed and q of `from`, corrected there by plain
+ * Newton (at once when from holds an equilibrium, stable or not).  The same returns. */
+int spt_branch_set(spt_branch *b, const spt_data *from);
+
+/* Continue the branch from where it is to the speed omega (either way), in adaptive
+ * steps.  SPT_OK: the branch is at omega, its workspace solved and linearized there
+ * (as after spt_equilibrium).  Otherwise the branch stays at the last speed it
+ * reached (spt_branch_omega) with that point solved, and the message says why:
+ * SPT_EINVAL (omega not finite, no start), SPT_EDOMAIN (the model is not defined at
+ * omega), or the corrector's failure where a step of min_step failed (the branch is
+ * lost there: a fold, a singular K̂, a runaway). */
+int spt_branch_step_to(spt_branch *b, double omega);
+
+/* The branch's workspace, for the queries of the sections above (q, λ, modes, M̂, K̂,
+ * Ĉ); owned by the branch, valid until its next call.  NULL for NULL. */
+const spt_data *spt_branch_data(const spt_branch *b);
+double spt_branch_omega(const spt_branch *b);          /* the speed reached */
+const double *spt_branch_q(const spt_branch *b);       /* q_R there (n) */
+const double *spt_branch_lambda(const spt_branch *b);  /* λ_j there (n, ascending) */
+/* The status of the last start or step: SPT_OK when the branch is at the speed last
+ * asked for; SPT_EINVAL before any start. */
+int spt_branch_status(const spt_branch *b);
+/* Steps the last spt_branch_step_to took (accepted corrections). */
+int spt_branch_steps(const spt_branch *b);
+/* The last error of the branch or its workspace (owned by it). */
+const char *spt_branch_error(const spt_branch *b);
+/* spt_sensitivity at the branch's point (the same outputs and returns): the dλ/db of
+ * spt_first_order_stats' p_crossed on the branch. */
+int spt_branch_sensitivity(spt_branch *b, int nvar, const int *params, double *dq,
+                           double *dlambda, double *domega);
+
+/* One speed of a sweep: the stable equilibrium in `stable` (solved from its q: a sweep
+ * continues from the previous speed) and the branch continued from rest (started by
+ * the first call from rest with stable's parameter values, if it has no start).  While
+ * the two are the same point (below the first critical speed) one continuation step
+ * serves both and stable gets a copy; where the branch goes unstable (or is lost)
+ * they part for good, and each is continued on its own.  A sweep row then measures
+ * p_crossed, and Monte Carlo's crossing count (spt_mc_options.branch_q), on the
+ * branch when spt_branch_parted(b) and spt_branch_status(b) == SPT_OK, on stable
+ * otherwise.  Returns the stable solve's status (message in stable). */
+int spt_branch_sweep_point(spt_branch *b, spt_data *stable, double omega);
+/* 1 once the branch continued from rest and the stable equilibrium of the sweep
+ * points have parted (or did not coincide at the first point), else 0.  A new start
+ * (spt_branch_set, spt_branch_set_rest) compares them again at the next point. */
+int spt_branch_parted(const spt_branch *b);
+
 /* ------------------------------------------------------------- statistics ---- */
 
 typedef enum { SPT_DIST_NORMAL, SPT_DIST_UNIFORM } spt_dist;

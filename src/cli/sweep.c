@@ -1,18 +1,15 @@
 /* spintol sweep: a speed range, one CSV row per speed.  Each speed continues from the
- * last good equilibrium; a failure at one speed fills that row's status and the sweep
- * goes on.  -o FILE is written to a temporary file beside it and renamed at the end, so
- * FILE is either complete or untouched, also when the sweep is interrupted. */
-/* realpath() is XSI */
-#define _XOPEN_SOURCE 700
+ * last good equilibrium (the library's sweep point: the stable equilibrium and the
+ * branch continued from rest); a failure at one speed fills that row's status and the
+ * sweep goes on.  -o FILE is complete or untouched (src/cli/output.h). */
 #include <math.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include "src/cli/cli.h"
+#include "src/cli/output.h"
 
 static const char help[] =
     "usage: spintol sweep MODEL --omega A:B:STEP [--tol P=T[%][:dist]]... [--set P=V]...\n"
@@ -52,23 +49,6 @@ static const char help[] =
     "  -h, --help        this text\n"
     "\n"
     "exit status: 0 ok, 1 usage or output error, 2 model error, 3 if any speed failed\n";
-
-/* The temporary output file, removed by the signal handler. */
-static char *tmp_path;
-static volatile sig_atomic_t tmp_live;
-
-static void on_signal(int sig)
-{
-    if (tmp_live)
-        unlink(tmp_path);
-    /* Die of the signal, as the shell expects: default action, delivered on return. */
-    struct sigaction dfl;
-    memset(&dfl, 0, sizeof dfl);
-    dfl.sa_handler = SIG_DFL;
-    sigemptyset(&dfl.sa_mask);
-    sigaction(sig, &dfl, NULL);
-    raise(sig);
-}
 
 /* The speeds A:B:STEP: count = round((B - A)/STEP) + 1, none beyond B. */
 static int parse_range(const char *text, double *a, double *step, long *count)
@@ -124,17 +104,14 @@ static void cell(FILE *f, int defined, double v, int *finite)
 typedef struct {
     const spt_model *m;
     spt_data *d;   /* the stable equilibrium, continued along the sweep */
-    /* The branch continued from the lowest speed without the stable-branch escape:
-     * whether a part is past its own critical speed is the sign of its λ there. */
-    spt_data *low;
-    int low_same;  /* so far the low branch is the stable one (no escape yet) */
-    int low_ok;    /* low holds this speed's solution */
+    /* The branch continued from rest without the stable-branch escape: whether a part
+     * is past its own critical speed is the sign of its λ there. */
+    spt_branch *branch;
     int n, ntol;
     spt_tolerance *tol;
     int *params;   /* ntol: the design variables */
     double *R;     /* ntol x ntol correlation */
     double *dl, *dw, *share; /* n x ntol */
-    double *prev;  /* n: the stable q of the previous speed */
     double *mean, *std, *lstd, *pcross; /* n each */
     /* Monte Carlo and quadrature */
     long mc;
@@ -198,65 +175,14 @@ static void header(FILE *f, const sweep *s)
     fprintf(f, ",gyro,status\n");
 }
 
-/* The low-speed branch at the sweep's first speed: the stable equilibrium at rest
- * (Ω = 0), continued to `omega` without the stable-branch escape, so that where a part
- * is past its own critical speed does not depend on where the sweep starts, on its
- * step or on the joints' initial values. */
-static int start_low_branch(sweep *s, double omega, const spt_solve_options *plain)
+/* The branch continued from rest is apart from the stable equilibrium and holds this
+ * speed: p_crossed and Monte Carlo's crossing count are measured on it. */
+static int on_branch(const sweep *s)
 {
-    int status = spt_set_omega(s->low, 0);
-    if (!status)
-        status = spt_equilibrium(s->low, NULL);
-    int steps = (int)ceil(fabs(omega) / 0.02);
-    steps = steps < 20 ? 20 : steps > 2000 ? 2000 : steps;
-    for (int k = 1; k <= steps && !status && omega != 0; k++) {
-        status = spt_set_omega(s->low, omega * k / steps);
-        if (!status)
-            status = spt_equilibrium(s->low, plain);
-    }
-    return status;
+    return spt_branch_parted(s->branch) && spt_branch_status(s->branch) == SPT_OK;
 }
 
-/* The equilibria at one speed: the stable one in s->d and the low-speed branch in
- * s->low.  While they coincide one plain Newton solve serves both. */
-static int solve(sweep *s, double omega)
-{
-    spt_solve_options plain;
-    spt_solve_default_options(&plain);
-    plain.stable_branch = 0;
-    int n = s->n, status = spt_set_omega(s->d, omega);
-    if (status)
-        return status;
-    if (s->index == 0) {
-        status = spt_equilibrium(s->d, NULL);
-        s->low_ok = start_low_branch(s, omega, &plain) == SPT_OK;
-        const double *a = spt_q(s->d), *b = spt_q(s->low);
-        s->low_same = s->low_ok && status == SPT_OK;
-        for (int i = 0; i < n && s->low_same; i++)
-            s->low_same = fabs(a[i] - b[i]) <= 1e-9 * (1 + fabs(a[i]));
-        return status;
-    }
-    memcpy(s->prev, spt_q(s->d), (size_t)n * sizeof *s->prev);
-    if (s->low_same) {
-        status = spt_equilibrium(s->d, &plain);
-        if (status == SPT_OK && spt_n_unstable(s->d) == 0) {
-            s->low_ok = 1;
-            return SPT_OK;
-        }
-        /* the continued branch has gone unstable (or failed): the branches part here */
-        s->low_same = 0;
-        s->low_ok = status == SPT_OK && spt_data_copy_state(s->low, s->d) == SPT_OK &&
-                    spt_equilibrium(s->low, &plain) == SPT_OK;
-        memcpy(spt_q(s->d), s->prev, (size_t)n * sizeof *s->prev);
-        return spt_equilibrium(s->d, NULL);
-    }
-    status = spt_equilibrium(s->d, NULL);
-    s->low_ok = spt_set_omega(s->low, omega) == SPT_OK &&
-                spt_equilibrium(s->low, &plain) == SPT_OK;
-    return status;
-}
-
-/* First-order statistics; p_crossed on the low-speed branch when it parted. */
+/* First-order statistics; p_crossed on the branch continued from rest when it parted. */
 static int first_order(sweep *s)
 {
     int nv = s->ntol;
@@ -264,13 +190,13 @@ static int first_order(sweep *s)
     if (!status)
         status = spt_first_order_stats(s->d, nv, s->tol, s->R, s->dl, s->mean, s->std,
                                        s->lstd, s->pcross, s->share);
-    if (status || s->low_same || !s->low_ok)
+    if (status || !on_branch(s))
         return status;
-    /* the low branch's dλ/db: the room after share in the block */
+    /* the branch's dλ/db: the room after share in the block */
     double *dl_low = s->share + (size_t)s->n * nv;
-    if (spt_sensitivity(s->low, nv, s->params, NULL, dl_low, NULL) == SPT_OK)
-        spt_first_order_stats(s->low, nv, s->tol, s->R, dl_low, NULL, NULL, NULL, s->pcross,
-                              NULL);
+    if (spt_branch_sensitivity(s->branch, nv, s->params, NULL, dl_low, NULL) == SPT_OK)
+        spt_first_order_stats(spt_branch_data(s->branch), nv, s->tol, s->R, dl_low, NULL,
+                              NULL, NULL, s->pcross, NULL);
     return SPT_OK;
 }
 
@@ -294,12 +220,12 @@ static int repeated(sweep *s, int j)
 static int row(FILE *f, sweep *s, double omega)
 {
     int n = s->n, nv = s->ntol, finite = 1;
-    int solved = solve(s, omega);
+    int solved = spt_branch_sweep_point(s->branch, s->d, omega);
     int sens = solved ? solved : first_order(s);
     int mc = s->mc ? sens : 1, quad = s->quad ? sens : 1, quad_conv = 1;
     if (!sens && s->mc) {
         long failed = 0;
-        s->mco.branch_q = !s->low_same && s->low_ok ? spt_q(s->low) : NULL;
+        s->mco.branch_q = on_branch(s) ? spt_branch_q(s->branch) : NULL;
         mc = spt_monte_carlo(s->d, nv, s->tol, s->R, &s->mco, s->mc_mean, s->mc_std,
                              s->mc_se, s->mc_cross, &failed);
         if (failed)
@@ -367,103 +293,27 @@ static int row(FILE *f, sweep *s, double omega)
     return why ? (failure ? failure : SPT_EDOMAIN) : 0;
 }
 
-/* Open FILE's temporary sibling, with the permissions a new FILE would get. */
-static FILE *open_temp(const char *path)
-{
-    size_t len = strlen(path) + 16;
-    tmp_path = malloc(len);
-    if (!tmp_path)
-        return NULL;
-    snprintf(tmp_path, len, "%s.tmpXXXXXX", path);
-    int fd = mkstemp(tmp_path);
-    if (fd < 0)
-        return NULL;
-    tmp_live = 1;
-    mode_t mask = umask(0);
-    umask(mask);
-    if (fchmod(fd, 0666 & ~mask) != 0) {
-        /* not fatal: the file stays private */
-    }
-    FILE *f = fdopen(fd, "w");
-    if (!f) {
-        close(fd);
-        unlink(tmp_path);
-        tmp_live = 0;
-    }
-    return f;
-}
-
-/* Where -o FILE really goes: through a symbolic link to its target (the link stays), and
- * straight into anything that is not a regular file (a FIFO, /dev/stdout), which a
- * rename would replace.  *resolved: malloc'ed path or NULL. */
-static const char *output_target(const char *path, char **resolved, int *direct)
-{
-    struct stat st;
-    *resolved = NULL;
-    *direct = stat(path, &st) == 0 && !S_ISREG(st.st_mode); /* follows links */
-    if (!*direct && lstat(path, &st) == 0 && S_ISLNK(st.st_mode)) {
-        *resolved = realpath(path, NULL);
-        if (!*resolved)
-            return NULL; /* a dangling link */
-        path = *resolved;
-    }
-    return path;
-}
-
+/* The rows, into -o FILE or stdout. */
 static int run(sweep *s, const cli_opts *o, double a, double step, long count)
 {
-    FILE *f = stdout;
-    char *resolved = NULL;
-    int direct = 0;
-    const char *target = NULL;
-    if (o->output && strcmp(o->output, "-") != 0) {
-        target = output_target(o->output, &resolved, &direct);
-        if (!target)
-            return cli_error(EXIT_USAGE, "-o %s: a link to nowhere", o->output);
-    }
-    if (target && direct) {
-        f = fopen(target, "w");
-        if (!f) {
-            free(resolved);
-            return cli_error(EXIT_USAGE, "-o %s: cannot write there", o->output);
-        }
-    } else if (target) {
-        struct sigaction sa;
-        memset(&sa, 0, sizeof sa);
-        sa.sa_handler = on_signal;
-        sigemptyset(&sa.sa_mask);
-        sigaction(SIGINT, &sa, NULL);
-        sigaction(SIGTERM, &sa, NULL);
-        sigaction(SIGHUP, &sa, NULL);
-        sigaction(SIGQUIT, &sa, NULL);
-        sigaction(SIGPIPE, &sa, NULL);
-        sigaction(SIGXCPU, &sa, NULL);
-        sigaction(SIGXFSZ, &sa, NULL);
-        f = open_temp(target);
-        if (!f) {
-            free(resolved);
-            return cli_error(EXIT_USAGE, "-o %s: cannot create a file there", o->output);
-        }
-    }
+    cli_output out;
+    int rc = cli_output_open(&out, o->output);
+    if (rc)
+        return rc;
     double *good = malloc((size_t)s->n * sizeof *good);
     if (!good) {
-        if (f != stdout) {
-            fclose(f);
-            if (!direct)
-                unlink(tmp_path);
-        }
-        free(resolved);
+        cli_output_abort(&out);
         return cli_error(EXIT_NUMERIC, "out of memory");
     }
     int have_good = 0;
     long failed = 0;
-    header(f, s);
+    header(out.f, s);
     s->count = count;
     s->shown = -1;
     for (long i = 0; i < count; i++) {
         double omega = a + (double)i * step;
         s->index = i;
-        if (row(f, s, omega)) {
+        if (row(out.f, s, omega)) {
             failed++;
             /* Restart the next speed from the last good equilibrium, not from the wreck. */
             if (have_good)
@@ -478,30 +328,9 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
     free(good);
     if (s->tty && s->shown >= 0)
         fputc('\n', stderr);
-    int rc = failed ? EXIT_NUMERIC : EXIT_OK;
     if (failed)
         cli_error(0, "%ld of %ld speeds failed (see the status column)", failed, count);
-    if (f == stdout) {
-        if (fflush(stdout) != 0)
-            return cli_error(EXIT_USAGE, "cannot write the output");
-        return rc;
-    }
-    if (direct) { /* a FIFO or a device: no fsync, no rename */
-        int bad = fclose(f) != 0;
-        free(resolved);
-        return bad ? cli_error(EXIT_USAGE, "-o %s: cannot write", o->output) : rc;
-    }
-    int bad = fflush(f) != 0 || fsync(fileno(f)) != 0;
-    bad = fclose(f) != 0 || bad;
-    if (bad || rename(tmp_path, target) != 0) {
-        unlink(tmp_path);
-        tmp_live = 0;
-        free(resolved);
-        return cli_error(EXIT_USAGE, "-o %s: cannot write the file", o->output);
-    }
-    tmp_live = 0;
-    free(resolved);
-    return rc;
+    return cli_output_commit(&out, failed ? EXIT_NUMERIC : EXIT_OK);
 }
 
 /* --mc, --seed, --threads, --quadrature. */
@@ -573,8 +402,10 @@ int cmd_sweep(int argc, char **argv)
     s.n = spt_nfree(m);
     if ((rc = options(&s, &o)) || (rc = cli_correlation(m, o.model, s.ntol, s.tol, &s.R)))
         goto done;
-    if (!(s.low = cli_data(m, &o, &rc)))
+    if (!(s.branch = spt_branch_create(m))) {
+        rc = cli_error(EXIT_NUMERIC, "out of memory");
         goto done;
+    }
     size_t n = (size_t)s.n, nv = (size_t)s.ntol;
     s.params = malloc((nv + 1) * sizeof *s.params);
     s.block = malloc((4 * n * nv + 15 * n + 1) * sizeof *s.block);
@@ -585,7 +416,7 @@ int cmd_sweep(int argc, char **argv)
     /* one block: dl, dw, share (+ room for the low branch's dl), then n-vectors */
     s.dl = s.block, s.dw = s.dl + n * nv, s.share = s.dw + n * nv;
     double *v = s.share + 2 * n * nv;
-    double **vecs[] = {&s.prev, &s.mean, &s.std, &s.lstd, &s.pcross, &s.mc_mean,
+    double **vecs[] = {&s.mean, &s.std, &s.lstd, &s.pcross, &s.mc_mean,
                        &s.mc_std, &s.mc_se, &s.mc_cross, &s.q_mean, &s.q_std};
     for (size_t k = 0; k < sizeof vecs / sizeof *vecs; k++, v += n)
         *vecs[k] = v;
@@ -597,8 +428,7 @@ done:
     free(s.block);
     free(s.R);
     free(s.tol);
-    spt_data_free(s.low);
-    free(tmp_path);
+    spt_branch_free(s.branch);
     spt_data_free(s.d);
     spt_model_free(m);
     cli_opts_free(&o);

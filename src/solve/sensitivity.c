@@ -213,7 +213,10 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
         partial_F(d, p, dF);
         if ((status = equilibrium_shift(d, dF, v)))
             return status;
-        if ((status = eigen_derivatives(d, p, v, dl)))
+        /* dq* / db alone (the tangent of a branch continuation) needs no mode passes */
+        if (!dlambda && !domega)
+            memset(dl, 0, (size_t)n * sizeof *dl);
+        else if ((status = eigen_derivatives(d, p, v, dl)))
             return status;
         for (int j = 0; j < n; j++) {
             if (!isfinite(dl[j]) || !isfinite(v[j]))
