@@ -22,6 +22,7 @@ void spt_critical_default_options(spt_critical_options *o)
 /* What one search needs: the solve options of its branch and scratch. */
 typedef struct {
     spt_data *d;
+    spt_branch *branch; /* the branch continued from the lowest speed (instabilities) */
     spt_solve_options solve;
     const spt_critical_options *opts;
     double *dlam;      /* n x max(1, ntol): sensitivities */
@@ -126,37 +127,56 @@ static int refine(search *s, spt_critical_kind kind, int j, double K, double lo,
     return SPT_OK;
 }
 
-/* One sweep from a to b on a branch; orders NULL: instabilities (g = λ_j). */
+/* The next point of a sweep at W: on the branch continued from the lowest speed (the
+ * branch object's predictor and adaptive steps between the points of the bracketing
+ * grid), or on the stable equilibrium from the last point.  *at: the solved point. */
+static int step(search *s, int on_branch, double W, const spt_data **at)
+{
+    spt_data *d = s->d;
+    if (on_branch) {
+        *at = spt_branch_data(s->branch);
+        return spt_branch_step_to(s->branch, W);
+    }
+    *at = d;
+    spt_set_omega(d, W);
+    return spt_equilibrium(d, &s->solve);
+}
+
+/* One sweep from a to b; orders NULL: instabilities (g = λ_j) on the branch continued
+ * from a, else resonances on the stable equilibrium. */
 static int sweep(search *s, double a, double b, int norder, const double *orders)
 {
     spt_data *d = s->d;
     size_t bytes = (size_t)d->n * sizeof(double);
     int n = d->n, steps = s->opts->steps > 0 ? s->opts->steps : 1;
-    int nk = orders ? norder : 1, status;
+    int nk = orders ? norder : 1, on_branch = !orders, status;
     spt_solve_options stable = s->solve;
     stable.stable_branch = 1;
     spt_set_omega(d, a);
     /* each branch starts on the stable equilibrium at the lowest speed */
     if ((status = spt_equilibrium(d, &stable)))
         return status;
+    if (on_branch && (status = spt_branch_set(s->branch, d)))
+        return spti_data_fail(d, status, "%s", spt_branch_error(s->branch));
+    const spt_data *at = on_branch ? spt_branch_data(s->branch) : d;
     double W_prev = a;
-    memcpy(s->lam_prev, d->lambda, bytes);
-    memcpy(s->q_prev, d->q, bytes);
+    memcpy(s->lam_prev, at->lambda, bytes);
+    memcpy(s->q_prev, at->q, bytes);
     for (int k = 1; k <= steps; k++) {
         double W = a + (b - a) * k / steps;
-        spt_set_omega(d, W);
-        if ((status = spt_equilibrium(d, &s->solve))) {
+        if ((status = step(s, on_branch, W, &at))) {
             /* the branch is lost (e.g. it runs away to infinity): what was found before
              * stands, the search of this branch ends here */
             if (!s->stop_status || W < s->stop_omega) {
                 s->stop_status = status, s->stop_omega = W;
-                snprintf(s->stop_msg, sizeof s->stop_msg, "%s", d->err);
+                snprintf(s->stop_msg, sizeof s->stop_msg, "%s",
+                         on_branch ? spt_branch_error(s->branch) : d->err);
             }
-            return SPT_OK;
+            break;
         }
         /* keep this point: refining overwrites the workspace */
-        memcpy(s->lam_now, d->lambda, bytes);
-        memcpy(s->q_now, d->q, bytes);
+        memcpy(s->lam_now, at->lambda, bytes);
+        memcpy(s->q_now, at->q, bytes);
         for (int j = 0; j < n; j++)
             for (int ik = 0; ik < nk; ik++) {
                 double K = orders ? orders[ik] : 0;
@@ -216,7 +236,8 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
     s.dlam = malloc((size_t)n * cols * sizeof *s.dlam);
     s.q_lo = malloc(5 * (size_t)n * sizeof *s.q_lo);
     s.params = malloc(cols * sizeof *s.params);
-    if (!s.dlam || !s.q_lo || !s.params) {
+    s.branch = spt_branch_create(d->m);
+    if (!s.dlam || !s.q_lo || !s.params || !s.branch) {
         status = spti_data_fail(d, SPT_ENOMEM, "out of memory");
         goto done;
     }
@@ -241,6 +262,7 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
                            "the critical speeds below it are complete",
                            s.stop_omega, s.stop_msg);
 done:
+    spt_branch_free(s.branch);
     free(s.dlam);
     free(s.q_lo);
     free(s.params);
