@@ -440,8 +440,9 @@ int spt_correlation_matrix(const spt_model *m, int ntol, const spt_tolerance *to
  * independent).  Outputs (n values each, or NULL): mean and std of ω_j; lambda_std
  * (std of λ_j: finite where dω/db diverges); p_crossed = Φ(-λ_j/σ_λj), the share of
  * parts with λ_j < 0 on d's branch: for d on the branch continued from rest (the
- * stable equilibrium at Ω = 0 followed without escape; the stable one below the
- * critical speed), the share of parts past their own critical speed for mode j; share (n x ntol, row j, column i:
+ * stable equilibrium at Ω = 0 followed without escape, spt_branch_sweep_point; the
+ * stable one below the critical speed), the share of parts past their own critical
+ * speed for mode j; share (n x ntol, row j, column i:
  * the part of Var ω_j due to tolerance i, summing to 1 over i). */
 int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
                           const double *R, const double *dlambda, double *mean,
@@ -459,7 +460,8 @@ typedef struct {
     int threads;             /* 1; 0 = OpenMP's default */
     /* the branch that tells whether a part is past its own critical speed: free
      * coordinates to continue from without the stable-branch escape, normally the
-     * branch continued from rest (NULL: the nominal q*) */
+     * branch continued from rest (spt_branch_q once spt_branch_parted; NULL: the
+     * nominal q*) */
     const double *branch_q;
     /* called now and then from the calling thread with the samples done (NULL: none) */
     void (*progress)(void *ctx, long done, long total);
