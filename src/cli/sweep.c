@@ -193,9 +193,9 @@ static int first_order(sweep *s)
     if (status || !on_branch(s))
         return status;
     /* the branch's dλ/db: the room after share in the block */
-    double *dl_low = s->share + (size_t)s->n * nv;
-    if (spt_branch_sensitivity(s->branch, nv, s->params, NULL, dl_low, NULL) == SPT_OK)
-        spt_first_order_stats(spt_branch_data(s->branch), nv, s->tol, s->R, dl_low, NULL,
+    double *dl_branch = s->share + (size_t)s->n * nv;
+    if (spt_branch_sensitivity(s->branch, nv, s->params, NULL, dl_branch, NULL) == SPT_OK)
+        spt_first_order_stats(spt_branch_data(s->branch), nv, s->tol, s->R, dl_branch, NULL,
                               NULL, NULL, s->pcross, NULL);
     return SPT_OK;
 }
@@ -408,12 +408,12 @@ int cmd_sweep(int argc, char **argv)
     }
     size_t n = (size_t)s.n, nv = (size_t)s.ntol;
     s.params = malloc((nv + 1) * sizeof *s.params);
-    s.block = malloc((4 * n * nv + 15 * n + 1) * sizeof *s.block);
+    s.block = malloc((4 * n * nv + 10 * n + 1) * sizeof *s.block);
     if (!s.params || !s.block) {
         rc = cli_error(EXIT_NUMERIC, "out of memory");
         goto done;
     }
-    /* one block: dl, dw, share (+ room for the low branch's dl), then n-vectors */
+    /* one block: dl, dw, share (+ room for the branch's dl), then n-vectors */
     s.dl = s.block, s.dw = s.dl + n * nv, s.share = s.dw + n * nv;
     double *v = s.share + 2 * n * nv;
     double **vecs[] = {&s.mean, &s.std, &s.lstd, &s.pcross, &s.mc_mean,
