@@ -150,7 +150,7 @@ static int paper(const char *path, const char *param, long samples)
                 if (pass == 0) {
                     check(spt_sensitivity(d, 1, &p, NULL, dl, NULL), d);
                     check(spt_first_order_stats(d, 1, &t, NULL, dl, mean, std, NULL, NULL,
-                                                NULL),
+                                                NULL, NULL),
                           d);
                 } else if (pass < 3) {
                     spt_mc_options o;

@@ -264,7 +264,7 @@ START_TEST(symmetric_design_first_order)
     ck_assert_int_eq(spt_sensitivity(d, 1, &t.param, NULL, dl, NULL), SPT_OK);
     ck_assert_int_eq(spt_mode_splits(d, 1), 0);
     ck_assert_int_eq(spt_mode_splits(d, 2), 0);
-    ck_assert_int_eq(spt_first_order_stats(d, 1, &t, NULL, dl, mean, std, lstd, pc, share),
+    ck_assert_int_eq(spt_first_order_stats(d, 1, &t, NULL, dl, mean, std, lstd, pc, share, NULL),
                      SPT_OK);
     double om = sqrt(1.5 * g - W * W), dwdL = -3 * g / (4 * om);
     double qm[2], qs[2];

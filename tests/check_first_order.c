@@ -25,7 +25,7 @@ START_TEST(first_order_is_second_order_accurate)
         spt_tolerance t = fx_tolerance(m, "L", T);
         ck_assert_int_eq(spt_sensitivity(d, 1, &iL, NULL, &dl, NULL), SPT_OK);
         ck_assert_int_eq(
-            spt_first_order_stats(d, 1, &t, NULL, &dl, &fm, &fs, NULL, NULL, NULL), SPT_OK);
+            spt_first_order_stats(d, 1, &t, NULL, &dl, &fm, &fs, NULL, NULL, NULL, NULL), SPT_OK);
         ck_assert_int_eq(spt_quadrature(w, d, 1, &t, NULL, quad_nodes(12), &qm, &qs, NULL, NULL), SPT_OK);
         err[k] = fabs(fs - qs) / qs;
         ck_assert(err[k] < 0.01);
@@ -49,7 +49,7 @@ START_TEST(first_order_near_critical)
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     double dl, fm, fs, ls, pc;
     ck_assert_int_eq(spt_sensitivity(d, 1, &iL, NULL, &dl, NULL), SPT_OK);
-    ck_assert_int_eq(spt_first_order_stats(d, 1, &t, NULL, &dl, &fm, &fs, &ls, &pc, NULL),
+    ck_assert_int_eq(spt_first_order_stats(d, 1, &t, NULL, &dl, &fm, &fs, &ls, &pc, NULL, NULL),
                      SPT_OK);
     /* λ = 3g/(2L) - Ω² is linear in 1/L: σ_λ = 3g/(2L²) σ_L, p = Φ(-λ/σ_λ) */
     double lam = 1.5 * FX_G - (wc - 0.01) * (wc - 0.01), sl = 1.5 * FX_G * 0.01;
@@ -73,7 +73,7 @@ START_TEST(shares_and_correlation)
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     double dl[6], std[2], share[6];
     ck_assert_int_eq(spt_sensitivity(d, 3, p, NULL, dl, NULL), SPT_OK);
-    ck_assert_int_eq(spt_first_order_stats(d, 3, t, NULL, dl, NULL, std, NULL, NULL, share),
+    ck_assert_int_eq(spt_first_order_stats(d, 3, t, NULL, dl, NULL, std, NULL, NULL, share, NULL),
                      SPT_OK);
     for (int j = 0; j < 2; j++) {
         double w = spt_omega_n(d)[j], s1 = dl[j] / (2 * w) * 0.01, s2 = dl[2 + j] / (2 * w) * 0.05 / 3;
@@ -84,7 +84,7 @@ START_TEST(shares_and_correlation)
         /* fully correlated: σ = |s1 + s2|; anti-correlated: |s1 - s2| */
         for (int sign = -1; sign <= 1; sign += 2) {
             double R[9] = {1, sign, 0, sign, 1, 0, 0, 0, 1}, sc[2];
-            ck_assert_int_eq(spt_first_order_stats(d, 3, t, R, dl, NULL, sc, NULL, NULL, NULL),
+            ck_assert_int_eq(spt_first_order_stats(d, 3, t, R, dl, NULL, sc, NULL, NULL, NULL, NULL),
                              SPT_OK);
             ck_assert_rel_at(sc[j], fabs(s1 + sign * s2), 1e-9, "correlated std", 3.0);
         }
@@ -103,15 +103,15 @@ START_TEST(first_order_matches_stats)
     spt_tolerance t = fx_tolerance(m, "L", 0.03);
     double dl, dw, mean, std, mean2, std2;
     ck_assert_int_eq(spt_sensitivity(d, 1, &t.param, NULL, &dl, &dw), SPT_OK);
-    ck_assert_int_eq(spt_first_order(d, 1, &t, &dw, &mean, &std), SPT_OK);
-    ck_assert_int_eq(spt_first_order_stats(d, 1, &t, NULL, &dl, &mean2, &std2, NULL, NULL, NULL),
+    ck_assert_int_eq(spt_first_order(d, 1, &t, &dw, &mean, &std, NULL), SPT_OK);
+    ck_assert_int_eq(spt_first_order_stats(d, 1, &t, NULL, &dl, &mean2, &std2, NULL, NULL, NULL, NULL),
                      SPT_OK);
     ck_assert_double_eq(mean, spt_omega_n(d)[0]);
     ck_assert_double_eq(mean2, mean);
     ck_assert_double_rel(std, fabs(dw) * 0.01, 1e-14);
     ck_assert_double_rel(std2, std, 1e-14);
     /* no tolerance at all: no scatter */
-    ck_assert_int_eq(spt_first_order(d, 0, NULL, NULL, &mean, &std), SPT_OK);
+    ck_assert_int_eq(spt_first_order(d, 0, NULL, NULL, &mean, &std, NULL), SPT_OK);
     ck_assert_double_eq(std, 0);
     spt_data_free(d);
     spt_model_free(m);
@@ -129,20 +129,24 @@ START_TEST(first_order_errors)
     ck_assert_double_eq(spt_tolerance_sigma(NULL, &tol), 0);
     ck_assert_double_eq(spt_tolerance_sigma(d, NULL), 0);
     ck_assert_double_rel(spt_tolerance_sigma(d, &tol), 0.03 * 0.731 / 3, 1e-15);
-    ck_assert_int_eq(spt_first_order(NULL, 1, &tol, &dw, &mean, &std), SPT_EINVAL);
-    ck_assert_int_eq(spt_first_order(d, -1, &tol, &dw, &mean, &std), SPT_EINVAL);
-    ck_assert_int_eq(spt_first_order(d, 1, NULL, &dw, &mean, &std), SPT_EINVAL);
-    ck_assert_int_eq(spt_first_order(d, 1, &tol, NULL, &mean, &std), SPT_EINVAL);
-    ck_assert_int_eq(spt_first_order(d, 1, &tol, &dw, NULL, &std), SPT_EINVAL);
-    ck_assert_int_eq(spt_first_order(d, 1, &tol, &dw, &mean, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_first_order(NULL, 1, &tol, &dw, &mean, &std, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_first_order(d, -1, &tol, &dw, &mean, &std, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_first_order(d, 1, NULL, &dw, &mean, &std, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_first_order(d, 1, &tol, NULL, &mean, &std, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_first_order(d, 1, &tol, &dw, NULL, &std, NULL), SPT_EINVAL);
+    ck_assert_int_eq(spt_first_order(d, 1, &tol, &dw, &mean, NULL, NULL), SPT_EINVAL);
     ck_assert_int_eq(spt_first_order_stats(NULL, 1, &tol, NULL, &dw, &mean, &std, NULL, NULL,
-                                           NULL),
+                                           NULL, NULL),
                      SPT_EINVAL);
-    ck_assert_int_eq(spt_first_order_stats(d, 1, &tol, NULL, NULL, &mean, &std, NULL, NULL, NULL),
+    ck_assert_int_eq(spt_first_order_stats(d, 1, &tol, NULL, NULL, &mean, &std, NULL, NULL, NULL, NULL),
                      SPT_EINVAL);
-    ck_assert_int_eq(spt_first_order_stats(d, -1, &tol, NULL, &dw, &mean, &std, NULL, NULL, NULL),
+    spt_error err = {.status = SPT_OK};
+    ck_assert_int_eq(spt_first_order_stats(d, -1, &tol, NULL, &dw, &mean, &std, NULL, NULL, NULL,
+                                           &err),
                      SPT_EINVAL);
-    ck_assert_message(spt_data_error(d), "bad count");
+    ck_assert_int_eq(err.status, SPT_EINVAL);
+    ck_assert_message(err.text, "bad count");
+    ck_assert_str_eq(spt_data_error(d), ""); /* d is only read */
     spt_data_free(d);
     spt_model_free(m);
 }
@@ -158,22 +162,23 @@ START_TEST(first_order_bad_tolerances)
     fx_bad_tolerance bad[FX_NBAD_TOLERANCES];
     fx_bad_tolerances(m, "L", bad);
     double mean, std, dl = 1;
+    spt_error err;
     for (int k = 0; k < FX_NBAD_TOLERANCES; k++) {
         ck_assert_int_eq(spt_first_order_stats(d, 1, &bad[k].t, NULL, &dl, &mean, &std, NULL,
-                                               NULL, NULL),
+                                               NULL, NULL, &err),
                          SPT_EINVAL);
-        ck_assert_message(spt_data_error(d), bad[k].named);
-        ck_assert_int_eq(spt_first_order(d, 1, &bad[k].t, &dl, &mean, &std), SPT_EINVAL);
-        ck_assert_message(spt_data_error(d), bad[k].named);
+        ck_assert_message(err.text, bad[k].named);
+        ck_assert_int_eq(spt_first_order(d, 1, &bad[k].t, &dl, &mean, &std, &err), SPT_EINVAL);
+        ck_assert_message(err.text, bad[k].named);
     }
     spt_tolerance t[2] = {fx_tolerance(m, "L", 0.03), fx_tolerance(m, "m", 0.01)};
     double dl2[2] = {1, 1};
     const double R_bad[][4] = {{1, 0.5, 0.4, 1}, {2, 0, 0, 1}, {1, 1.5, 1.5, 1}, {1, NAN, NAN, 1}};
     for (size_t k = 0; k < sizeof R_bad / sizeof *R_bad; k++) {
         ck_assert_int_eq(spt_first_order_stats(d, 2, t, R_bad[k], dl2, &mean, &std, NULL, NULL,
-                                               NULL),
+                                               NULL, &err),
                          SPT_EINVAL);
-        ck_assert_message(spt_data_error(d), "correlation matrix");
+        ck_assert_message(err.text, "correlation matrix");
     }
     spt_data_free(d);
     spt_model_free(m);

@@ -21,5 +21,6 @@ Suite *cli_suite(void);         /* tests/check_cli.c: the spintol command */
 Suite *threads_suite(void);     /* tests/check_threads.c: workspaces on threads, one model */
 
 Suite *edges_suite(void);       /* tests/check_edges.c: parts that lose their equilibrium, ... */
+Suite *branch_suite(void);      /* tests/check_branch.c: branch continuation, the sweep pair */
 
 #endif

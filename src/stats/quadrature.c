@@ -313,7 +313,8 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
     if (!status)
         status = spt_sensitivity(Q.d, ntol, params, NULL, dlam, NULL);
     if (!status)
-        status = spt_first_order_stats(Q.d, ntol, tol, R, dlam, NULL, NULL, lstd, pc, NULL);
+        status = spt_first_order_stats(Q.d, ntol, tol, R, dlam, NULL, NULL, lstd, pc, NULL,
+                                       &Q.d->error);
     free(params);
     if (status)
         goto done;
