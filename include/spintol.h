@@ -588,29 +588,37 @@ int spt_quadrature(spt_stats *w, const spt_data *nominal, int ntol, const spt_to
 /* -------------------------------------------------------- critical speeds ---- */
 
 typedef enum {
-    SPT_CRIT_INSTABILITY, /* λ_j = 0 on the branch continued from the lowest speed */
-    SPT_CRIT_RESONANCE    /* ω_j = order · Ω on the stable equilibrium */
+    SPT_CRIT_INSTABILITY, /* λ_j = 0 on the branch continued from the lowest speed (or
+                             the branch ends there: no equilibrium beyond) */
+    SPT_CRIT_RESONANCE,   /* ω_j = order · Ω on the stable equilibrium */
+    SPT_CRIT_TUNED        /* ω_j = order · Ω at every speed of the range (a centrifugal
+                             pendulum absorber tuned to that order): no single speed */
 } spt_critical_kind;
 
 typedef struct {
     spt_critical_kind kind;
     int mode;      /* 1-based, ascending frequency */
-    double order;  /* engine order K (resonances), 0 for instabilities */
-    double omega;  /* the critical speed, rad/s */
-    double std;    /* its first-order std from the tolerances, rad/s */
+    double order;  /* engine order K (resonances, tuned modes), 0 for instabilities */
+    double omega;  /* the critical speed, rad/s; NaN for a tuned mode */
+    double std;    /* its first-order std from the tolerances, rad/s; for a tuned mode
+                      the std of its order ω_j/Ω (dimensionless) */
 } spt_critical;
 
 typedef struct {
     int steps;        /* bracketing sweep: speeds from a to b (200) */
     double speed_tol; /* Newton on the speed stops at |ΔΩ| <= speed_tol (1e-12 rad/s) */
     int max_iter;     /* Newton iterations per event (50) */
+    double tuned_tol; /* ω_j² and K²Ω² equal within tuned_tol at every speed: tuned (1e-9) */
 } spt_critical_options;
 
 void spt_critical_default_options(spt_critical_options *o);
 
 /* Every critical speed in [a, b]: where a mode goes unstable (λ_j crosses 0 on the
- * equilibrium branch continued from Ω = a without the stable-branch escape) and where
- * ω_j = K Ω on the stable equilibrium for each of the norder engine orders.  Each is
+ * equilibrium branch continued from Ω = a without the stable-branch escape, or that
+ * branch ends: a part past its critical speed has no equilibrium) and where
+ * ω_j = K Ω on the stable equilibrium for each of the norder engine orders.  A mode with
+ * ω_j/Ω = K at every speed of the range to round-off (tuned_tol, relative) is reported
+ * once, as SPT_CRIT_TUNED, instead of as resonances at every speed.  Each is
  * bracketed on a sweep, then found by Newton on Ω with dλ/dΩ from the AD sensitivity,
  * and gets std from dΩ_c/db = -(∂g/∂b)/(∂g/∂Ω) (implicit function theorem).
  * Results sorted by speed into out (at most max_out, *nout the number found, which may

@@ -19,8 +19,7 @@
 
 static const char *spintol(void)
 {
-    const char *p = getenv("SPINTOL");
-    return p && *p ? p : "build/spintol";
+    return fx_spintol();
 }
 
 /* A scratch directory per test (Check forks each test, so a static is per test). */
@@ -28,35 +27,18 @@ static char scratch[64];
 
 static void setup(void)
 {
-    snprintf(scratch, sizeof scratch, "/tmp/spintol-cli-XXXXXX");
-    ck_assert_ptr_nonnull(mkdtemp(scratch));
+    fx_scratch(scratch);
 }
 
 static void teardown(void)
 {
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", scratch);
-    if (system(cmd) != 0)
-        fprintf(stderr, "could not remove %s\n", scratch);
+    fx_scratch_remove(scratch);
 }
 
-/* Run "spintol ARGS" through the shell; *out and *err (if not NULL) get its stdout and
- * stderr (free them).  Returns the exit status, or 128 + signal. */
+/* Run "spintol ARGS" in this test's scratch directory (fx_run). */
 static int run(const char *args, char **out, char **err)
 {
-    char cmd[4096], o[128], e[128];
-    snprintf(o, sizeof o, "%s/stdout", scratch);
-    snprintf(e, sizeof e, "%s/stderr", scratch);
-    snprintf(cmd, sizeof cmd, "%s %s >'%s' 2>'%s' </dev/null", spintol(), args, o, e);
-    int st = system(cmd);
-    ck_assert_int_ne(st, -1);
-    if (out)
-        *out = fx_read_file(o);
-    if (err)
-        *err = fx_read_file(e);
-    unlink(o);
-    unlink(e);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    return fx_run(scratch, args, out, err);
 }
 
 START_TEST(test_binary)

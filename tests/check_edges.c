@@ -4,10 +4,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 
 #include "spintol.h"
 #include "suites.h"
+#include "tests/csv.h"
+#include "tests/fixtures.h"
 #include "testutil.h"
 
 /* A centrifugal clutch shoe: mass m on a radial slider with a spring k (rest r0) on a
@@ -172,7 +173,6 @@ END_TEST
  * on stderr) and accepts the symmetric twin. */
 START_TEST(check_refuses_periodic_model)
 {
-    const char *spintol = getenv("SPINTOL") ? getenv("SPINTOL") : "build/spintol";
     const char *model = "gravity: [0, 0, 0]\n"
                         "bodies:\n"
                         "  - name: gimbal\n"
@@ -186,33 +186,24 @@ START_TEST(check_refuses_periodic_model)
                         "speed: Omega}\n"
                         "    inertia: {mass: 3, com: [0, 0, 0], I: [%s, 0.08, 0, 0, 0]}\n";
     const char *inertias[] = {"0.04, 0.06", "0.05, 0.05"};
+    char dir[64];
+    fx_scratch(dir);
     for (int k = 0; k < 2; k++) {
-        char dir[] = "/tmp/spintol-edges-XXXXXX", path[64], cmd[512], err[2048] = "";
-        ck_assert_ptr_nonnull(mkdtemp(dir));
-        snprintf(path, sizeof path, "%s/disk.yaml", dir);
-        FILE *f = fopen(path, "w");
-        ck_assert_ptr_nonnull(f);
-        fprintf(f, model, inertias[k]);
-        fclose(f);
-        snprintf(cmd, sizeof cmd, "%s check %s >/dev/null 2>%s/err", spintol, path, dir);
-        int st = system(cmd);
-        snprintf(path, sizeof path, "%s/err", dir);
-        f = fopen(path, "r");
-        ck_assert_ptr_nonnull(f);
-        size_t got = fread(err, 1, sizeof err - 1, f);
-        err[got] = '\0';
-        fclose(f);
-        snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-        ck_assert_int_eq(system(cmd), 0);
-        ck_assert(WIFEXITED(st));
+        char text[1024], path[128], args[256], *err = NULL;
+        snprintf(text, sizeof text, model, inertias[k]);
+        fx_write_file(dir, "disk.yaml", text, path, sizeof path);
+        snprintf(args, sizeof args, "check %s", path);
+        int rc = fx_run(dir, args, NULL, &err);
         if (k == 0) {
-            ck_assert_int_eq(WEXITSTATUS(st), 2);
+            ck_assert_int_eq(rc, 2);
             ck_assert_ptr_nonnull(strstr(err, "no steady state"));
             ck_assert_ptr_nonnull(strstr(err, "kg m^2"));
         } else {
-            ck_assert_int_eq(WEXITSTATUS(st), 0);
+            ck_assert_int_eq(rc, 0);
         }
+        free(err);
     }
+    fx_scratch_remove(dir);
 }
 END_TEST
 
@@ -299,6 +290,166 @@ START_TEST(symmetric_design_first_order)
 }
 END_TEST
 
+/* The same through the command: the repeated frequency of two identical arms with one
+ * shared length tolerance gets its first-order columns (empty before). */
+START_TEST(symmetric_design_cli)
+{
+    const char *model = "parameters: {m: 3, L: 1}\n"
+                        "bodies:\n"
+                        "  - name: shaft\n"
+                        "    joint: {name: spin, type: revolute, parent: ground, axis: [0, 0, 1], "
+                        "speed: Omega}\n"
+                        "  - name: arm1\n"
+                        "    joint: {name: a1, type: revolute, parent: shaft, axis: [0, 1, 0]}\n"
+                        "    rod: {mass: m, length: L, direction: [0, 0, -1]}\n"
+                        "  - name: arm2\n"
+                        "    joint: {name: a2, type: revolute, parent: shaft, axis: [0, -1, 0]}\n"
+                        "    rod: {mass: m, length: L, direction: [0, 0, -1]}\n";
+    char dir[64], path[128], args[256], *out = NULL;
+    fx_scratch(dir);
+    fx_write_file(dir, "arms.yaml", model, path, sizeof path);
+    snprintf(args, sizeof args, "sweep %s --omega 1:3:1 --tol L=3%%", path);
+    ck_assert_int_eq(fx_run(dir, args, &out, NULL), 0);
+    csv c = csv_parse(out);
+    ck_assert_int_eq(c.nrow, 3);
+    for (int r = 0; r < 3; r++) {
+        double W = 1 + r, om = sqrt(1.5 * 9.80665 - W * W), dwdL = -3 * 9.80665 / (4 * om);
+        for (int j = 1; j <= 2; j++) {
+            char name[16];
+            snprintf(name, sizeof name, "std%d", j);
+            ck_assert_double_rel(csv_num(&c, r, name), fabs(dwdL) * 0.01, 1e-9);
+            snprintf(name, sizeof name, "share%d/L", j);
+            ck_assert_double_rel(csv_num(&c, r, name), 1.0, 1e-12);
+        }
+        ck_assert_str_eq(csv_at(&c, r, csv_col(&c, "status")), "ok");
+    }
+    csv_free(&c);
+    fx_scratch_remove(dir);
+}
+END_TEST
+
+/* Critical speeds of the clutch shoe over 0:25: the loss of equilibrium at √(k/m) = 20
+ * rad/s falls on a point of the default grid (200 steps) and is found there, with its
+ * scatter σ_k / (2 m Ω); the resonance ω = Ω at √(k/2m), with σ_k / (4 m Ω). */
+START_TEST(critical_on_the_grid)
+{
+    const double mass = 0.5, k0 = 200, sk = 0.03 * k0 / 3;
+    spt_model *m = clutch(mass, k0, 0.05);
+    spt_data *d = spt_data_create(m);
+    spt_tolerance t = {.param = spt_param_index(m, "k"), .tol = 0.03, .relative = 1};
+    double one = 1;
+    spt_critical out[8];
+    int count = 0;
+    ck_assert_int_eq(spt_critical_speeds(d, 0, 25, 1, &one, 1, &t, NULL, out, 8, &count),
+                     SPT_OK);
+    ck_assert_int_eq(count, 2);
+    double Wr = sqrt(k0 / (2 * mass)), Wc = sqrt(k0 / mass);
+    ck_assert_int_eq(out[0].kind, SPT_CRIT_RESONANCE);
+    ck_assert_double_rel(out[0].omega, Wr, 1e-10);
+    ck_assert_double_rel(out[0].std, sk / (4 * mass * Wr), 1e-8);
+    ck_assert_int_eq(out[1].kind, SPT_CRIT_INSTABILITY);
+    ck_assert_int_eq(out[1].mode, 1);
+    ck_assert_double_rel(out[1].omega, Wc, 1e-10);
+    ck_assert_double_rel(out[1].std, sk / (2 * mass * Wc), 1e-6);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+/* A centrifugal pendulum absorber: a point mass m on a pendulum of length r hinged at
+ * radius R on the hub, swinging in the plane of rotation, ω = Ω √(R/r) at every speed. */
+static spt_model *absorber(double R_, double r_)
+{
+    spt_model *m = spt_model_create();
+    ck_assert_ptr_nonnull(m);
+    spt_expr mass = spt_param(m, "m", 0.2), R = spt_param(m, "R", R_), r = spt_param(m, "r", r_);
+    spt_expr g[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -9.80665)};
+    ck_assert_int_eq(spt_set_gravity(m, g), SPT_OK);
+    spt_joint j;
+    spt_joint_init(&j);
+    j.name = "spin";
+    j.prescribed = 1;
+    j.speed = spt_omega(m);
+    int hub = spt_body_add(m, "hub", &j);
+    spt_joint_init(&j);
+    j.name = "phi";
+    j.parent = hub;
+    j.at[0] = R;
+    int pend = spt_body_add(m, "pendulum", &j);
+    spt_expr at[3] = {r, SPT_ZERO, SPT_ZERO};
+    ck_assert_int_eq(spt_add_point(m, pend, mass, at), SPT_OK);
+    ck_assert_int_eq(spt_model_finalize(m), SPT_OK);
+    return m;
+}
+
+/* Tuned exactly to order 2 (R/r = 4): one event, kind tuned, with the std of the order
+ * n = √(R/r) from the tolerance on r (n σ_r / 2r), not dozens of round-off resonances;
+ * no event for another order; at rest the frequency is 0 and the solve succeeds. */
+START_TEST(tuned_absorber)
+{
+    spt_model *m = absorber(0.2, 0.05);
+    spt_data *d = spt_data_create(m);
+    spt_set_omega(d, 0);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    ck_assert_double_eq(spt_omega_n(d)[0], 0);
+    spt_set_omega(d, 37.3);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    ck_assert_double_rel(spt_omega_n(d)[0], 2 * 37.3, 1e-12);
+    spt_tolerance t = {.param = spt_param_index(m, "r"), .tol = 0.01, .relative = 1};
+    double orders[2] = {2, 3};
+    spt_critical out[8];
+    int count = -1;
+    ck_assert_int_eq(spt_critical_speeds(d, 0, 100, 2, orders, 1, &t, NULL, out, 8, &count),
+                     SPT_OK);
+    ck_assert_int_eq(count, 1);
+    ck_assert_int_eq(out[0].kind, SPT_CRIT_TUNED);
+    ck_assert_int_eq(out[0].mode, 1);
+    ck_assert_double_eq(out[0].order, 2);
+    ck_assert(isnan(out[0].omega));
+    ck_assert_double_rel(out[0].std, 2 * (0.01 * 0.05 / 3) / (2 * 0.05), 1e-9);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+/* The command: critical --order 2 prints the tuned mode once (empty Omega in the CSV),
+ * and a sweep from rest reports frequency 0 at Ω = 0 as neutral, exit 0. */
+START_TEST(tuned_absorber_cli)
+{
+    const char *model = "parameters: {m: 0.2, R: 0.2, r: 0.05}\n"
+                        "bodies:\n"
+                        "  - name: hub\n"
+                        "    joint: {name: spin, type: revolute, parent: ground, axis: [0, 0, 1], "
+                        "speed: Omega}\n"
+                        "  - name: pendulum\n"
+                        "    joint: {name: phi, type: revolute, parent: hub, at: [R, 0, 0], "
+                        "axis: [0, 0, 1]}\n"
+                        "    point: {mass: m, at: [r, 0, 0]}\n";
+    char dir[64], path[128], args[256], *out = NULL;
+    fx_scratch(dir);
+    fx_write_file(dir, "absorber.yaml", model, path, sizeof path);
+    snprintf(args, sizeof args, "critical %s --omega 0:100 --order 2 --tol r=1%% --csv", path);
+    ck_assert_int_eq(fx_run(dir, args, &out, NULL), 0);
+    csv c = csv_parse(out);
+    ck_assert_int_eq(c.nrow, 1);
+    ck_assert_str_eq(csv_at(&c, 0, csv_col(&c, "kind")), "tuned");
+    ck_assert_str_eq(csv_at(&c, 0, csv_col(&c, "Omega")), "");
+    ck_assert_double_rel(csv_num(&c, 0, "order"), 2, 0);
+    ck_assert_double_rel(csv_num(&c, 0, "std"), 0.01 / 3, 1e-9);
+    csv_free(&c);
+    snprintf(args, sizeof args, "sweep %s --omega 0:2:1 --tol r=1%%", path);
+    ck_assert_int_eq(fx_run(dir, args, &out, NULL), 0);
+    c = csv_parse(out);
+    ck_assert_int_eq(c.nrow, 3);
+    ck_assert_str_eq(csv_at(&c, 0, csv_col(&c, "status")), "neutral");
+    ck_assert_double_eq(csv_num(&c, 0, "freq1"), 0);
+    ck_assert_str_eq(csv_at(&c, 1, csv_col(&c, "status")), "ok");
+    ck_assert_double_rel(csv_num(&c, 2, "freq1"), 4, 1e-12);
+    csv_free(&c);
+    fx_scratch_remove(dir);
+}
+END_TEST
+
 Suite *edges_suite(void)
 {
     Suite *s = suite_create("edges");
@@ -308,6 +459,10 @@ Suite *edges_suite(void)
     tcase_add_test(tc, periodic_system_refused);
     tcase_add_test(tc, check_refuses_periodic_model);
     tcase_add_test(tc, symmetric_design_first_order);
+    tcase_add_test(tc, symmetric_design_cli);
+    tcase_add_test(tc, critical_on_the_grid);
+    tcase_add_test(tc, tuned_absorber);
+    tcase_add_test(tc, tuned_absorber_cli);
     suite_add_tcase(s, tc);
     return s;
 }

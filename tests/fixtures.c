@@ -3,6 +3,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "tests/fixtures.h"
 
@@ -407,4 +409,52 @@ char *fx_read_file(const char *path)
     if (buf)
         buf[len] = '\0';
     return buf;
+}
+
+void fx_write_file(const char *dir, const char *name, const char *text, char *path, size_t len)
+{
+    snprintf(path, len, "%s/%s", dir, name);
+    FILE *f = fopen(path, "w");
+    REQUIRE(f != NULL, "cannot write %s", path);
+    fputs(text, f);
+    REQUIRE(fclose(f) == 0, "cannot write %s", path);
+}
+
+/* ------------------------------------------------------------- the command ---- */
+
+const char *fx_spintol(void)
+{
+    const char *p = getenv("SPINTOL");
+    return p && *p ? p : "build/spintol";
+}
+
+void fx_scratch(char dir[64])
+{
+    snprintf(dir, 64, "/tmp/spintol-test-XXXXXX");
+    REQUIRE(mkdtemp(dir) != NULL, "cannot create a scratch directory");
+}
+
+void fx_scratch_remove(const char *dir)
+{
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0)
+        fprintf(stderr, "could not remove %s\n", dir);
+}
+
+int fx_run(const char *dir, const char *args, char **out, char **err)
+{
+    char cmd[4096], o[128], e[128];
+    snprintf(o, sizeof o, "%s/stdout", dir);
+    snprintf(e, sizeof e, "%s/stderr", dir);
+    snprintf(cmd, sizeof cmd, "%s %s >'%s' 2>'%s' </dev/null", fx_spintol(), args, o, e);
+    int st = system(cmd);
+    REQUIRE(st != -1, "cannot run %s", cmd);
+    if (out)
+        *out = fx_read_file(o);
+    if (err)
+        *err = fx_read_file(e);
+    unlink(o);
+    unlink(e);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
 }

@@ -116,5 +116,19 @@ spt_model *fx_load_text(const char *text);
 spt_model *fx_load_file(const char *path);
 /* The whole of a file, terminated (free it), or NULL if it cannot be read. */
 char *fx_read_file(const char *path);
+/* Write text to dir/name; the path into path (len bytes). */
+void fx_write_file(const char *dir, const char *name, const char *text, char *path, size_t len);
+
+/* ------------------------------------------------------------- the command ---- */
+
+/* The spintol binary: $SPINTOL, or build/spintol. */
+const char *fx_spintol(void);
+/* A new scratch directory into dir (64 bytes), and its removal with everything in it. */
+void fx_scratch(char dir[64]);
+void fx_scratch_remove(const char *dir);
+/* Run "spintol ARGS" through the shell (stdin /dev/null), its stdout and stderr through
+ * files in dir; *out and *err (if not NULL) get them (free them).  Returns the exit
+ * status, or 128 + signal. */
+int fx_run(const char *dir, const char *args, char **out, char **err);
 
 #endif

@@ -58,7 +58,9 @@ static void print(const spt_critical *c, int count, int csv)
         printf("%-12s %4s %6s %22s %22s\n", "kind", "mode", "order", "Omega (rad/s)",
                "std (rad/s)");
     for (int i = 0; i < count; i++) {
-        const char *kind = c[i].kind == SPT_CRIT_INSTABILITY ? "instability" : "resonance";
+        const char *kind = c[i].kind == SPT_CRIT_INSTABILITY ? "instability"
+                           : c[i].kind == SPT_CRIT_TUNED     ? "tuned"
+                                                             : "resonance";
         if (csv) {
             printf("%s,%d,", kind, c[i].mode);
             cli_num(stdout, c[i].order, "");
@@ -69,11 +71,14 @@ static void print(const spt_critical *c, int count, int csv)
             putchar('\n');
         } else {
             printf("%-12s %4d ", kind, c[i].mode);
-            if (c[i].kind == SPT_CRIT_RESONANCE)
+            if (c[i].kind != SPT_CRIT_INSTABILITY)
                 printf("%6g ", c[i].order);
             else
                 printf("%6s ", "-");
-            printf("%22.15g ", c[i].omega);
+            if (c[i].kind == SPT_CRIT_TUNED) /* at every speed: its std is the order's */
+                printf("%22s ", "(every speed)");
+            else
+                printf("%22.15g ", c[i].omega);
             if (isfinite(c[i].std))
                 printf("%22.6g\n", c[i].std);
             else

@@ -29,7 +29,8 @@ static const char help[] =
     "  parts that have an equilibrium,\n"
     "  gyro (|C^|/sqrt(|K^||M^|)), status\n"
     "with modes j = 1..n in ascending order of frequency.  status is ok, unstable (a\n"
-    "mode with lambda < 0; its freq is minus its growth rate), or the failure; the\n"
+    "mode with lambda < 0; its freq is minus its growth rate), neutral (a mode with no\n"
+    "restoring force, frequency 0: its derivatives are empty), or the failure; the\n"
     "columns a failure leaves undefined are empty, and the sweep goes on.\n"
     "\n"
     "options:\n"
@@ -132,6 +133,7 @@ typedef struct {
     int said_repeated;
     int said_lost;
     spt_error fo_error;     /* a first-order failure (only reads the workspace) */
+    int said_neutral;
 } sweep;
 
 static void progress(void *ctx, long done, long total)
@@ -224,6 +226,20 @@ static int repeated(sweep *s, int j)
     return 1;
 }
 
+/* The first mode (0-based) with a zero frequency to round-off (λ_j = 0 against the
+ * largest |λ| and Ω²), or -1. */
+static int neutral_mode(const sweep *s)
+{
+    const double *lam = spt_lambda(s->d);
+    double W = spt_get_param(s->d, 0), scale = W * W;
+    for (int j = 0; j < s->n; j++)
+        scale = fmax(scale, fabs(lam[j]));
+    for (int j = 0; j < s->n; j++)
+        if (fabs(lam[j]) <= 1e-12 * scale)
+            return j;
+    return -1;
+}
+
 /* One speed: solve, differentiate, sample, write the row.  Returns 0 or the failing
  * status. */
 static int row(FILE *f, sweep *s, double omega)
@@ -292,6 +308,17 @@ static int row(FILE *f, sweep *s, double omega)
     if (why) {
         put_status(f, why);
         fprintf(stderr, "%sspintol: at Omega = %.17g: %s\n", s->tty ? "\n" : "", omega, why);
+    } else if (!finite && neutral_mode(s) >= 0) {
+        /* a mode without restoring force (an absorber at rest): frequency 0, its
+         * derivatives undefined; the row is what the model is, not a failure */
+        fputs("neutral", f);
+        if (!s->said_neutral) {
+            s->said_neutral = 1;
+            fprintf(stderr, "%sspintol: at Omega = %.17g: mode %d has no restoring force "
+                    "(frequency 0, status neutral): its derivatives and first-order statistics "
+                    "are not defined there (left empty; said once)\n", s->tty ? "\n" : "",
+                    omega, neutral_mode(s) + 1);
+        }
     } else if (!finite) {
         /* e.g. dfreq/db at a zero frequency (exactly at a critical speed) */
         why = "not finite";

@@ -17,6 +17,7 @@ void spt_critical_default_options(spt_critical_options *o)
     o->steps = 200;
     o->speed_tol = 1e-12;
     o->max_iter = 50;
+    o->tuned_tol = 1e-9;
 }
 
 /* What one search needs: the solve options of its branch and scratch. */
@@ -34,6 +35,8 @@ typedef struct {
     spt_critical *out;
     int max_out, count;
     int stop_status;      /* the first solver failure, which ended a branch */
+    double lost_at;       /* where the continued branch lost its equilibrium (HUGE_VAL) */
+    unsigned char *tuned; /* n x norder: mode j has ω_j = K Ω at every speed so far */
     double stop_omega;
     char stop_msg[SPT_MSG_LEN];
 } search;
@@ -85,6 +88,8 @@ static int refine(search *s, spt_critical_kind kind, int j, double K, double lo,
     const double tol = s->opts->speed_tol;
     double W = lo - g_lo * (hi - lo) / (g_hi - g_lo), g = 0, dg = NAN;
     double W_ok = lo; /* the last speed solved: where the event is reported from */
+    const double g_first = g_lo, hi_first = hi;
+    int hi_failed = 0; /* the upper end of the bracket is a speed without equilibrium */
     int converged = 0;
     for (int it = 0; it < s->opts->max_iter && !converged; it++) {
         double next;
@@ -92,13 +97,14 @@ static int refine(search *s, spt_critical_kind kind, int j, double K, double lo,
             /* No equilibrium at W (the branch runs away there, like a slider whose
              * spring the centrifugal force overcomes): approach from below. */
             hi = W;
+            hi_failed = 1;
             next = 0.5 * (lo + W);
         } else {
             W_ok = W;
             if ((g < 0) == (g_lo < 0))
                 lo = W, g_lo = g;
             else
-                hi = W, g_hi = g;
+                hi = W, g_hi = g, hi_failed = 0;
             /* Newton, or the secant of the bracket where dg/dΩ is not defined;
              * bisection when the step would leave the bracket */
             next = isfinite(dg) && dg != 0 ? W - g / dg : lo - g_lo * (hi - lo) / (g_hi - g_lo);
@@ -113,6 +119,15 @@ static int refine(search *s, spt_critical_kind kind, int j, double K, double lo,
         if (event_value(s, j, K, W, s->q_lo, &g, &dg) != SPT_OK)
             return spti_data_fail(d, SPT_ENOCONV, "no equilibrium near the critical speed %g", W);
     }
+    /* No equilibrium at the root itself (it runs to infinity there, and the solves fail
+     * just below it): the root was approached from the solved side only, and the last
+     * Newton step from there, which no solve could take, is the root. */
+    double W_event = W;
+    if (hi_failed && (g > 0) == (g_first > 0)) {
+        double newton = W - g / dg;
+        if (isfinite(newton) && newton >= W && newton <= hi_first)
+            W_event = newton;
+    }
     double std = critical_std(s, j, dg);
     if (!isfinite(std) && !spt_mode_splits(d, j + 1)) {
         /* the derivatives may be undefined at the root itself and not just beside it,
@@ -123,7 +138,7 @@ static int refine(search *s, spt_critical_kind kind, int j, double K, double lo,
     }
     if (s->count < s->max_out)
         s->out[s->count] = (spt_critical){.kind = kind, .mode = j + 1, .order = K,
-                                          .omega = W, .std = std};
+                                          .omega = W_event, .std = std};
     s->count++;
     return SPT_OK;
 }
@@ -141,6 +156,47 @@ static int step(search *s, int on_branch, double W, const spt_data **at)
     *at = d;
     spt_set_omega(d, W);
     return spt_equilibrium(d, &s->solve);
+}
+
+/* Mode j with order K at speed W (> 0, the solved point in s->lam_now): still tuned if
+ * ω_j² = K²Ω² there to tuned_tol, relative; a mode that leaves the order line once is
+ * not tuned.  Returns the flag. */
+static int tuned_here(search *s, int j, int ik, double K, double W)
+{
+    unsigned char *t = &s->tuned[j + (size_t)s->d->n * ik];
+    double lam = s->lam_now[j], line = K * K * W * W;
+    if (*t && !(fabs(lam - line) <= s->opts->tuned_tol * fmax(fabs(lam), line)))
+        *t = 0;
+    return *t;
+}
+
+/* A mode tuned to order K over the whole range: one event with the std of its order
+ * n = ω_j/Ω from the tolerances (dn/db = (dλ_j/db) / (2 ω_j Ω)), at the speed W. */
+static int record_tuned(search *s, int j, double K, double W, const double *q)
+{
+    spt_data *d = s->d;
+    double g, dg, var = 0;
+    int status = event_value(s, j, K, W, q, &g, &dg);
+    if (status)
+        return status;
+    double lam = d->lambda[j], std = 0;
+    if (s->ntol > 0) {
+        if (spt_sensitivity(d, s->ntol, s->params, NULL, s->dlam, NULL) != SPT_OK ||
+            spt_mode_splits(d, j + 1))
+            std = NAN;
+        for (int i = 0; i < s->ntol && isfinite(std); i++) {
+            double dn = s->dlam[j + (size_t)d->n * i] / (2 * sqrt(lam) * W);
+            double sd = dn * spti_tolerance_sigma(&s->tol[i], d->param[s->tol[i].param]);
+            var += sd * sd;
+        }
+        if (isfinite(std))
+            std = sqrt(var);
+    }
+    if (s->count < s->max_out)
+        s->out[s->count] = (spt_critical){.kind = SPT_CRIT_TUNED, .mode = j + 1, .order = K,
+                                          .omega = NAN, .std = std};
+    s->count++;
+    return SPT_OK;
 }
 
 /* One sweep from a to b; orders NULL: instabilities (g = λ_j) on the branch continued
@@ -161,13 +217,39 @@ static int sweep(search *s, double a, double b, int norder, const double *orders
         return spti_data_fail(d, status, "%s", spt_branch_error(s->branch));
     const spt_data *at = on_branch ? spt_branch_data(s->branch) : d;
     double W_prev = a;
+    int positive = a > 0;
+    if (orders)
+        memset(s->tuned, 1, (size_t)n * (size_t)nk);
     memcpy(s->lam_prev, at->lambda, bytes);
     memcpy(s->q_prev, at->q, bytes);
     for (int k = 1; k <= steps; k++) {
         double W = a + (b - a) * k / steps;
         if ((status = step(s, on_branch, W, &at))) {
+            /* The continued branch ends between the last grid point and this one.  A
+             * branch of equilibria ends only where K̂ is singular (or at infinity), so
+             * its lowest stiffness eigenvalue reaches 0 there: the loss of equilibrium
+             * is the instability the search looks for (the clutch shoe at √(k/m) on a
+             * grid point), bracketed from below like any other. */
+            int jmin = 0;
+            for (int j = 1; j < n; j++)
+                if (s->lam_prev[j] < s->lam_prev[jmin])
+                    jmin = j;
+            if (on_branch && status == SPT_ENOCONV && s->lam_prev[jmin] > 0) {
+                memcpy(s->q_lo, s->q_prev, bytes);
+                int before = s->count;
+                if ((status = refine(s, SPT_CRIT_INSTABILITY, jmin, 0, W_prev, s->lam_prev[jmin],
+                                     W, -s->lam_prev[jmin])))
+                    return status;
+                if (s->count > before) {
+                    s->lost_at = fmin(s->lost_at, s->out[before < s->max_out ? before : 0].omega);
+                    break;
+                }
+            }
             /* the branch is lost (e.g. it runs away to infinity): what was found before
-             * stands, the search of this branch ends here */
+             * stands, the search of this branch ends here; where the continued branch
+             * lost its equilibrium, the stable one has none beyond either */
+            if (W >= s->lost_at)
+                break;
             if (!s->stop_status || W < s->stop_omega) {
                 s->stop_status = status, s->stop_omega = W;
                 snprintf(s->stop_msg, sizeof s->stop_msg, "%s",
@@ -183,6 +265,10 @@ static int sweep(search *s, double a, double b, int norder, const double *orders
                 double K = orders ? orders[ik] : 0;
                 double g0 = s->lam_prev[j] - K * K * W_prev * W_prev;
                 double g1 = s->lam_now[j] - K * K * W * W;
+                if (orders && tuned_here(s, j, ik, K, W))
+                    continue; /* so far ω_j = K Ω to round-off: no single crossing */
+                if (g0 == 0 && W_prev == a)
+                    continue; /* both 0 at the start (ω = K Ω = 0 at rest): no event */
                 int crosses;
                 if (orders) /* a real frequency meets the order line, either way */
                     crosses = s->lam_prev[j] >= 0 && s->lam_now[j] >= 0 && (g0 > 0) != (g1 > 0);
@@ -200,7 +286,14 @@ static int sweep(search *s, double a, double b, int norder, const double *orders
         memcpy(s->q_prev, s->q_now, bytes);
         memcpy(d->q, s->q_now, bytes);
         W_prev = W;
+        positive += W > 0;
     }
+    /* tuned over the range (at two speeds at least): once, from the last point */
+    for (int j = 0; orders && positive >= 2 && j < n; j++)
+        for (int ik = 0; ik < nk; ik++)
+            if (s->tuned[j + (size_t)n * ik] && (status = record_tuned(s, j, orders[ik], W_prev,
+                                                                      s->q_prev)))
+                return status;
     return SPT_OK;
 }
 
@@ -230,15 +323,16 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
     spt_critical_options defaults;
     spt_critical_default_options(&defaults);
     search s = {.d = d, .opts = opts ? opts : &defaults, .ntol = ntol, .tol = tol,
-                .out = out, .max_out = max_out};
+                .out = out, .max_out = max_out, .lost_at = HUGE_VAL};
     spt_solve_default_options(&s.solve);
     int n = d->n;
     size_t cols = (size_t)(ntol > 1 ? ntol : 1);
     s.dlam = malloc((size_t)n * cols * sizeof *s.dlam);
     s.q_lo = malloc(5 * (size_t)n * sizeof *s.q_lo);
     s.params = malloc(cols * sizeof *s.params);
+    s.tuned = malloc((size_t)n * (size_t)(norder > 0 ? norder : 1));
     s.branch = spt_branch_create(d->m);
-    if (!s.dlam || !s.q_lo || !s.params || !s.branch) {
+    if (!s.dlam || !s.q_lo || !s.params || !s.tuned || !s.branch) {
         status = spti_data_fail(d, SPT_ENOMEM, "out of memory");
         goto done;
     }
@@ -267,5 +361,6 @@ done:
     free(s.dlam);
     free(s.q_lo);
     free(s.params);
+    free(s.tuned);
     return status;
 }

@@ -146,8 +146,15 @@ static int direction(spt_data *d, const spt_solve_options *o, int *definite)
         spti_eval_mass(d, d->q, d->M);
         return newton_step_modal(d, d->F, o->escape_step, dq);
     }
-    if (newton_step_lu(d, d->K, d->F, dq) != 0)
+    if (newton_step_lu(d, d->K, d->F, dq) != 0) {
+        /* singular K̂ at a point that already is an equilibrium (an absorber at rest has no
+         * restoring force: K̂ = 0, F = 0): no step, the test accepts it */
+        if (max_abs(d->F, n) <= o->residual_tol * spti_force_scale(d)) {
+            memset(dq, 0, (size_t)n * sizeof *dq);
+            return SPT_OK;
+        }
         return spti_data_fail(d, SPT_ENOCONV, "Newton: the stiffness matrix is singular");
+    }
     return SPT_OK;
 }
 
