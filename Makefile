@@ -22,7 +22,7 @@ CLI_OBJ  = $(CLI_SRC:%.c=$(BUILD)/%.o)
 TEST_OBJ = $(TEST_SRC:%.c=$(BUILD)/%.o)
 HEADERS  = $(wildcard include/*.h ad/*.h src/*/*.h)
 
-.PHONY: all deps test test-asan test-tsan check-layout check-exports examples bench install clean figures
+.PHONY: all deps test test-asan test-tsan test-install check-layout check-exports examples bench install clean figures
 all: $(BUILD)/libspintol.a $(BUILD)/libspintol.so $(BUILD)/spintol
 
 # Debian packages the build, the tests and the figures need (run as root, or with sudo).
@@ -98,10 +98,23 @@ figures: all
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
-	install -m 644 include/spintol.h $(DESTDIR)$(PREFIX)/include/
+	install -m 644 include/spintol.h include/spintol_io.h $(DESTDIR)$(PREFIX)/include/
 	install -m 644 $(BUILD)/libspintol.a $(BUILD)/libspintol.so $(DESTDIR)$(PREFIX)/lib/
 	install -m 755 $(BUILD)/spintol $(DESTDIR)$(PREFIX)/bin/
 	sed -e 's|@PREFIX@|$(PREFIX)|' spintol.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/spintol.pc
+
+# Install into a scratch prefix and build an example against it as a user would: with the
+# shared library (found at run time through an rpath) and fully static from
+# pkg-config --static; both must run.
+test-install: all
+	@d=$$(mktemp -d) && $(MAKE) -s install PREFIX=$$d >/dev/null && \
+	export PKG_CONFIG_PATH=$$d/lib/pkgconfig && \
+	$(CC) -std=c11 examples/simple_pendulum.c -o $$d/shared $$(pkg-config --cflags --libs spintol) \
+	  -Wl,-rpath,$$d/lib && $$d/shared >/dev/null && \
+	$(CC) -std=c11 examples/simple_pendulum.c -o $$d/static -static \
+	  $$(pkg-config --cflags --static --libs spintol) && $$d/static >/dev/null && \
+	echo "install: examples/simple_pendulum.c built and run against the shared (rpath) and the static library"; \
+	rc=$$?; rm -rf $$d; exit $$rc
 
 clean:
 	rm -rf $(BUILD)

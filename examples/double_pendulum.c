@@ -14,7 +14,7 @@ static int add_bar(spt_model *m, const char *body, const char *joint, int parent
     j.name = joint;
     j.parent = parent;
     j.at[2] = at_z;
-    j.axis[1] = SPT_ONE, j.axis[2] = SPT_ZERO;
+    spt_joint_set_axis(&j, SPT_ZERO, SPT_ONE, SPT_ZERO); /* about y */
     int b = spt_body_add(m, body, &j);
     spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)}, origin[3] = {0};
     if (b < 0 || spt_add_rod(m, b, mass, length, down, origin))

@@ -23,7 +23,7 @@ int main(void)
     spt_joint_init(&hinge);
     hinge.name = "theta";
     hinge.parent = shaft;
-    hinge.axis[1] = SPT_ONE, hinge.axis[2] = SPT_ZERO; /* about y */
+    spt_joint_set_axis(&hinge, SPT_ZERO, SPT_ONE, SPT_ZERO); /* about y */
     int bar = spt_body_add(m, "bar", &hinge);
     spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)}, origin[3] = {0};
     if (bar < 0 || spt_add_rod(m, bar, mass, L, down, origin) || spt_model_finalize(m)) {

@@ -135,8 +135,13 @@ typedef struct {
     int line, col;               /* source location for messages (0 = unknown) */
 } spt_joint;
 
-/* Defaults: revolute about z of the joint frame, parent ground, everything else 0. */
+/* Defaults: revolute about z of the joint frame (axis = 0, 0, 1), parent ground,
+ * everything else 0.  Set another axis with spt_joint_set_axis(), which sets all three
+ * components: assigning one component by hand keeps the others, z among them. */
 void spt_joint_init(spt_joint *j);
+/* The joint axis (x, y, z) in the joint frame, all three components (any length;
+ * normalised when used).  NULL j is ignored. */
+void spt_joint_set_axis(spt_joint *j, spt_expr x, spt_expr y, spt_expr z);
 
 /* Add a body with its inboard joint; returns the new body index (>= 1) or a negative
  * status (-SPT_ENAME for a duplicate name, -SPT_EINVAL for a bad parent or handle). */

@@ -40,6 +40,13 @@ START_TEST(defaults)
     ck_assert_int_eq(j.prescribed, 0);
     ck_assert_int_eq(j.line, 0);
     ck_assert_int_eq(j.col, 0);
+    /* the setter replaces the whole axis: no z component is left from the default */
+    spt_expr half = spt_const(m, 0.5);
+    spt_joint_set_axis(&j, SPT_ONE, half, SPT_ZERO);
+    ck_assert_int_eq(j.axis[0], SPT_ONE);
+    ck_assert_int_eq(j.axis[1], half);
+    ck_assert_int_eq(j.axis[2], SPT_ZERO);
+    spt_joint_set_axis(NULL, SPT_ONE, SPT_ONE, SPT_ONE); /* ignored */
     spt_model_free(m);
 }
 END_TEST

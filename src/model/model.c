@@ -261,6 +261,15 @@ void spt_joint_init(spt_joint *j)
     j->axis[2] = SPT_ONE;
 }
 
+void spt_joint_set_axis(spt_joint *j, spt_expr x, spt_expr y, spt_expr z)
+{
+    if (!j)
+        return;
+    j->axis[0] = x;
+    j->axis[1] = y;
+    j->axis[2] = z;
+}
+
 static int joint_exprs_valid(const spt_model *m, const spt_joint *j)
 {
     const spt_expr scalars[] = {j->rotation_angle, j->speed,  j->stiffness,
