@@ -38,7 +38,9 @@ typedef struct {
 /* The steady-state test (steady.c). */
 typedef struct {
     double *F0, *F_turned, *q_near;   /* n each */
-    double *X0, *X_turned;            /* n x n: a matrix at the two shaft angles */
+    double *v, *Xv0, *Xv_turned;      /* n each: a generic direction, X v at two angles */
+    double *X0, *X_turned;            /* n x n: a matrix at the two shaft angles (for
+                                         the message only) */
 } spti_steady_ws;
 
 struct spt_data {
@@ -117,6 +119,8 @@ double spti_eval_potential(spt_data *d, const double *q);
 void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K);
 /* M̂ at q; n passes of the inertial-only inverse dynamics. */
 void spti_eval_mass(spt_data *d, const double *q, double *M);
+/* One column's worth: K̂ v, M̂ v or Ĉ v at q (what = 'K', 'M', 'C'), one pass. */
+void spti_eval_times(spt_data *d, char what, const double *q, const double *v, double *out);
 /* Ĉ = ∂F/∂q̇_R at q. */
 void spti_eval_gyro(spt_data *d, const double *q, double *C);
 /* The steady-state test (DESIGN Sec. 2): SPT_ENOSTEADY, with what changes, by how

@@ -107,6 +107,36 @@ void spti_eval_mass(spt_data *d, const double *q, double *M)
     }
 }
 
+void spti_eval_times(spt_data *d, char what, const double *q, const double *v, double *out)
+{
+    const spt_model *m = d->m;
+    int n = d->n;
+    if (what == 'M') {
+        /* M̂ v: the inertial inverse dynamics at q̇ = 0, q̈ = v */
+        spti_mech_load_real(m, &d->pr, q, d->pres_value, &d->sr);
+        for (int c = 0; c < d->nc; c++)
+            d->sr.qd[c] = 0.0;
+        for (int k = 0; k < n; k++)
+            d->sr.qdd[coord_of_free(m, k)] = v[k];
+        spti_mech_inverse_real(m, &d->pr, d->sr.q, d->sr.qd, d->sr.qdd, 1, d->sr.fr, d->sr.tau);
+        for (int i = 0; i < n; i++)
+            out[i] = d->sr.tau[coord_of_free(m, i)];
+        return;
+    }
+    /* K̂ v and Ĉ v: F seeded along v in q or in q̇ */
+    spti_mech_load_dual(m, &d->pd, q, d->pres_value, &d->sd);
+    for (int k = 0; k < n; k++) {
+        int c = coord_of_free(m, k);
+        if (what == 'K')
+            d->sd.q[c].d = v[k];
+        else
+            d->sd.qd[c].d = v[k];
+    }
+    spti_mech_inverse_dual(m, &d->pd, d->sd.q, d->sd.qd, d->sd.qdd, 0, d->sd.fr, d->sd.tau);
+    for (int i = 0; i < n; i++)
+        out[i] = d->sd.tau[coord_of_free(m, i)].d;
+}
+
 void spti_eval_gyro(spt_data *d, const double *q, double *C)
 {
     const spt_model *m = d->m;

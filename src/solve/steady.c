@@ -16,11 +16,15 @@
 int spti_steady_ws_alloc(spti_steady_ws *w, int n)
 {
     size_t nn = (size_t)n * (size_t)n;
-    w->F0 = calloc(3 * (size_t)n + 2 * nn + 1, sizeof *w->F0);
+    w->F0 = calloc(6 * (size_t)n + 2 * nn + 1, sizeof *w->F0);
     if (!w->F0)
         return -1;
     w->F_turned = w->F0 + n, w->q_near = w->F0 + 2 * n;
-    w->X0 = w->F0 + 3 * n, w->X_turned = w->X0 + nn;
+    w->v = w->F0 + 3 * n, w->Xv0 = w->F0 + 4 * n, w->Xv_turned = w->F0 + 5 * n;
+    w->X0 = w->F0 + 6 * n, w->X_turned = w->X0 + nn;
+    /* a generic direction: no symmetry of a mechanism maps it onto a null vector */
+    for (int i = 0; i < n; i++)
+        w->v[i] = 1 + 0.37 * i + 0.011 * i * i;
     return 0;
 }
 
@@ -113,11 +117,35 @@ static int no_steady_state(spt_data *d, int k, char what, int i, int j, double d
                           relative, joint);
 }
 
+/* Prescribed joint k turns the whole mechanism about a world axis parallel to gravity
+ * (or without gravity): its ancestors are fixed joints.  Turning it then turns
+ * everything the mechanism sees with it (joint springs, dampers and loads live in the
+ * joints), so F, M̂, K̂ and Ĉ cannot depend on its angle and need no test: the usual
+ * shaft at the root.  Reads the world axis of the last evaluation's frames. */
+static int turns_the_world(const spt_data *d, int k)
+{
+    const spt_model *m = d->m;
+    int b = m->pres_body[k];
+    if (m->bodies[b].joint.type != SPT_REVOLUTE)
+        return 0;
+    for (int p = m->bodies[b].joint.parent; p != SPT_GROUND; p = m->bodies[p].joint.parent)
+        if (m->bodies[p].joint.type != SPT_FIXED)
+            return 0;
+    const double *s = d->sr.fr[b].s, *g = d->pr.gravity;
+    double c[3] = {s[1] * g[2] - s[2] * g[1], s[2] * g[0] - s[0] * g[2], s[0] * g[1] - s[1] * g[0]};
+    double sn = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+    double gn = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    double cn = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    return cn <= 1e-14 * sn * gn;
+}
+
 int spti_steady_check(spt_data *d, const double *q, double tol, double scale, int matrices)
 {
     const spt_model *m = d->m;
     int n = d->n;
     size_t nn = (size_t)n * (size_t)n;
+    /* the frames at q, for turns_the_world */
+    spti_eval_residual(d, q, d->steady.F0);
     /* F at q and at a generic point near q: F can vanish at every shaft angle on a
      * symmetric configuration (the straight pendulum on a tilted shaft) while nearby
      * it does not */
@@ -126,8 +154,13 @@ int spti_steady_check(spt_data *d, const double *q, double tol, double scale, in
         qn[i] = q[i] + 1e-3 * (1 + 0.3 * i) * (1 + fabs(q[i]));
     double worst = 0;
     int wk = -1, wi = 0;
+    unsigned char skip[64] = {0}; /* the first 64 prescribed joints; the rest are tested */
+    for (int k = 0; k < m->npres && k < 64; k++)
+        skip[k] = (unsigned char)turns_the_world(d, k);
     for (int point = 0; point < 2; point++)
         for (int k = 0; k < m->npres; k++) {
+            if (k < 64 && skip[k])
+                continue;
             int at = 0;
             double c = residual_change(d, point ? qn : q, k, &at);
             if (c > worst)
@@ -139,21 +172,39 @@ int spti_steady_check(spt_data *d, const double *q, double tol, double scale, in
         return SPT_OK;
     /* M̂, K̂, Ĉ at q, each against its own scale: the largest entry, for K̂ at least the
      * force scale (K̂ vanishes at a critical speed, round-off does not), for Ĉ at least
-     * the gyroscopic scale √(|K̂| |M̂|) + Ω |M̂| */
+     * the gyroscopic scale √(|K̂| |M̂|) + Ω |M̂|.  One pass each along a generic
+     * direction v finds a change (X(θ) - X(0)) v ≠ 0; only then are the matrices formed,
+     * to name the entry. */
     double kmax = max_abs(d->K, nn), mmax = max_abs(d->M, nn);
     double cscale = sqrt(kmax * mmax) + fabs(d->param[0]) * mmax;
     const char kinds[] = {'M', 'K', 'C'};
-    double *X0 = d->steady.X0, *Xt = d->steady.X_turned;
-    for (int c = 0; c < 3; c++) {
-        matrix_at(d, kinds[c], q, X0);
-        double xscale = fmax(max_abs(X0, nn), kinds[c] == 'C'   ? cscale
-                                              : kinds[c] == 'K' ? scale
-                                                                : 0);
+    const double *v = d->steady.v;
+    double vmax = max_abs(v, (size_t)n), *x0 = d->steady.Xv0, *xt = d->steady.Xv_turned;
+    int tested = 0;
+    for (int k = 0; k < m->npres; k++)
+        tested += k >= 64 || !skip[k];
+    for (int c = 0; c < 3 && tested; c++) {
+        double xscale = kinds[c] == 'M' ? mmax : kinds[c] == 'K' ? fmax(kmax, scale) : cscale;
+        spti_eval_times(d, kinds[c], q, v, x0);
+        if (kinds[c] == 'C')
+            xscale = fmax(xscale, max_abs(x0, (size_t)n) / vmax);
         for (int k = 0; k < m->npres; k++) {
+            if (k < 64 && skip[k])
+                continue;
+            d->pres_value[k] = TURNED;
+            spti_eval_times(d, kinds[c], q, v, xt);
+            d->pres_value[k] = 0.0;
+            double change = 0;
+            for (int i = 0; i < n; i++)
+                change = fmax(change, fabs(xt[i] - x0[i]));
+            if (change <= tol * xscale * vmax)
+                continue;
+            /* which entry, and by how much */
+            double *X0 = d->steady.X0, *Xt = d->steady.X_turned, big = 0;
+            matrix_at(d, kinds[c], q, X0);
             d->pres_value[k] = TURNED;
             matrix_at(d, kinds[c], q, Xt);
             d->pres_value[k] = 0.0;
-            double big = 0;
             int bi = 0, bj = 0;
             for (int j = 0; j < n; j++)
                 for (int i = 0; i < n; i++) {
@@ -161,8 +212,7 @@ int spti_steady_check(spt_data *d, const double *q, double tol, double scale, in
                     if (e > big)
                         big = e, bi = i, bj = j;
                 }
-            if (big > tol * xscale)
-                return no_steady_state(d, k, kinds[c], bi, bj, big, big / xscale);
+            return no_steady_state(d, k, kinds[c], bi, bj, big, big / xscale);
         }
     }
     return SPT_OK;
