@@ -579,10 +579,11 @@ void spt_quad_default_options(spt_quad_options *o);
  * integral is split there: within 1 of it (in the standard-normal variable) each side
  * is mapped by b = b_c ∓ u², which absorbs the square-root cusp, and integrated by
  * Gauss-Legendre in u, the rest of |z| <= z_max by Gauss-Legendre on panels of width 2
- * (about 10·nodes solves, plus a few to locate b_c).  With
- * several tolerances and a cusp, the rule is also run with 2·nodes - 1 nodes: if the
- * two disagree (relative agreement_tol in a mean or std), *converged = 0 and the values
- * must not be used.  *solves: the number of equilibrium solves it took.  SPT_EINVAL
+ * (about 10·nodes solves, plus a few to locate b_c).  With several tolerances and a
+ * cusp, the same split runs along lines parallel to the gradient of λ, one per
+ * Gauss-Hermite node of the other directions (nodes^(ntol-1) lines), and the rule is
+ * run again with 2·nodes - 1 nodes: if the two disagree (relative agreement_tol in a
+ * mean or std), *converged = 0 and the values must not be used.  *solves: the number of equilibrium solves it took.  SPT_EINVAL
  * when the tensor product would take more than max_solves solves (then Monte Carlo is
  * cheaper).  In the statistics workspace w; opts NULL = defaults; a failure's message
  * is in spt_stats_error(w). */

@@ -61,24 +61,58 @@ START_TEST(quadrature_across_critical)
 }
 END_TEST
 
-/* Two tolerances across a critical speed: no split rule; the quadrature must say it has
- * not converged instead of returning a number, and converge where the response is
- * smooth. */
-START_TEST(quadrature_reports_no_convergence)
+/* Two tolerances across a critical speed: the split rule along the gradient of λ, line
+ * by line, against a reference the test builds from the one-variable split rule
+ * (validated against exact moments above) at fixed L2 and Simpson's rule over L2; with
+ * too few nodes it says it has not converged instead of returning a number; where the
+ * response is smooth, plain Gauss-Hermite (K² solves). */
+START_TEST(quadrature_two_tolerances_across_critical)
 {
     spt_model *m = fx_paper_pendulum(2);
     spt_data *d = spt_data_create(m);
     spt_stats *w = spt_stats_create(m);
+    int i2 = spt_param_index(m, "L2");
     spt_tolerance t[2] = {{.param = spt_param_index(m, "L1"), .tol = 0.03, .relative = 1},
-                          {.param = spt_param_index(m, "L2"), .tol = 0.03, .relative = 1}};
+                          {.param = i2, .tol = 0.03, .relative = 1}};
+    const double W = 2.68;
     double mean[2], std[2];
     int conv = -1;
     long solves = 0;
-    spt_set_omega(d, 2.68);
+    spt_set_omega(d, W);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
-    ck_assert_int_eq(spt_quadrature(w, d, 2, t, NULL, quad_nodes(8), mean, std, &conv, &solves), SPT_OK);
+    ck_assert_int_eq(spt_quadrature(w, d, 2, t, NULL, quad_nodes(8), mean, std, &conv, &solves),
+                     SPT_OK);
+    ck_assert_int_eq(conv, 1);
+    /* the reference: E over z2 of the one-variable moments over L1 */
+    const int M = 200;
+    double h = 16.0 / M, s0 = 0, s1[2] = {0}, s2[2] = {0};
+    for (int k = 0; k <= M; k++) {
+        double z = -8 + k * h;
+        double c = (k == 0 || k == M ? 1 : k % 2 ? 4 : 2) * h / 3 * exp(-0.5 * z * z);
+        spt_set_param(d, i2, 1 + 0.01 * z);
+        spt_reset_q(d);
+        ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+        double mu[2], sd[2];
+        int cv = 0;
+        ck_assert_int_eq(spt_quadrature(w, d, 1, t, NULL, quad_nodes(12), mu, sd, &cv, NULL),
+                         SPT_OK);
+        ck_assert_int_eq(cv, 1);
+        s0 += c;
+        for (int j = 0; j < 2; j++)
+            s1[j] += c * mu[j], s2[j] += c * (sd[j] * sd[j] + mu[j] * mu[j]);
+    }
+    for (int j = 0; j < 2; j++) {
+        double rm = s1[j] / s0, rs = sqrt(s2[j] / s0 - rm * rm);
+        ck_assert_rel_at(mean[j], rm, 1e-8, "2-D split mean", W);
+        ck_assert_rel_at(std[j], rs, 1e-7, "2-D split std", W);
+    }
+    /* too few nodes to converge: said so */
+    spt_set_param(d, i2, 1.0);
+    spt_reset_q(d);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    ck_assert_int_eq(spt_quadrature(w, d, 2, t, NULL, quad_nodes(3), mean, std, &conv, &solves),
+                     SPT_OK);
     ck_assert_int_eq(conv, 0);
-    ck_assert_int_eq(solves, 8 * 8 + 15 * 15); /* K and 2K - 1 nodes per variable */
     spt_set_omega(d, 1.0);
     ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
     ck_assert_int_eq(spt_quadrature(w, d, 2, t, NULL, quad_nodes(8), mean, std, &conv, &solves), SPT_OK);
@@ -180,7 +214,7 @@ Suite *quadrature_suite(void)
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, quadrature_smooth);
     tcase_add_test(tc, quadrature_across_critical);
-    tcase_add_test(tc, quadrature_reports_no_convergence);
+    tcase_add_test(tc, quadrature_two_tolerances_across_critical);
     tcase_add_test(tc, quadrature_uniform);
     suite_add_tcase(s, tc);
 

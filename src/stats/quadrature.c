@@ -56,6 +56,11 @@ typedef struct {
     int independent;   /* no correlation: z = ξ, each variable its own rule */
     long solves;
     long lost;         /* nodes whose part has no equilibrium (weight 0) */
+    /* the line ξ(u) = base + u dir in the standard normals that the split rule
+     * integrates along (one variable: base 0, dir 1) */
+    double *base, *dir, *xi; /* ntol each */
+    double *dl_line;         /* n x ntol: dλ/db along the line */
+    int *params;             /* ntol: the tolerances' parameters */
     int partial;       /* a side of the split rule lost only some of its nodes */
     spt_solve_options stable, plain;
 } quad;
@@ -149,31 +154,50 @@ static int tensor_rule(quad *Q, int K, double *mean, double *std)
     return status;
 }
 
-/* λ_j and dλ_j/dz of the branch continued from the nominal q*, at z (one variable). */
-static int branch_at(quad *Q, int j, double z, double *g, double *dg)
+/* The point u of the line, as standard normals ξ (in Q->xi). */
+static const double *line_point(quad *Q, double u)
 {
-    int status = solve_at(Q, &z, &Q->plain);
-    int p = Q->tol[0].param;
-    double *dlam = Q->dl;
+    for (int i = 0; i < Q->ntol; i++)
+        Q->xi[i] = Q->base[i] + u * Q->dir[i];
+    return Q->xi;
+}
+
+/* db_i/dz_i of the map in spti_sampling_apply at the normal score z. */
+static double db_dz(const quad *Q, int i, double z)
+{
+    const spt_tolerance *t = &Q->tol[i];
+    double b0 = Q->nom->param[t->param], T = t->relative ? t->tol * fabs(b0) : t->tol;
+    return t->dist == SPT_DIST_UNIFORM
+               ? 2 * T * exp(-0.5 * z * z) / sqrt(2 * 3.14159265358979323846)
+               : T / 3.0;
+}
+
+/* λ_j and dλ_j/du of the branch continued from the nominal q*, at the point u of the
+ * line: dλ/du = Σ_i (dλ/db_i)(db_i/dz_i)(F dir)_i, z = F ξ. */
+static int branch_at(quad *Q, int j, double u, double *g, double *dg)
+{
+    int status = solve_at(Q, line_point(Q, u), &Q->plain);
+    int n = Q->d->n, ntol = Q->ntol;
     if (!status)
-        status = spt_sensitivity(Q->d, 1, &p, NULL, dlam, NULL);
+        status = spt_sensitivity(Q->d, ntol, Q->params, NULL, Q->dl_line, NULL);
     if (status)
         return status;
-    /* db/dz of the map in spti_sampling_apply */
-    const spt_tolerance *t = &Q->tol[0];
-    double b0 = Q->nom->param[p], T = t->relative ? t->tol * fabs(b0) : t->tol;
-    double dbdz = t->dist == SPT_DIST_UNIFORM
-                      ? 2 * T * exp(-0.5 * z * z) / sqrt(2 * 3.14159265358979323846)
-                      : T / 3.0;
+    double s = 0;
+    for (int i = 0; i < ntol; i++) {
+        double Fd = 0;
+        for (int k = 0; k < ntol; k++)
+            Fd += Q->F[i + ntol * k] * Q->dir[k];
+        s += Q->dl_line[j + (size_t)n * i] * db_dz(Q, i, Q->z[i]) * Fd;
+    }
     *g = Q->d->lambda[j];
-    *dg = dlam[j] * dbdz;
+    *dg = s;
     return SPT_OK;
 }
 
 /* The part's critical value z_c of mode j: Newton from the nominal along its branch;
  * a step that lands on another branch (dλ/dz changes sign: the branch ended at a
  * pitchfork) is halved, so z_c is approached from the nominal side. */
-static int critical_value(quad *Q, int j, double *zc)
+static int critical_value(quad *Q, int j, double *zc, double *dg_root)
 {
     double z = 0, g, dg;
     int status = branch_at(Q, j, z, &g, &dg);
@@ -201,69 +225,178 @@ static int critical_value(quad *Q, int j, double *zc)
         last = fabs(step);
     }
     *zc = z;
+    *dg_root = dg;
     return fabs(g) <= Q->o->root_tol * fabs(dg) ? 0 : 1; /* near enough the root in z */
 }
 
-/* Split rule for one variable with a cusp at zc: on each side, |z - zc| <= 1 by
- * z = zc ± u² (Gauss-Legendre in u), the rest of [-9, 9] by Gauss-Legendre in z on
- * panels no wider than 2, where the integrand is smooth but the density is not flat. */
-static int split(quad *Q, int K, double zc, double *mean, double *std)
+/* The split rule along the line with the part's cusp at uc: on each side, |u - uc| <= 1
+ * by u = uc ± t² (Gauss-Legendre in t), the rest of [-z_max, z_max] by Gauss-Legendre
+ * in u on panels no wider than 2, where the integrand is smooth but the density is not
+ * flat.  The nodes go to the workspace's values and weights from *c on, each weight
+ * times factor.  The side far_side (0: u < uc, 1: u > uc, -1: neither), where λ < 0, may
+ * be past the parts' equilibria altogether (the clutch shoe past √(k/m)): there a part
+ * without one weighs 0, and the moments are those over the parts that have an
+ * equilibrium. */
+static int split_line(quad *Q, int K, double uc, int far_side, double factor,
+                      const double *x, long *c)
 {
-    int n = Q->d->n, status, panels[2];
+    int n = Q->d->n, status = SPT_OK, panels[2];
     double near[2], far_lo[2], far_len[2];
-    long count = 0;
     for (int side = 0; side < 2; side++) {
-        double span = side ? Q->o->z_max - zc : zc + Q->o->z_max;
+        double span = side ? Q->o->z_max - uc : uc + Q->o->z_max;
         near[side] = fmin(1.0, span);
         far_len[side] = span - near[side];
-        far_lo[side] = side ? zc + near[side] : -Q->o->z_max;
+        far_lo[side] = side ? uc + near[side] : -Q->o->z_max;
         panels[side] = (int)ceil(far_len[side] / 2.0);
-        count += (long)K * (1 + panels[side]);
     }
-    if ((status = spti_stats_reserve(Q->w, 1, Q->ntol, count)))
-        return status;
     double *val = Q->w->values, *wt = Q->w->weights;
-    double *x = malloc(2 * (size_t)K * sizeof *x);
-    status = x ? gauss_rule(0, K, x, x + K) : SPT_ENOMEM;
-    long c = 0;
-    /* the side away from the nominal part (z = 0) may be past the parts' equilibria
-     * altogether (the clutch shoe past √(k/m)): there a part without one is left out,
-     * and the moments are those over the parts that have an equilibrium */
-    int far_side = zc < 0 ? 0 : 1;
     for (int side = 0; side < 2 && !status; side++) {
-        double sgn = side ? 1 : -1, umax = sqrt(near[side]);
+        double sgn = side ? 1 : -1, tmax = sqrt(near[side]);
         int kept = 0, dropped = 0;
         for (int p = -1; p < panels[side] && !status; p++) {
             double h = p >= 0 ? far_len[side] / panels[side] : 0;
-            for (int k = 0; k < K && !status; k++, c++) {
-                double z, jac;
-                if (p < 0) { /* z = zc ± u², dz = 2u du, u in [0, umax] */
-                    double u = 0.5 * umax * (x[k] + 1);
-                    z = zc + sgn * u * u;
-                    jac = 0.5 * umax * 2 * u;
+            for (int k = 0; k < K && !status; k++, (*c)++) {
+                double u, jac;
+                if (p < 0) { /* u = uc ± t², du = 2t dt, t in [0, tmax] */
+                    double t = 0.5 * tmax * (x[k] + 1);
+                    u = uc + sgn * t * t;
+                    jac = 0.5 * tmax * 2 * t;
                 } else {
-                    z = far_lo[side] + h * (p + 0.5 * (x[k] + 1));
+                    u = far_lo[side] + h * (p + 0.5 * (x[k] + 1));
                     jac = 0.5 * h;
                 }
-                double phi = exp(-0.5 * z * z) / sqrt(2 * 3.14159265358979323846);
-                wt[c] = x[K + k] * jac * phi;
-                if (!(status = solve_at(Q, &z, &Q->stable))) {
-                    memcpy(&val[(size_t)n * c], Q->d->omega, (size_t)n * sizeof *val);
+                double phi = exp(-0.5 * u * u) / sqrt(2 * 3.14159265358979323846);
+                wt[*c] = factor * x[K + k] * jac * phi;
+                if (!(status = solve_at(Q, line_point(Q, u), &Q->stable))) {
+                    memcpy(&val[(size_t)n * *c], Q->d->omega, (size_t)n * sizeof *val);
                     kept++;
-                } else if (status == SPT_ENOCONV && side == far_side) {
-                    memset(&val[(size_t)n * c], 0, (size_t)n * sizeof *val);
-                    wt[c] = 0;
+                } else if (status == SPT_ENOCONV) {
+                    /* no equilibrium: expected beyond the cusp; on the near side (an
+                     * ill-conditioned solve right at the cusp) it makes the result
+                     * inexact, which the convergence flag says */
+                    memset(&val[(size_t)n * *c], 0, (size_t)n * sizeof *val);
+                    wt[*c] = 0;
                     dropped++;
                     Q->lost++;
+                    Q->partial |= side != far_side;
                     status = SPT_OK;
                 }
             }
         }
         Q->partial |= kept > 0 && dropped > 0;
     }
+    return status;
+}
+
+/* Nodes the split rule may take along one line (an upper bound). */
+static long split_count(const quad *Q, int K)
+{
+    return 2L * K * (2 + (long)ceil(Q->o->z_max));
+}
+
+/* One variable with a cusp at zc: the side away from the nominal part (z = 0) where λ
+ * falls below 0 may have lost its equilibria. */
+static int split(quad *Q, int K, double zc, double dg, double *mean, double *std)
+{
+    int status = spti_stats_reserve(Q->w, 1, Q->ntol, split_count(Q, K));
+    if (status)
+        return status;
+    double *x = malloc(2 * (size_t)K * sizeof *x);
+    status = x ? gauss_rule(0, K, x, x + K) : SPT_ENOMEM;
+    long c = 0;
     if (!status)
-        status = moments(Q, count, mean, std);
+        status = split_line(Q, K, zc, (dg > 0) == (zc < 0) ? (zc < 0 ? 0 : 1) : -1, 1.0, x,
+                            &c);
+    if (!status)
+        status = moments(Q, c, mean, std);
     free(x);
+    return status;
+}
+
+/* Several variables with a cusp of mode j: rotate the standard normals so that the
+ * first direction is the gradient e of λ_j at the nominal part (the normal density is
+ * the same in any orthonormal basis), integrate the others (v) by Gauss-Hermite with
+ * Ko nodes each and, along each line ξ = Q[u; v], the split rule in u at that line's own
+ * critical value: the cusp surface is crossed once per line.  A line without a
+ * critical value within reach gets Gauss-Hermite in u. */
+static int rotated_split(quad *Q, int j, const double *grad, int Ko, int K, double *mean,
+                         double *std)
+{
+    int ntol = Q->ntol, status;
+    long lines = 1;
+    for (int i = 1; i < ntol; i++)
+        lines *= Ko;
+    status = spti_stats_reserve(Q->w, 1, ntol, lines * split_count(Q, K));
+    if (status)
+        return status;
+    /* Householder: H e1 = e, so H's other columns span e's complement */
+    double *H = malloc((size_t)ntol * ntol * sizeof *H), *wv = malloc((size_t)ntol * sizeof *wv);
+    double *x = malloc((4 * (size_t)K + 2 * (size_t)Ko) * sizeof *x);
+    int *idx = calloc((size_t)ntol + 1, sizeof *idx);
+    status = H && wv && x && idx ? SPT_OK : SPT_ENOMEM;
+    double gn = 0;
+    for (int i = 0; i < ntol; i++)
+        gn += grad[i] * grad[i];
+    gn = sqrt(gn);
+    if (!status && !(gn > 0))
+        status = spti_data_fail(Q->d, SPT_ENOCONV, "no direction to split along");
+    if (!status) {
+        double sgn = grad[0] >= 0 ? 1 : -1, ww = 0;
+        for (int i = 0; i < ntol; i++)
+            wv[i] = grad[i] / gn + (i == 0 ? sgn : 0), ww += wv[i] * wv[i];
+        for (int c2 = 0; c2 < ntol; c2++)
+            for (int r = 0; r < ntol; r++)
+                H[r + ntol * c2] = (r == c2) - 2 * wv[r] * wv[c2] / ww;
+        /* H e1 = -sgn e: the line direction is e either way */
+    }
+    /* x: Gauss-Legendre (K), Gauss-Hermite for u (K), Gauss-Hermite for v (Ko) */
+    if (!status)
+        status = gauss_rule(0, K, x, x + K);
+    if (!status)
+        status = gauss_rule(1, K, x + 2 * K, x + 3 * K);
+    if (!status)
+        status = gauss_rule(1, Ko, x + 4 * K, x + 4 * K + Ko);
+    long c = 0;
+    for (long line = 0; line < lines && !status; line++) {
+        double factor = 1;
+        for (int i = 0; i < ntol; i++)
+            Q->dir[i] = H[i], Q->base[i] = 0;
+        for (int m = 1; m < ntol; m++) {
+            double v = x[4 * K + idx[m]];
+            factor *= x[4 * K + Ko + idx[m]];
+            for (int i = 0; i < ntol; i++)
+                Q->base[i] += v * H[i + ntol * m];
+        }
+        double uc = 0, dg = 0;
+        int found = critical_value(Q, j, &uc, &dg) == 0 && fabs(uc) < Q->o->z_max;
+        if (found) {
+            status = split_line(Q, K, uc, dg > 0 ? 0 : 1, factor, x, &c);
+        } else {
+            /* no cusp on this line within reach: Gauss-Hermite in u */
+            double *val = Q->w->values, *wt = Q->w->weights;
+            for (int k = 0; k < K && !status; k++, c++) {
+                wt[c] = factor * x[3 * K + k];
+                if (!(status = solve_at(Q, line_point(Q, x[2 * K + k]), &Q->stable))) {
+                    memcpy(&val[(size_t)Q->d->n * c], Q->d->omega,
+                           (size_t)Q->d->n * sizeof *val);
+                } else if (status == SPT_ENOCONV) {
+                    memset(&val[(size_t)Q->d->n * c], 0, (size_t)Q->d->n * sizeof *val);
+                    wt[c] = 0;
+                    Q->lost++;
+                    Q->partial = 1; /* lost nodes without a split: not exact */
+                    status = SPT_OK;
+                }
+            }
+        }
+        for (int m = 1; m < ntol && ++idx[m] == Ko; m++) /* next outer multi-index */
+            idx[m] = 0;
+    }
+    if (!status)
+        status = moments(Q, c, mean, std);
+    free(H);
+    free(wv);
+    free(x);
+    free(idx);
     return status;
 }
 
@@ -287,8 +420,10 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
         return status;
     Q.d = w->data[0];
     double *F = w->factor;
-    double *scratch = malloc(((size_t)ntol + 4 * (size_t)n + (size_t)n * ntol) * sizeof *scratch);
-    status = scratch ? SPT_OK : SPT_ENOMEM;
+    size_t nt = (size_t)ntol, nn = (size_t)n;
+    double *scratch = malloc((5 * nt + 4 * nn + 2 * nn * nt) * sizeof *scratch);
+    int *params = malloc(nt * sizeof *params);
+    status = scratch && params ? SPT_OK : SPT_ENOMEM;
     int ok = 1;
     if (!status && (status = spti_psd_factor(ntol, R, F)))
         spti_data_fail(Q.d, status, "the correlation matrix is not positive semi-definite");
@@ -296,18 +431,18 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
     if (status)
         goto done;
     Q.z = scratch;
-    double *lstd = scratch + ntol, *pc = lstd + n, *m2 = pc + n, *s2 = m2 + n;
-    double *dlam = s2 + n;
+    double *lstd = scratch + nt, *pc = lstd + n, *m2 = pc + n, *s2 = m2 + n;
+    double *dlam = s2 + n, *grad = dlam + nn * nt;
     Q.dl = dlam;
+    Q.base = grad + nt, Q.dir = Q.base + nt, Q.xi = Q.dir + nt, Q.dl_line = Q.xi + nt;
+    Q.params = params;
+    for (int i = 0; i < ntol; i++) {
+        params[i] = tol[i].param;
+        Q.base[i] = 0;
+        Q.dir[i] = i == 0; /* one variable: the line is the variable itself */
+    }
 
     /* where is a cusp likely?  first order: a part crosses with probability p_crossed */
-    int *params = malloc((size_t)ntol * sizeof *params);
-    if (!params) {
-        status = SPT_ENOMEM;
-        goto done;
-    }
-    for (int i = 0; i < ntol; i++)
-        params[i] = tol[i].param;
     spt_data_copy_state(Q.d, nom);
     status = spt_linearize(Q.d);
     if (!status)
@@ -315,7 +450,6 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
     if (!status)
         status = spt_first_order_stats(Q.d, ntol, tol, R, dlam, NULL, NULL, lstd, pc, NULL,
                                        &Q.d->error);
-    free(params);
     if (status)
         goto done;
     int cusp = -1;
@@ -323,10 +457,26 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
         if (pc[j] > 1e-15 && (cusp < 0 || pc[j] > pc[cusp]))
             cusp = j;
 
-    double zc = 0;
-    int found = cusp >= 0 && ntol == 1 ? critical_value(&Q, cusp, &zc) : -1;
+    double zc = 0, dgc = 0;
+    int found = cusp >= 0 && ntol == 1 ? critical_value(&Q, cusp, &zc, &dgc) : -1;
     if (found == 0 && fabs(zc) < o->z_max) {
-        status = split(&Q, nodes, zc, mean, std);
+        status = split(&Q, nodes, zc, dgc, mean, std);
+    } else if (cusp >= 0 && ntol > 1) {
+        /* the gradient of λ in the standard normals ξ (z = F ξ) at the nominal part */
+        for (int k = 0; k < ntol; k++) {
+            grad[k] = 0;
+            for (int i = 0; i < ntol; i++)
+                grad[k] += dlam[cusp + nn * i] * db_dz(&Q, i, 0) * F[i + nt * k];
+        }
+        status = rotated_split(&Q, cusp, grad, nodes, nodes, mean, std);
+        /* both rules converge (the line integrals are smooth in v, the split absorbs the
+         * cusp in u): check it with 2 nodes - 1 in both */
+        if (!status && !(status = rotated_split(&Q, cusp, grad, 2 * nodes - 1, 2 * nodes - 1,
+                                                m2, s2)))
+            for (int j = 0; j < n; j++)
+                if (fabs(s2[j] - std[j]) > o->agreement_tol * fmax(fabs(s2[j]), 1e-300) ||
+                    fabs(m2[j] - mean[j]) > o->agreement_tol * fmax(fabs(m2[j]), 1e-300))
+                    ok = 0;
     } else {
         status = tensor_rule(&Q, nodes, mean, std);
         if (!status && (cusp >= 0 || Q.lost > 0)) {
@@ -348,6 +498,7 @@ done:
     else if (status)
         spti_stats_fail(w, status, "quadrature: out of memory");
     free(scratch);
+    free(params);
     return status;
 }
 
