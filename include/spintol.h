@@ -47,6 +47,23 @@ typedef enum {
 /* A short description of a status code (static string). */
 const char *spt_strerror(int status);
 
+/* ---------------------------------------------------------------- limits ---- */
+
+/* What the library refuses rather than run out of time or memory on (hostile or
+ * careless input); docs/model-format.md, "Limits". */
+#define SPT_MAX_FILE_BYTES (16L << 20) /* a model file: 16 MiB (spt_load_model reads no
+                                          more, also from a pipe or a device) */
+#define SPT_MAX_DEPTH 64               /* YAML collections nested in a model file */
+#define SPT_MAX_ANCHORS 1024           /* YAML anchors (&name) in a model file */
+#define SPT_MAX_ALIASES 65536          /* YAML aliases (*name) in a model file */
+#define SPT_MAX_NODES (1L << 24)       /* YAML nodes, aliases expanded (a small file can
+                                          alias its way to billions) */
+#define SPT_MAX_CORRELATED 1000        /* tolerances linked into one group by
+                                          correlations (its check is cubic in it) */
+#define SPT_MAX_WORKSPACE (4LL << 30)  /* bytes of one spt_data: 4 GiB, about 8700 free
+                                          joints (its dense n x n matrices) */
+#define SPT_MAX_THREADS 1024           /* spt_mc_options.threads */
+
 /* -------------------------------------------------------- model building ---- */
 
 typedef struct spt_model spt_model;
@@ -172,9 +189,14 @@ typedef struct spt_data spt_data;
 /* A workspace for one model: parameter values, coordinates, M̂ K̂ Ĉ, modes, scratch.
  * Allocated once: the equilibrium, linearization and sensitivity calls do not
  * allocate (Monte Carlo, quadrature and the critical-speed search allocate their own
- * scratch, and workspaces for their threads).  NULL if out of memory or the model is
- * not finalized. */
+ * scratch, and workspaces for their threads).  NULL if out of memory, if the model is
+ * not finalized, or if it needs more than SPT_MAX_WORKSPACE bytes (see
+ * spt_workspace_bytes), which is refused before anything is allocated. */
 spt_data *spt_data_create(const spt_model *m);
+/* An estimate of the bytes spt_data_create(m) allocates (its seven dense n x n matrices,
+ * 56 n² bytes, and what grows with the tape and the bodies); 0 for a model that is not
+ * finalized.  (Added: to say why a model is too large.) */
+double spt_workspace_bytes(const spt_model *m);
 void spt_data_free(spt_data *d);
 const spt_model *spt_data_model(const spt_data *d);
 
@@ -309,6 +331,11 @@ typedef struct {
 int spt_add_tolerance(spt_model *m, const spt_tolerance *t);
 int spt_ntolerance(const spt_model *m);
 const spt_tolerance *spt_tolerance_at(const spt_model *m, int i);
+/* The model's correlations (after finalize: one per pair, in the order first given):
+ * their number, and entry i's parameters and coefficient (any output may be NULL).
+ * SPT_EINVAL for a bad i.  (Added for `spintol check`.) */
+int spt_ncorrelation(const spt_model *m);
+int spt_correlation_at(const spt_model *m, int i, int *param_a, int *param_b, double *rho);
 
 /* σ of the parameter for this workspace's parameter values. */
 double spt_tolerance_sigma(const spt_data *d, const spt_tolerance *t);
@@ -325,12 +352,15 @@ int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
  * copula, which is what Monte Carlo and the quadrature sample): for two normal
  * tolerances the parameters' own correlation; with a uniform one, first order uses the
  * parameters' correlation it implies (ρ√(3/π), or (6/π)asin(ρ/2) for two uniforms).
- * Before finalize, which checks that the matrix over the
+ * Before finalize, which checks that both parameters have tolerances (SPT_EMODEL at
+ * the location set by spt_set_location before this call) and that the matrix over the
  * model's tolerances is positive semi-definite (SPT_EMODEL, with the location set by
- * spt_set_location before the first spt_add_correlation). */
+ * spt_set_location before the first spt_add_correlation), group by group of
+ * tolerances linked by correlations, at most SPT_MAX_CORRELATED in a group. */
 int spt_add_correlation(spt_model *m, int param_a, int param_b, double rho);
 /* The ntol x ntol correlation matrix of these tolerances (identity plus the model's
- * pairs among them).  SPT_EMODEL if it is not positive semi-definite or |rho| > 1. */
+ * pairs among them).  SPT_EMODEL if it is not positive semi-definite or |rho| > 1, or
+ * if more than SPT_MAX_CORRELATED of them are linked into one group. */
 int spt_correlation_matrix(const spt_model *m, int ntol, const spt_tolerance *tol,
                            double *R);
 
@@ -355,7 +385,8 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
 typedef struct {
     long samples;            /* 3000 (the paper's) */
     unsigned long long seed; /* 1 */
-    int threads;             /* 1; 0 = OpenMP's default */
+    int threads;             /* 1; 0 = OpenMP's default; at most SPT_MAX_THREADS (and
+                                no more are started than there are samples) */
     /* the branch that tells whether a part is past its own critical speed: free
      * coordinates to continue from without the stable-branch escape, normally the
      * branch continued from rest (NULL: the nominal q*) */
@@ -372,7 +403,9 @@ void spt_mc_default_options(spt_mc_options *o);
  * std), crossed (fraction of samples whose branch continued from o->branch_q has
  * λ_j < 0: past their own critical speed).  *failed: samples where the solver failed
  * (left out of the statistics).  SPT_ENOCONV if fewer than two samples solved; the
- * message of a failure is in spt_data_error(nominal), the one thing written there. */
+ * message of a failure is in spt_data_error(nominal), the one thing written there.
+ * SPT_EINVAL for fewer than 2 samples, more than SPT_MAX_THREADS threads, or more
+ * samples than the results (samples x n doubles) can be held. */
 int spt_monte_carlo(const spt_data *nominal, int ntol, const spt_tolerance *tol,
                     const double *R, const spt_mc_options *o, double *mean, double *std,
                     double *se_std, double *crossed, long *failed);
@@ -386,7 +419,7 @@ int spt_monte_carlo(const spt_data *nominal, int ntol, const spt_tolerance *tol,
  * (about 10·nodes solves, plus a few to locate b_c).  With
  * several tolerances and a cusp, the rule is also run with 2·nodes - 1 nodes: if the
  * two disagree (relative 1e-6 in a std), *converged = 0 and the values must not be
- * used.  *solves: the number of equilibrium solves it took.  SPT_EINVAL when the tensor
+ * used; spt_data_error(nominal) then says why (how many tolerances, which mode).  *solves: the number of equilibrium solves it took.  SPT_EINVAL when the tensor
  * product would take more than 10^6 solves (then Monte Carlo is cheaper).  A failure's
  * message is in spt_data_error(nominal). */
 int spt_quadrature(const spt_data *nominal, int ntol, const spt_tolerance *tol,

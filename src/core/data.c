@@ -29,9 +29,28 @@ const char *spt_data_error(const spt_data *d)
      (P).geom = calloc((size_t)(m)->nbody + 1, sizeof *(P).geom),                           \
      (P).tape && (P).geom)
 
+double spt_workspace_bytes(const spt_model *m)
+{
+    if (!m || !m->finalized)
+        return 0;
+    /* in double: the estimate of an absurd model must not wrap around */
+    double n = m->nfree, nc = m->ncoord, nb = m->nbody + 1.0;
+    double per_node = sizeof(double) + 2 * sizeof(ad_dual) + sizeof(ad_hdual);
+    double per_body = sizeof(geom_real) + 2 * sizeof(geom_dual) + sizeof(geom_hdual) +
+                      sizeof(frame_real) + sizeof(frame_dual) + sizeof(frame_hdual);
+    double per_coord = 4 * (sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual));
+    double per_param = sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual);
+    /* K, M, C, A, B, phi, small: n x n each; about 80 n-vectors with LAPACK's work */
+    return 7 * n * n * sizeof(double) + 80 * n * sizeof(double) + m->nnodes * per_node +
+           nb * per_body + nc * per_coord + m->nparam * per_param + sizeof(spt_data);
+}
+
 spt_data *spt_data_create(const spt_model *m)
 {
     if (!m || !m->finalized)
+        return NULL;
+    /* refused before allocating: an hour of page faults is no answer either */
+    if (spt_workspace_bytes(m) > (double)SPT_MAX_WORKSPACE)
         return NULL;
     spt_data *d = calloc(1, sizeof *d);
     if (!d)
@@ -183,12 +202,24 @@ void spt_reset_q(spt_data *d)
     if (!d)
         return;
     const spt_model *m = d->m;
+    /* the initial values at the nominal parameters and this Omega: one pass over the
+     * tape for all joints (pr.tape is scratch until the next data_prepare) */
+    double *param = malloc((size_t)m->nparam * sizeof *param);
+    int whole = param != NULL;
+    if (whole) {
+        memcpy(param, m->param_nominal, (size_t)m->nparam * sizeof *param);
+        param[0] = d->param[0];
+        mech_tape_real(m, param, d->pr.tape);
+        free(param);
+    }
     for (int i = 0; i < d->n; i++) {
         double v = 0;
         const spt_joint *j = &m->bodies[m->free_body[i]].joint;
-        if (spt_expr_value(m, j->initial, d->param[0], &v) != SPT_OK)
+        if (whole)
+            v = d->pr.tape[j->initial];
+        else if (spt_expr_value(m, j->initial, d->param[0], &v) != SPT_OK)
             v = 0;
-        d->q[i] = v;
+        d->q[i] = isfinite(v) ? v : 0;
     }
     d->linearized = 0;
 }

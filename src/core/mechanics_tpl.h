@@ -55,6 +55,7 @@ typedef struct {
 } FN(params);
 
 void FN(mech_tape)(const spt_model *m, const NUM *param, NUM *tape);
+void FN(mech_tape_span)(const spt_model *m, const NUM *param, int lo, int hi, NUM *tape);
 void FN(mech_geometry)(const spt_model *m, FN(params) *p);
 void FN(mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, const NUM *qd,
                       const NUM *qdd, int inertial_only, FN(frame) *fr, NUM *tau);
@@ -100,6 +101,15 @@ static void FN(axpy3)(NUM alpha, const NUM *x, NUM *y)
 
 static void FN(normalize)(NUM *v)
 {
+    /* scaled first by the power of 2 of its largest component (exact), so that |v|²
+     * neither overflows (an axis [0, 1e300, 1e300]) nor underflows */
+    double big = fmax(fabs(ad_value(v[0])), fmax(fabs(ad_value(v[1])), fabs(ad_value(v[2]))));
+    if (big > 0 && isfinite(big)) {
+        int e;
+        frexp(big, &e);
+        for (int i = 0; i < 3; i++)
+            v[i] = ad_div_real(v[i], ldexp(1.0, e));
+    }
     NUM len = ad_sqrt(FN(dot)(v, v));
     for (int i = 0; i < 3; i++)
         v[i] = ad_div(v[i], len);
@@ -123,45 +133,57 @@ static void FN(rotation)(const NUM *u, NUM c, NUM s, NUM *R)
     R[1 + 3 * 2] = ad_sub(R[1 + 3 * 2], su[0]);
 }
 
-void FN(mech_tape)(const spt_model *m, const NUM *param, NUM *tape)
+/* Nodes lo..hi-1 into tape[0 .. hi-lo-1]; an operand below lo gives NaN (such a node
+ * is not one that nodes depending on lo alone need). */
+void FN(mech_tape_span)(const spt_model *m, const NUM *param, int lo, int hi, NUM *tape)
 {
-    for (int i = 0; i < m->nnodes; i++) {
+    for (int i = lo; i < hi; i++) {
         const expr_node *nd = &m->nodes[i];
-        NUM a, b;
+        NUM a, b, *out = &tape[i - lo];
+        if ((nd->kind == NODE_UNARY || nd->kind == NODE_BINARY) &&
+            (nd->a < lo || (nd->kind == NODE_BINARY && nd->b < lo))) {
+            *out = NUM_CONST(NAN);
+            continue;
+        }
         switch (nd->kind) {
         case NODE_CONST:
-            tape[i] = NUM_CONST(nd->value);
+            *out = NUM_CONST(nd->value);
             break;
         case NODE_PARAM:
-            tape[i] = param[nd->a];
+            *out = param[nd->a];
             break;
         case NODE_UNARY:
-            a = tape[nd->a];
+            a = tape[nd->a - lo];
             switch (nd->op) {
-            case SPT_OP_SIN: tape[i] = ad_sin(a); break;
-            case SPT_OP_COS: tape[i] = ad_cos(a); break;
-            case SPT_OP_TAN: tape[i] = ad_tan(a); break;
-            case SPT_OP_SQRT: tape[i] = ad_sqrt(a); break;
-            case SPT_OP_EXP: tape[i] = ad_exp(a); break;
-            case SPT_OP_LOG: tape[i] = ad_log(a); break;
-            case SPT_OP_ABS: tape[i] = ad_abs(a); break;
-            default: tape[i] = ad_neg(a); break;
+            case SPT_OP_SIN: *out = ad_sin(a); break;
+            case SPT_OP_COS: *out = ad_cos(a); break;
+            case SPT_OP_TAN: *out = ad_tan(a); break;
+            case SPT_OP_SQRT: *out = ad_sqrt(a); break;
+            case SPT_OP_EXP: *out = ad_exp(a); break;
+            case SPT_OP_LOG: *out = ad_log(a); break;
+            case SPT_OP_ABS: *out = ad_abs(a); break;
+            default: *out = ad_neg(a); break;
             }
             break;
         case NODE_BINARY:
-            a = tape[nd->a];
-            b = tape[nd->b];
+            a = tape[nd->a - lo];
+            b = tape[nd->b - lo];
             switch (nd->op) {
-            case SPT_OP_ADD: tape[i] = ad_add(a, b); break;
-            case SPT_OP_SUB: tape[i] = ad_sub(a, b); break;
-            case SPT_OP_MUL: tape[i] = ad_mul(a, b); break;
-            case SPT_OP_DIV: tape[i] = ad_div(a, b); break;
-            case SPT_OP_POW: tape[i] = ad_pow(a, b); break;
-            default: tape[i] = ad_atan2(a, b); break;
+            case SPT_OP_ADD: *out = ad_add(a, b); break;
+            case SPT_OP_SUB: *out = ad_sub(a, b); break;
+            case SPT_OP_MUL: *out = ad_mul(a, b); break;
+            case SPT_OP_DIV: *out = ad_div(a, b); break;
+            case SPT_OP_POW: *out = ad_pow(a, b); break;
+            default: *out = ad_atan2(a, b); break;
             }
             break;
         }
     }
+}
+
+void FN(mech_tape)(const spt_model *m, const NUM *param, NUM *tape)
+{
+    FN(mech_tape_span)(m, param, 0, m->nnodes, tape);
 }
 
 /* Add a mass element's mass, first moment and inertia about the body origin:

@@ -76,6 +76,83 @@ static int grow(void **p, int *cap, int count, size_t size)
     return 0;
 }
 
+/* ----------------------------------------------------------- name index ---- */
+
+/* FNV-1a of len bytes. */
+static unsigned name_hash(const char *s, size_t len)
+{
+    unsigned h = 2166136261u;
+    for (size_t i = 0; i < len; i++)
+        h = (h ^ (unsigned char)s[i]) * 16777619u;
+    return h;
+}
+
+/* The index under (name, len) or -1; name_of gives the name of an index. */
+static int index_find(const name_index *x, const spt_model *m,
+                      const char *(*name_of)(const spt_model *, int), const char *name,
+                      size_t len)
+{
+    if (!x->cap)
+        return -1;
+    unsigned h = name_hash(name, len), mask = (unsigned)x->cap - 1;
+    for (unsigned at = h & mask;; at = (at + 1) & mask) {
+        const struct name_slot *sl = &x->slot[at];
+        if (!sl->index1)
+            return -1;
+        if (sl->hash == h) {
+            const char *other = name_of(m, sl->index1 - 1);
+            if (strncmp(other, name, len) == 0 && other[len] == '\0')
+                return sl->index1 - 1;
+        }
+    }
+}
+
+static void index_put(name_index *x, unsigned h, int index)
+{
+    unsigned mask = (unsigned)x->cap - 1, at = h & mask;
+    while (x->slot[at].index1)
+        at = (at + 1) & mask;
+    x->slot[at] = (struct name_slot){h, index + 1};
+    x->count++;
+}
+
+/* Room for one more name; 0, or -1 when out of memory. */
+static int index_reserve(name_index *x)
+{
+    if (2 * (x->count + 1) > x->cap) {
+        if (x->cap > (1 << 29))
+            return -1;
+        name_index bigger = {calloc((size_t)(x->cap ? 2 * x->cap : 64), sizeof *x->slot),
+                             x->cap ? 2 * x->cap : 64, 0};
+        if (!bigger.slot)
+            return -1;
+        for (int i = 0; i < x->cap; i++)
+            if (x->slot[i].index1)
+                index_put(&bigger, x->slot[i].hash, x->slot[i].index1 - 1);
+        free(x->slot);
+        *x = bigger;
+    }
+    return 0;
+}
+
+/* Add a name (not there yet) for index; 0, or -1 when out of memory. */
+static int index_add(name_index *x, const char *name, int index)
+{
+    if (index_reserve(x))
+        return -1;
+    index_put(x, name_hash(name, strlen(name)), index);
+    return 0;
+}
+
+static const char *param_name_of(const spt_model *m, int i) { return m->param_names[i]; }
+static const char *body_name_of(const spt_model *m, int b) { return m->bodies[b].name; }
+static const char *joint_name_of(const spt_model *m, int b) { return m->bodies[b].joint.name; }
+
+int spti_param_find(const spt_model *m, const char *name, size_t len)
+{
+    return index_find(&m->param_by_name, m, param_name_of, name, len);
+}
+
 static const char *const reserved[] = {"Omega", "pi",  "sin", "cos",  "tan",
                                        "sqrt",  "exp", "log", "abs", "atan2"};
 
@@ -105,6 +182,12 @@ static spt_expr push_node(spt_model *m, expr_node node)
 {
     if (grow((void **)&m->nodes, &m->cap_nodes, m->nnodes, sizeof *m->nodes))
         return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    /* the span spt_expr_value evaluates: operands always precede their node */
+    node.lo = m->nnodes;
+    if (node.kind == NODE_UNARY || node.kind == NODE_BINARY)
+        node.lo = m->nodes[node.a].lo;
+    if (node.kind == NODE_BINARY && m->nodes[node.b].lo < node.lo)
+        node.lo = m->nodes[node.b].lo;
     m->nodes[m->nnodes] = node;
     return m->nnodes++;
 }
@@ -144,6 +227,10 @@ void spt_model_free(spt_model *m)
     free(m->nodes);
     free(m->param_names);
     free(m->param_nominal);
+    free(m->param_tol);
+    free(m->param_by_name.slot);
+    free(m->body_by_name.slot);
+    free(m->joint_by_name.slot);
     free(m->bodies);
     free(m->masses);
     free(m->tols);
@@ -198,6 +285,10 @@ spt_expr spt_param(spt_model *m, const char *name, double nominal)
     if (!nv)
         return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     m->param_nominal = nv;
+    int *nt = realloc(m->param_tol, (size_t)m->cap_param * sizeof *nt);
+    if (!nt)
+        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    m->param_tol = nt;
     char *copy = copy_string(name);
     if (!copy)
         return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
@@ -208,7 +299,13 @@ spt_expr spt_param(spt_model *m, const char *name, double nominal)
         return e;
     }
     m->param_names[index] = copy;
+    if (index_add(&m->param_by_name, copy, index)) {
+        m->nnodes--; /* the node just pushed */
+        free(copy);
+        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    }
     m->param_nominal[index] = nominal;
+    m->param_tol[index] = -1;
     m->nparam++;
     return e;
 }
@@ -256,20 +353,24 @@ int spt_expr_value(const spt_model *m, spt_expr e, double omega, double *value)
 {
     if (!m || !valid_expr(m, e) || !value)
         return SPT_EINVAL;
-    double *param = malloc((size_t)m->nparam * sizeof *param);
-    double *tape = malloc((size_t)(e + 1) * sizeof *tape);
-    if (!param || !tape) {
+    /* Only the nodes from e's lowest dependency to e, and the nominal parameters
+     * themselves unless Omega differs: the cost of e, not of the whole tape (the loader
+     * checks every field this way). */
+    int lo = m->nodes[e].lo;
+    int own = omega != m->param_nominal[0];
+    double *param = own ? malloc((size_t)m->nparam * sizeof *param) : NULL;
+    double *tape = malloc((size_t)(e - lo + 1) * sizeof *tape);
+    if ((own && !param) || !tape) {
         free(param);
         free(tape);
         return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
     }
-    memcpy(param, m->param_nominal, (size_t)m->nparam * sizeof *param);
-    param[0] = omega;
-    /* The operands of node e all precede it: evaluating the prefix is enough. */
-    spt_model prefix = *m;
-    prefix.nnodes = e + 1;
-    expr_eval_tape_real(&prefix, param, tape);
-    *value = tape[e];
+    if (own) {
+        memcpy(param, m->param_nominal, (size_t)m->nparam * sizeof *param);
+        param[0] = omega;
+    }
+    spti_eval_span_real(m, own ? param : m->param_nominal, lo, e + 1, tape);
+    *value = tape[e - lo];
     free(param);
     free(tape);
     if (!isfinite(*value))
@@ -306,18 +407,12 @@ static int joint_exprs_valid(const spt_model *m, const spt_joint *j)
 
 static int find_joint(const spt_model *m, const char *name)
 {
-    for (int b = 1; b <= m->nbody; b++)
-        if (strcmp(m->bodies[b].joint.name, name) == 0)
-            return b;
-    return -1;
+    return index_find(&m->joint_by_name, m, joint_name_of, name, strlen(name));
 }
 
 static int find_body(const spt_model *m, const char *name)
 {
-    for (int b = 1; b <= m->nbody; b++)
-        if (strcmp(m->bodies[b].name, name) == 0)
-            return b;
-    return -1;
+    return index_find(&m->body_by_name, m, body_name_of, name, strlen(name));
 }
 
 int spt_body_add(spt_model *m, const char *name, const spt_joint *joint)
@@ -358,6 +453,13 @@ int spt_body_add(spt_model *m, const char *name, const spt_joint *joint)
     b->joint = *joint;
     b->joint.name = jname;
     b->coord = b->free_index = b->pres_index = -1;
+    if (index_reserve(&m->body_by_name) || index_reserve(&m->joint_by_name)) {
+        free(b->name);
+        free(jname);
+        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    }
+    index_add(&m->body_by_name, b->name, count);
+    index_add(&m->joint_by_name, jname, count);
     m->nbody = count;
     return count;
 }
@@ -448,13 +550,13 @@ int spt_add_tolerance(spt_model *m, const spt_tolerance *t)
     if (t->dist != SPT_DIST_NORMAL && t->dist != SPT_DIST_UNIFORM)
         return model_fail(m, SPT_EINVAL, m->next_line, m->next_col,
                           "tolerance on '%s': unknown distribution", m->param_names[t->param]);
-    for (int i = 0; i < m->ntol; i++)
-        if (m->tols[i].param == t->param) {
-            m->tols[i] = *t;
-            return SPT_OK;
-        }
+    if (m->param_tol[t->param] >= 0) {
+        m->tols[m->param_tol[t->param]] = *t;
+        return SPT_OK;
+    }
     if (grow((void **)&m->tols, &m->cap_tol, m->ntol, sizeof *m->tols))
         return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    m->param_tol[t->param] = m->ntol;
     m->tols[m->ntol++] = *t;
     return SPT_OK;
 }
@@ -475,22 +577,87 @@ int spt_add_correlation(spt_model *m, int param_a, int param_b, double rho)
                           m->param_names[param_a], m->param_names[param_b], rho);
     if (m->ncorr == 0)
         m->corr_line = line, m->corr_col = col;
-    for (int i = 0; i < m->ncorr; i++) {
-        struct correlation *c = &m->corr[i];
-        if ((c->a == param_a && c->b == param_b) || (c->a == param_b && c->b == param_a)) {
-            c->rho = rho;
-            return SPT_OK;
-        }
-    }
+    /* a pair given again is merged at finalize (the last rho wins, as in the matrix) */
     if (grow((void **)&m->corr, &m->cap_corr, m->ncorr, sizeof *m->corr))
         return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
-    m->corr[m->ncorr++] = (struct correlation){param_a, param_b, rho};
+    m->corr[m->ncorr++] = (struct correlation){param_a, param_b, rho, line, col};
     return SPT_OK;
 }
 
 int spt_ntolerance(const spt_model *m)
 {
     return m ? m->ntol : 0;
+}
+
+int spt_ncorrelation(const spt_model *m)
+{
+    return m ? m->ncorr : 0;
+}
+
+int spt_correlation_at(const spt_model *m, int i, int *param_a, int *param_b, double *rho)
+{
+    if (!m || i < 0 || i >= m->ncorr)
+        return SPT_EINVAL;
+    if (param_a)
+        *param_a = m->corr[i].a;
+    if (param_b)
+        *param_b = m->corr[i].b;
+    if (rho)
+        *rho = m->corr[i].rho;
+    return SPT_OK;
+}
+
+/* A correlation's unordered pair and position, sorted by all three. */
+struct pair_key {
+    int lo, hi, pos;
+};
+
+static int by_pair(const void *pa, const void *pb)
+{
+    const struct pair_key *x = pa, *y = pb;
+    if (x->lo != y->lo)
+        return x->lo < y->lo ? -1 : 1;
+    if (x->hi != y->hi)
+        return x->hi < y->hi ? -1 : 1;
+    return (x->pos > y->pos) - (x->pos < y->pos);
+}
+
+/* One entry per pair, where it was first given, with the last rho; and both parameters
+ * must have a tolerance (a correlation is one between two tolerances). */
+static int correlations_merge(spt_model *m)
+{
+    for (int c = 0; c < m->ncorr; c++) {
+        const struct correlation *k = &m->corr[c];
+        int none = m->param_tol[k->a] < 0 ? k->a : m->param_tol[k->b] < 0 ? k->b : -1;
+        if (none >= 0)
+            return model_fail(m, SPT_EMODEL, k->line, k->col,
+                              "correlation of '%s' and '%s': '%s' has no tolerance (a "
+                              "correlation is between two tolerances)",
+                              m->param_names[k->a], m->param_names[k->b],
+                              m->param_names[none]);
+    }
+    if (m->ncorr < 2)
+        return SPT_OK;
+    struct pair_key *key = malloc((size_t)m->ncorr * sizeof *key);
+    if (!key)
+        return model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
+    for (int c = 0; c < m->ncorr; c++) {
+        int a = m->corr[c].a, b = m->corr[c].b;
+        key[c] = (struct pair_key){a < b ? a : b, a < b ? b : a, c};
+    }
+    qsort(key, (size_t)m->ncorr, sizeof *key, by_pair);
+    for (int g = 0, e; g < m->ncorr; g = e) {
+        for (e = g + 1; e < m->ncorr && key[e].lo == key[g].lo && key[e].hi == key[g].hi; e++)
+            m->corr[key[e].pos].a = -1; /* merged into the first */
+        m->corr[key[g].pos].rho = m->corr[key[e - 1].pos].rho;
+    }
+    free(key);
+    int kept = 0;
+    for (int c = 0; c < m->ncorr; c++)
+        if (m->corr[c].a >= 0)
+            m->corr[kept++] = m->corr[c];
+    m->ncorr = kept;
+    return SPT_OK;
 }
 
 const spt_tolerance *spt_tolerance_at(const spt_model *m, int i)
@@ -500,9 +667,10 @@ const spt_tolerance *spt_tolerance_at(const spt_model *m, int i)
 
 /* ------------------------------------------------------------ validation ---- */
 
+/* |v| without overflow or underflow (an axis [0, 1e300, 1e300] is not zero or inf). */
 static double norm3(const double *v)
 {
-    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    return hypot(hypot(v[0], v[1]), v[2]);
 }
 
 static int check_masses(spt_model *m, const double *tape)
@@ -623,6 +791,8 @@ int spt_model_finalize(spt_model *m)
     expr_eval_tape_real(m, m->param_nominal, tape);
     int status = model_validate_tape(m, tape);
     if (!status)
+        status = correlations_merge(m);
+    if (!status)
         status = correlation_validate(m);
     free(tape);
     if (status)
@@ -679,10 +849,7 @@ int spt_param_index(const spt_model *m, const char *name)
 {
     if (!m || !name)
         return -1;
-    for (int i = 0; i < m->nparam; i++)
-        if (strcmp(m->param_names[i], name) == 0)
-            return i;
-    return -1;
+    return spti_param_find(m, name, strlen(name));
 }
 
 static int valid_body(const spt_model *m, int b)

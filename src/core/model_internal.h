@@ -14,8 +14,17 @@ typedef struct {
     node_kind kind;
     spt_op op;
     int a, b;     /* operands (NODE_UNARY: a; NODE_BINARY: a, b); NODE_PARAM: a = index */
+    int lo;       /* the lowest node this one depends on (itself for a leaf): evaluating
+                     nodes lo..this one is enough for its value */
     double value; /* NODE_CONST */
 } expr_node;
+
+/* A name -> index hash (open addressing, linear probing): names stay where the model
+ * keeps them, a slot holds the index (+1; 0 = empty) and the name's hash. */
+typedef struct {
+    struct name_slot { unsigned hash; int index1; } *slot; /* cap slots */
+    int cap, count;  /* cap: a power of 2, at most half full */
+} name_index;
 
 typedef enum { MASS_POINT, MASS_ROD, MASS_INERTIA } mass_kind;
 
@@ -45,7 +54,10 @@ struct spt_model {
     /* parameters; index 0 is Omega */
     char **param_names;
     double *param_nominal;
+    int *param_tol;   /* nparam: the parameter's tolerance in tols, or -1 */
     int nparam, cap_param;
+    /* names -> parameter, body, joint (the body's index) */
+    name_index param_by_name, body_by_name, joint_by_name;
     /* bodies 1..nbody (index 0 unused: the ground) */
     body_info *bodies;
     int nbody, cap_body;
@@ -54,7 +66,8 @@ struct spt_model {
     spt_expr gravity[3];
     spt_tolerance *tols;
     int ntol, cap_tol;
-    struct correlation { int a, b; double rho; } *corr; /* pairs of parameters */
+    struct correlation { int a, b; double rho; int line, col; } *corr; /* pairs of parameters;
+                                   a pair given twice: one entry, the last rho, at finalize */
     int ncorr, cap_corr;
     int corr_line, corr_col;
     /* coordinates, set by finalize */
@@ -91,7 +104,20 @@ int model_validate_tape(const spt_model *m, const double *tape);
 /* Check that the correlation matrix of the model's own tolerances is valid. */
 int correlation_validate(spt_model *m);
 
+/* The parameter whose name is the len bytes at name (not NUL-terminated); -1 if none. */
+int spti_param_find(const spt_model *m, const char *name, size_t len);
+
+/* 1 if the correlation matrix I + pairs (npair entries of pa, pb: indices in 0..ntol-1,
+ * rho) is positive semi-definite, checked group by group of tolerances linked by pairs
+ * (it is block diagonal over them); 0 if not; -SPT_ENOMEM, or -SPT_EMODEL with *group
+ * set to a group's size when that is more than SPT_MAX_CORRELATED. */
+int spti_pairs_psd(int ntol, int npair, const int *pa, const int *pb, const double *rho,
+                   int *group);
+
 /* Evaluate the tape in double at the given parameter values; out: nnodes values. */
 void expr_eval_tape_real(const spt_model *m, const double *param, double *out);
+/* The same for nodes lo..hi-1 only, into out[0 .. hi-lo-1]: a node with an operand below
+ * lo (not needed by any node whose lowest dependency is lo) gets NaN. */
+void spti_eval_span_real(const spt_model *m, const double *param, int lo, int hi, double *out);
 
 #endif

@@ -228,13 +228,10 @@ static spt_expr parse_name(parser *p)
         return spt_const(p->m, PARSE_PI);
     if (len == 5 && memcmp(name, "Omega", 5) == 0)
         return spt_omega(p->m);
-    /* Compare in place: the text is not NUL-terminated after the name. */
-    int n = spt_nparam(p->m);
-    for (int i = 1; i < n; i++) {
-        const char *pn = spt_param_name(p->m, i);
-        if (pn && strlen(pn) == len && memcmp(pn, name, len) == 0)
-            return spt_param_ref(p->m, pn);
-    }
+    /* Looked up in place: the text is not NUL-terminated after the name. */
+    int index = spti_param_find(p->m, name, len);
+    if (index > 0)
+        return spt_param_ref(p->m, spt_param_name(p->m, index));
     for (size_t f = 0; f < NFUNCTIONS; f++) {
         if (strlen(functions[f].name) == len && memcmp(functions[f].name, name, len) == 0) {
             p->errcol = (int)start + 1;

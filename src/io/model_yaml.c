@@ -28,6 +28,10 @@ typedef struct {
     const char **listed_name;   /* nlisted, NULL where missing */
     const char **listed_parent; /* nlisted, NULL where missing */
     yaml_node_t **listed_node;  /* nlisted: the name's node (or the body's) */
+    int *listed_slot;           /* a hash of listed_name: 2^k >= 2 nlisted slots, each
+                                   a position + 1 or 0 (empty) */
+    size_t nslot;
+    yaml_node_t **tol_key;      /* nparam: the key of each parameter's tolerance, or NULL */
     yaml_mark_t fallback;       /* location of errors that have none: the bodies key */
 } loader;
 
@@ -323,7 +327,9 @@ static int read_parameters(loader *ld, yaml_node_t *n)
                         "parameter name '%.64s' is not allowed (letters, digits and _, not "
                         "starting with a digit; not Omega, pi or a function name)",
                         name);
-        for (yaml_node_pair_t *q = n->data.mapping.pairs.start; q < p; q++) {
+        /* the model knows its names; the first one's line is looked for only then */
+        for (yaml_node_pair_t *q = n->data.mapping.pairs.start;
+             spt_param_index(ld->m, name) >= 0 && q < p; q++) {
             yaml_node_t *qk = node_at(ld, q->key);
             if (qk && qk->type == YAML_SCALAR_NODE &&
                 strcmp((const char *)qk->data.scalar.value, name) == 0)
@@ -351,6 +357,37 @@ static int read_gravity(loader *ld, yaml_node_t *n)
     return rc ? fail_core(ld, rc, n) : 0;
 }
 
+/* FNV-1a: the slot of a body name in listed_slot. */
+static size_t name_hash(const char *s)
+{
+    unsigned h = 2166136261u;
+    for (; *s; s++)
+        h = (h ^ (unsigned char)*s) * 16777619u;
+    return h;
+}
+
+/* The position of a body listed (so far) under this name, or -1. */
+static int listed_index(const loader *ld, const char *name)
+{
+    if (!ld->nslot)
+        return -1;
+    for (size_t at = name_hash(name) & (ld->nslot - 1);; at = (at + 1) & (ld->nslot - 1)) {
+        int i = ld->listed_slot[at] - 1;
+        if (i < 0)
+            return -1;
+        if (strcmp(ld->listed_name[i], name) == 0)
+            return i;
+    }
+}
+
+static void listed_add(loader *ld, int i)
+{
+    size_t at = name_hash(ld->listed_name[i]) & (ld->nslot - 1);
+    while (ld->listed_slot[at])
+        at = (at + 1) & (ld->nslot - 1);
+    ld->listed_slot[at] = i + 1;
+}
+
 /* First pass over bodies: names (unique, not "ground") and parents as written. */
 static int list_bodies(loader *ld, yaml_node_t *n)
 {
@@ -363,7 +400,10 @@ static int list_bodies(loader *ld, yaml_node_t *n)
     ld->listed_name = calloc((size_t)count, sizeof *ld->listed_name);
     ld->listed_parent = calloc((size_t)count, sizeof *ld->listed_parent);
     ld->listed_node = calloc((size_t)count, sizeof *ld->listed_node);
-    if (!ld->listed_name || !ld->listed_parent || !ld->listed_node)
+    for (ld->nslot = 16; ld->nslot < 2 * (size_t)count; ld->nslot *= 2)
+        ;
+    ld->listed_slot = calloc(ld->nslot, sizeof *ld->listed_slot);
+    if (!ld->listed_name || !ld->listed_parent || !ld->listed_node || !ld->listed_slot)
         return fail(ld, SPT_ENOMEM, n, "out of memory");
     ld->nlisted = count;
     for (int i = 0; i < count; i++) {
@@ -383,12 +423,13 @@ static int list_bodies(loader *ld, yaml_node_t *n)
             return fail(ld, SPT_ENAME, v[0], "name: a body needs a name");
         if (strcmp(name, "ground") == 0)
             return fail(ld, SPT_ENAME, v[0], "'ground' is the fixed frame, not a body name");
-        for (int j = 0; j < i; j++)
-            if (strcmp(ld->listed_name[j], name) == 0)
-                return fail(ld, SPT_ENAME, v[0], "duplicate body name '%s' (first at line %d)",
-                            name, (int)ld->listed_node[j]->start_mark.line + 1);
+        int j = listed_index(ld, name);
+        if (j >= 0)
+            return fail(ld, SPT_ENAME, v[0], "duplicate body name '%s' (first at line %d)",
+                        name, (int)ld->listed_node[j]->start_mark.line + 1);
         ld->listed_name[i] = name;
         ld->listed_node[i] = v[0];
+        listed_add(ld, i);
         if (v[1] && v[1]->type == YAML_MAPPING_NODE) {
             for (yaml_node_pair_t *p = v[1]->data.mapping.pairs.start;
                  p < v[1]->data.mapping.pairs.top; p++) {
@@ -400,14 +441,6 @@ static int list_bodies(loader *ld, yaml_node_t *n)
         }
     }
     return 0;
-}
-
-static int listed_index(const loader *ld, const char *name)
-{
-    for (int i = 0; i < ld->nlisted; i++)
-        if (ld->listed_name[i] && strcmp(ld->listed_name[i], name) == 0)
-            return i;
-    return -1;
 }
 
 /* The body index of body i's parent: ground, or a body listed (and added) before it. */
@@ -629,6 +662,14 @@ static int read_body(loader *ld, int i, yaml_node_t *n)
     return 0;
 }
 
+/* tol_key, all NULL: no parameter has a tolerance yet. */
+static int tolerance_keys(loader *ld, yaml_node_t *n)
+{
+    if (!ld->tol_key)
+        ld->tol_key = calloc((size_t)spt_nparam(ld->m), sizeof *ld->tol_key);
+    return ld->tol_key ? 0 : fail(ld, SPT_ENOMEM, n, "out of memory");
+}
+
 static int read_tolerances(loader *ld, yaml_node_t *n)
 {
     if (is_null(n))
@@ -636,6 +677,8 @@ static int read_tolerances(loader *ld, yaml_node_t *n)
     if (n->type != YAML_MAPPING_NODE)
         return fail(ld, SPT_EMODEL, n, "tolerances: expected a mapping of parameter names to "
                     "tolerances, found %s", kind_name(n));
+    if (tolerance_keys(ld, n))
+        return ld->status;
     for (yaml_node_pair_t *p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top;
          p++) {
         yaml_node_t *k = node_at(ld, p->key), *v = node_at(ld, p->value);
@@ -649,13 +692,10 @@ static int read_tolerances(loader *ld, yaml_node_t *n)
         if (t.param <= 0)
             return fail(ld, SPT_ENAME, k, "tolerance on unknown parameter '%.64s'%s", name,
                         t.param == 0 ? " (the speed is set with --omega)" : "");
-        for (yaml_node_pair_t *q = n->data.mapping.pairs.start; q < p; q++) {
-            yaml_node_t *qk = node_at(ld, q->key);
-            if (qk && qk->type == YAML_SCALAR_NODE &&
-                strcmp((const char *)qk->data.scalar.value, name) == 0)
-                return fail(ld, SPT_ENAME, k, "duplicate tolerance on '%s' (first at line %d)",
-                            name, (int)qk->start_mark.line + 1);
-        }
+        if (ld->tol_key[t.param])
+            return fail(ld, SPT_ENAME, k, "duplicate tolerance on '%s' (first at line %d)",
+                        name, (int)ld->tol_key[t.param]->start_mark.line + 1);
+        ld->tol_key[t.param] = k;
         yaml_node_t *tv = v;
         if (v->type == YAML_MAPPING_NODE) {
             yaml_node_t *f[NKEYS(tol_keys)];
@@ -718,6 +758,12 @@ static int read_correlations(loader *ld, yaml_node_t *n)
             if (param[k] <= 0)
                 return fail(ld, SPT_ENAME, pn, "correlation of unknown parameter '%.64s'",
                             name);
+            /* a correlation is between two tolerances: one on nothing would be ignored */
+            if (tolerance_keys(ld, pn))
+                return ld->status;
+            if (!ld->tol_key[param[k]])
+                return fail(ld, SPT_EMODEL, pn, "correlation of '%s', which has no "
+                            "tolerance (add one under tolerances:)", name);
         }
         yaml_node_t *rn = node_at(ld, item->data.sequence.items.start[2]);
         double rho;
@@ -771,6 +817,141 @@ static int read_model(loader *ld, yaml_node_t *root)
     return rc ? fail_core(ld, rc, NULL) : 0;
 }
 
+/* ---------------------------------------------------------------- limits ---- */
+
+/* Where byte `offset` of the text is (for the size limit's message). */
+static yaml_mark_t byte_mark(const char *text, size_t offset)
+{
+    yaml_mark_t mk = {offset, 0, 0};
+    for (size_t i = 0; i < offset; i++) {
+        if (text[i] == '\n')
+            mk.line++, mk.column = 0;
+        else
+            mk.column++;
+    }
+    return mk;
+}
+
+/* An anchor seen by the scan: its name and how many nodes an alias of it stands for. */
+typedef struct {
+    char *name;
+    double size;
+} scan_anchor;
+
+/* Record an anchor (names: a copy); 0, or the status after failing. */
+static int scan_anchor_add(loader *ld, scan_anchor *a, int *count, const yaml_char_t *name,
+                           double size, yaml_mark_t mark)
+{
+    if (*count == SPT_MAX_ANCHORS)
+        return fail_mark(ld, SPT_EMODEL, mark, "more than %d YAML anchors (&name): the limit "
+                         "of a model file", SPT_MAX_ANCHORS);
+    size_t len = strlen((const char *)name);
+    a[*count].name = malloc(len + 1);
+    if (!a[*count].name)
+        return fail_mark(ld, SPT_ENOMEM, mark, "out of memory");
+    memcpy(a[*count].name, name, len + 1);
+    a[*count].size = size;
+    (*count)++;
+    return 0;
+}
+
+/* Before libyaml builds the document, its events are counted against the limits it does
+ * not keep itself: nesting (its scanner is quadratic in the depth of flow collections,
+ * and a deep file is no model), anchors and aliases (it resolves each alias by a linear
+ * search of the anchors), and the nodes the loader would visit with every alias
+ * expanded (a small file can alias its way to billions).  A syntax error ends the scan
+ * quietly: yaml_parser_load reports it, having read no further. */
+static int scan_limits(loader *ld, const char *text, size_t len)
+{
+    yaml_parser_t p;
+    if (!yaml_parser_initialize(&p))
+        return fail_mark(ld, SPT_ENOMEM, (yaml_mark_t){0, 0, 0}, "out of memory");
+    yaml_parser_set_input_string(&p, (const unsigned char *)text, len);
+    scan_anchor *anchor = calloc(SPT_MAX_ANCHORS, sizeof *anchor);
+    struct {
+        double size;       /* nodes so far: this collection and what it holds */
+        yaml_char_t *name; /* its anchor (owned by the event of its start), or NULL */
+        yaml_event_t start;
+    } open[SPT_MAX_DEPTH];
+    int depth = 0, nanchor = 0, rc = anchor ? 0 : fail_mark(ld, SPT_ENOMEM, (yaml_mark_t){0, 0, 0},
+                                                           "out of memory");
+    long aliases = 0;
+    double total = 0;
+    for (int done = 0; !rc && !done;) {
+        yaml_event_t ev;
+        if (!yaml_parser_parse(&p, &ev))
+            break;
+        double size = -1; /* a node that ends here, and its size */
+        const yaml_char_t *name = NULL;
+        switch (ev.type) {
+        case YAML_SEQUENCE_START_EVENT:
+        case YAML_MAPPING_START_EVENT:
+            if (depth == SPT_MAX_DEPTH) {
+                rc = fail_mark(ld, SPT_EMODEL, ev.start_mark, "collections nested more than "
+                               "%d deep: the limit of a model file", SPT_MAX_DEPTH);
+                break;
+            }
+            open[depth].size = 1;
+            open[depth].name = ev.type == YAML_SEQUENCE_START_EVENT
+                                   ? ev.data.sequence_start.anchor
+                                   : ev.data.mapping_start.anchor;
+            open[depth++].start = ev; /* kept until its end: it owns the anchor name */
+            continue;
+        case YAML_SEQUENCE_END_EVENT:
+        case YAML_MAPPING_END_EVENT:
+            if (depth > 0) {
+                depth--;
+                size = open[depth].size;
+                if (open[depth].name)
+                    rc = scan_anchor_add(ld, anchor, &nanchor, open[depth].name, size,
+                                         open[depth].start.start_mark);
+                yaml_event_delete(&open[depth].start);
+            }
+            break;
+        case YAML_SCALAR_EVENT:
+            size = 1;
+            name = ev.data.scalar.anchor;
+            if (name)
+                rc = scan_anchor_add(ld, anchor, &nanchor, name, size, ev.start_mark);
+            break;
+        case YAML_ALIAS_EVENT:
+            if (++aliases > SPT_MAX_ALIASES) {
+                rc = fail_mark(ld, SPT_EMODEL, ev.start_mark, "more than %d YAML aliases "
+                               "(*name): the limit of a model file", SPT_MAX_ALIASES);
+                break;
+            }
+            size = 1; /* an unknown anchor: libyaml says so */
+            for (int a = nanchor - 1; a >= 0; a--) /* the latest definition */
+                if (!strcmp(anchor[a].name, (const char *)ev.data.alias.anchor)) {
+                    size = anchor[a].size;
+                    break;
+                }
+            break;
+        case YAML_STREAM_END_EVENT:
+            done = 1;
+            break;
+        default:
+            break;
+        }
+        if (!rc && size >= 0) {
+            double *into = depth > 0 ? &open[depth - 1].size : &total;
+            *into += size;
+            if (*into > SPT_MAX_NODES)
+                rc = fail_mark(ld, SPT_EMODEL, ev.start_mark, "with its aliases expanded, the "
+                               "file holds more than %ld YAML nodes: the limit of a model "
+                               "file", (long)SPT_MAX_NODES);
+        }
+        yaml_event_delete(&ev);
+    }
+    while (depth > 0)
+        yaml_event_delete(&open[--depth].start);
+    for (int a = 0; a < nanchor; a++)
+        free(anchor[a].name);
+    free(anchor);
+    yaml_parser_delete(&p);
+    return rc;
+}
+
 static const char *yaml_problem(const yaml_parser_t *p)
 {
     switch (p->error) {
@@ -796,6 +977,17 @@ spt_model *spt_load_model_text(const char *text, size_t len, const char *name,
         *status = SPT_EINVAL;
         if (err && errlen)
             snprintf(err, errlen, "%s: no text", ld.file);
+        return NULL;
+    }
+    if (len > (size_t)SPT_MAX_FILE_BYTES) {
+        fail_mark(&ld, SPT_EMODEL, byte_mark(text, (size_t)SPT_MAX_FILE_BYTES),
+                  "the model file is larger than %ld bytes (16 MiB), the limit of a model "
+                  "file", (long)SPT_MAX_FILE_BYTES);
+        *status = ld.status;
+        return NULL;
+    }
+    if (scan_limits(&ld, text, len)) {
+        *status = ld.status;
         return NULL;
     }
     ld.m = spt_model_create();
@@ -855,6 +1047,8 @@ spt_model *spt_load_model_text(const char *text, size_t len, const char *name,
     free(ld.listed_name);
     free(ld.listed_parent);
     free(ld.listed_node);
+    free(ld.listed_slot);
+    free(ld.tol_key);
     *status = ld.status;
     if (ld.status) {
         spt_model_free(ld.m);
@@ -881,18 +1075,21 @@ spt_model *spt_load_model(const char *path, int *status, char *err, size_t errle
             snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return NULL;
     }
-    size_t len = 0, cap = 4096;
+    /* one byte beyond the limit is enough to refuse the file: /dev/zero or a pipe that
+     * never ends is read no further */
+    size_t len = 0, cap = 4096, most = (size_t)SPT_MAX_FILE_BYTES + 1;
     char *text = malloc(cap);
     int failed = !text;
-    while (!failed) {
+    while (!failed && len < most) {
         if (len == cap) {
-            char *nt = realloc(text, cap * 2);
+            size_t ncap = cap * 2 < most ? cap * 2 : most;
+            char *nt = realloc(text, ncap);
             if (!nt) {
                 failed = 1;
                 break;
             }
             text = nt;
-            cap *= 2;
+            cap = ncap;
         }
         size_t got = fread(text + len, 1, cap - len, f);
         len += got;
