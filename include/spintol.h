@@ -207,8 +207,10 @@ int spt_set_omega(spt_data *d, double omega);
 double spt_get_param(const spt_data *d, int index);
 /* The model's checks (finite values, positive masses and lengths, non-zero axes,
  * physical inertias) at this workspace's parameter values, as spt_model_finalize does
- * at the nominal ones: SPT_OK, SPT_EMODEL or SPT_EDOMAIN with the body or joint named.
- * For parameter values set by hand (the solvers do not repeat it). */
+ * at the nominal ones, and finite mass properties (SPT_EDOMAIN where finite values
+ * overflow in their products, a length of 1e308): SPT_OK, SPT_EMODEL or SPT_EDOMAIN with
+ * the body or joint named.  For parameter values set by hand (the solvers check only
+ * the overflow). */
 int spt_validate(spt_data *d);
 
 /* Copy the parameter values and coordinates of another workspace of the same model. */
@@ -416,10 +418,12 @@ int spt_monte_carlo(const spt_data *nominal, int ntol, const spt_tolerance *tol,
  * integral is split there: within 1 of it (in the standard-normal variable) each side
  * is mapped by b = b_c ∓ u², which absorbs the square-root cusp, and integrated by
  * Gauss-Legendre in u, the rest of |z| <= 9 by Gauss-Legendre on panels of width 2
- * (about 10·nodes solves, plus a few to locate b_c).  With
- * several tolerances and a cusp, the rule is also run with 2·nodes - 1 nodes: if the
- * two disagree (relative 1e-6 in a std), *converged = 0 and the values must not be
- * used; spt_data_error(nominal) then says why (how many tolerances, which mode).  *solves: the number of equilibrium solves it took.  SPT_EINVAL when the tensor
+ * (about 10·nodes solves, plus a few to locate b_c).  Where a cusp is likely but the
+ * rule is not split (several tolerances, or a critical value that cannot be located),
+ * it is also run with 2·nodes - 1 nodes: if the two disagree (relative 1e-6 in a mean
+ * or std), *converged = 0, the values must not be used, and spt_data_error(nominal)
+ * says why (by how much, which mode, how many tolerances).  *solves: the number of
+ * equilibrium solves it took.  SPT_EINVAL when the tensor
  * product would take more than 10^6 solves (then Monte Carlo is cheaper).  A failure's
  * message is in spt_data_error(nominal). */
 int spt_quadrature(const spt_data *nominal, int ntol, const spt_tolerance *tol,

@@ -8,19 +8,24 @@ static const char help[] =
     "usage: spintol check MODEL\n"
     "\n"
     "Parse and validate a model file; print the body tree with its joints, the free and\n"
-    "prescribed joints, the parameters and the tolerances.  A malformed model gets\n"
-    "FILE:LINE:COL: message on stderr and exit status 2.\n"
+    "prescribed joints, the parameters, the tolerances, their correlations and the\n"
+    "memory a solve needs.  A malformed model gets FILE:LINE:COL: message on stderr and\n"
+    "exit status 2, as does a model too large for the dense solvers (more than 4 GiB\n"
+    "of workspace: about 8700 free joints) and a file beyond the limits of\n"
+    "docs/model-format.md (16 MiB, 64 levels of nesting, ...).\n"
     "\n"
     "options:\n"
-    "  -h, --help   this text\n";
+    "  -h, --help   this text\n"
+    "\n"
+    "exit status: 0 ok, 1 usage or output error, 2 model error, 4 out of memory\n";
 
 static const char *kind_text(spt_joint_type t)
 {
     return t == SPT_REVOLUTE ? "revolute" : t == SPT_PRISMATIC ? "prismatic" : "fixed";
 }
 
-/* The joint's role: "free q1", "prescribed", or "fixed". */
-static void print_role(const spt_model *m, int body)
+/* The joint's role: "free q1", "prescribed", or "fixed"; coord[body]: its free index. */
+static void print_role(const spt_model *m, int body, const int *coord)
 {
     if (spt_joint_kind(m, body) == SPT_FIXED) {
         printf("fixed");
@@ -30,75 +35,81 @@ static void print_role(const spt_model *m, int body)
         printf("prescribed speed");
         return;
     }
-    for (int i = 0; i < spt_nfree(m); i++)
-        if (spt_free_body(m, i) == body)
-            printf("free, q%d", i + 1);
+    if (coord[body] >= 0)
+        printf("free, q%d", coord[body] + 1);
 }
 
+/* Indentation stops growing here: a chain of n bodies would print n²/2 spaces. */
+#define MAX_INDENT 32
+
 /* Depth-first from the ground; parents precede children, so an explicit stack of body
- * indices (children pushed in reverse) prints each subtree in the order listed. */
+ * indices (children pushed in reverse) prints each subtree in the order listed.  The
+ * children of each body are listed once (a counting sort by parent): O(bodies). */
 static int print_tree(const spt_model *m)
 {
     int nb = spt_nbody(m);
-    int *stack = malloc((size_t)(nb + 1) * sizeof *stack);
-    int *depth = malloc((size_t)(nb + 1) * sizeof *depth);
-    if (!stack || !depth) {
-        free(stack);
-        free(depth);
-        return cli_error(EXIT_NUMERIC, "out of memory");
-    }
+    size_t count = (size_t)nb + 2;
+    int *block = malloc(5 * count * sizeof *block);
+    if (!block)
+        return cli_error(EXIT_NOMEM, "out of memory");
+    int *stack = block, *depth = stack + count, *first = depth + count;
+    int *child = first + count, *coord = child + count;
     depth[0] = 0;
-    for (int b = 1; b <= nb; b++)
+    for (int b = 0; b <= nb; b++)
+        first[b + 1] = 0, coord[b] = -1;
+    first[0] = 0;
+    for (int b = 1; b <= nb; b++) {
         depth[b] = depth[spt_body_parent(m, b)] + 1;
+        first[spt_body_parent(m, b) + 1]++;
+    }
+    for (int b = 0; b <= nb; b++)
+        first[b + 1] += first[b];
+    for (int b = 0; b <= nb; b++) /* stack: a cursor per parent, for now */
+        stack[b] = first[b];
+    for (int b = 1; b <= nb; b++)
+        child[stack[spt_body_parent(m, b)]++] = b;
+    for (int i = 0; i < spt_nfree(m); i++)
+        coord[spt_free_body(m, i)] = i;
     int top = 0;
     stack[top++] = SPT_GROUND;
     printf("bodies (%d), from the ground:\n", nb);
     while (top > 0) {
         int b = stack[--top];
-        printf("  %*s%s", 2 * depth[b], "", spt_body_name(m, b));
+        int indent = depth[b] < MAX_INDENT ? depth[b] : MAX_INDENT;
+        printf("  %*s%s", 2 * indent, "", spt_body_name(m, b));
         if (b != SPT_GROUND) {
             printf("  <- joint %s (%s, ", spt_joint_name(m, b), kind_text(spt_joint_kind(m, b)));
-            print_role(m, b);
+            print_role(m, b, coord);
             printf(")");
+            if (depth[b] > MAX_INDENT)
+                printf("  [level %d]", depth[b]);
         }
         printf("\n");
-        for (int c = nb; c >= 1; c--)
-            if (spt_body_parent(m, c) == b)
-                stack[top++] = c;
+        for (int c = first[b + 1] - 1; c >= first[b]; c--)
+            stack[top++] = child[c];
     }
-    free(stack);
-    free(depth);
+    free(block);
     return EXIT_OK;
 }
 
-/* The non-zero coefficients between the model's tolerances. */
-static int print_correlations(const spt_model *m)
+/* The model's correlations, one per pair, as given (each is between two tolerances). */
+static void print_correlations(const spt_model *m)
 {
-    int nt = spt_ntolerance(m);
-    spt_tolerance *t = malloc((size_t)(nt ? nt : 1) * sizeof *t);
-    double *R = malloc((size_t)(nt ? nt * nt : 1) * sizeof *R);
-    if (!t || !R) {
-        free(t);
-        free(R);
-        return cli_error(EXIT_NUMERIC, "out of memory");
+    int nc = spt_ncorrelation(m);
+    if (nc == 0) {
+        if (spt_ntolerance(m) > 1)
+            printf("correlations: none (independent tolerances)\n");
+        return;
     }
-    for (int i = 0; i < nt; i++)
-        t[i] = *spt_tolerance_at(m, i);
-    int pairs = 0;
-    if (nt && spt_correlation_matrix(m, nt, t, R) == SPT_OK)
-        for (int i = 0; i < nt; i++)
-            for (int k = i + 1; k < nt; k++)
-                if (R[i + (size_t)nt * k] != 0) {
-                    printf("%s  %s %s rho = ", pairs++ ? "" : "correlations:\n",
-                           spt_param_name(m, t[i].param), spt_param_name(m, t[k].param));
-                    cli_show(stdout, R[i + (size_t)nt * k], "?");
-                    printf("\n");
-                }
-    if (nt > 1 && pairs == 0)
-        printf("correlations: none (independent tolerances)\n");
-    free(t);
-    free(R);
-    return EXIT_OK;
+    printf("correlations (%d):\n", nc);
+    for (int i = 0; i < nc; i++) {
+        int a, b;
+        double rho;
+        spt_correlation_at(m, i, &a, &b, &rho);
+        printf("  %s %s rho = ", spt_param_name(m, a), spt_param_name(m, b));
+        cli_show(stdout, rho, "?");
+        printf("\n");
+    }
 }
 
 int cmd_check(int argc, char **argv)
@@ -108,9 +119,9 @@ int cmd_check(int argc, char **argv)
     if (rc)
         return rc == CLI_HELP_DONE ? EXIT_OK : rc;
     spt_model *m = cli_load(&o, &rc);
-    spt_data *d = m ? spt_data_create(m) : NULL;
-    if (m && !d)
-        rc = cli_error(EXIT_NUMERIC, "out of memory");
+    spt_data *d = NULL;
+    if (m && !(rc = cli_workspace(m, o.model)) && !(d = spt_data_create(m)))
+        rc = cli_error(EXIT_NOMEM, "out of memory");
     if (!d)
         goto done;
 
@@ -140,7 +151,10 @@ int cmd_check(int argc, char **argv)
         cli_show(stdout, spt_tolerance_sigma(d, t), "?");
         printf("\n");
     }
-    rc = print_correlations(m);
+    print_correlations(m);
+    printf("workspace per solve: ");
+    cli_bytes(stdout, spt_workspace_bytes(m));
+    printf(" (the limit: 4 GiB)\n");
 done:
     spt_data_free(d);
     spt_model_free(m);

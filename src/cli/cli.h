@@ -6,8 +6,12 @@
 
 #include "spintol.h"
 
-/* Exit statuses (README and --help say the same). */
-enum { EXIT_OK = 0, EXIT_USAGE = 1, EXIT_MODEL = 2, EXIT_NUMERIC = 3 };
+/* Exit statuses (README and --help say the same).  A failed write of the output is a
+ * usage error (1), as a bad -o is. */
+enum { EXIT_OK = 0, EXIT_USAGE = 1, EXIT_MODEL = 2, EXIT_NUMERIC = 3, EXIT_NOMEM = 4 };
+
+/* The exit status for a library failure: out of memory (4) or numerical (3). */
+int cli_exit_status(int status);
 
 /* Options every computing subcommand takes. */
 typedef struct {
@@ -93,6 +97,14 @@ void cli_num(FILE *f, double v, const char *bad);
 
 /* A whole number >= lo from option `what`.  EXIT_OK or EXIT_USAGE. */
 int cli_count(const char *text, const char *what, long lo, long *value);
+/* The same in [lo, hi]: a value out of range is refused, never clamped. */
+int cli_count_in(const char *text, const char *what, long lo, long hi, long *value);
+
+/* Refuse (EXIT_MODEL, "FILE: message" with the estimate) a model whose workspace would
+ * exceed SPT_MAX_WORKSPACE, before anything is allocated.  EXIT_OK otherwise. */
+int cli_workspace(const spt_model *m, const char *path);
+/* A byte count for people: "3.2 MiB". */
+void cli_bytes(FILE *f, double bytes);
 
 /* The correlation matrix (ntol x ntol, malloc'ed into *R) of these tolerances from the
  * model's `correlation:`; EXIT_MODEL (FILE:LINE:COL on stderr, FILE = path) if it is

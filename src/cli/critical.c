@@ -27,11 +27,15 @@ static const char help[] =
     "  --order K         engine order for resonances (repeatable; any positive number)\n"
     "  --tol P=T         tolerance, as for sweep\n"
     "  --set P=V         override a parameter\n"
-    "  --steps N         bracketing steps (default 200)\n"
+    "  --steps N         bracketing steps (default 200, at most 1000000)\n"
     "  --csv             CSV with columns kind,mode,order,Omega,std\n"
     "  -h, --help        this text\n"
     "\n"
-    "exit status: 0 ok, 1 usage, 2 model error, 3 numerical failure\n";
+    "A solver failure ends the search where it happens: the events below that speed are\n"
+    "listed, the failure is said on stderr, and the exit status is 3.\n"
+    "\n"
+    "exit status: 0 ok, 1 usage or output error, 2 model error, 3 numerical failure\n"
+    "(the search stopped early), 4 out of memory\n";
 
 static int parse_interval(const char *text, double *a, double *b)
 {
@@ -50,7 +54,11 @@ static int parse_interval(const char *text, double *a, double *b)
     return EXIT_OK;
 }
 
-static void print(const spt_critical *c, int count, int csv)
+/* --steps: a million solves per branch is already hours for a large model. */
+#define MAX_STEPS 1000000L
+
+/* stopped: the search ended early (a solver failure), so an empty list is no answer. */
+static void print(const spt_critical *c, int count, int csv, int stopped)
 {
     if (csv)
         puts("kind,mode,order,Omega,std");
@@ -81,7 +89,8 @@ static void print(const spt_critical *c, int count, int csv)
         }
     }
     if (!csv && count == 0)
-        puts("(none in this range)");
+        puts(stopped ? "(none found before the search stopped: see the message)"
+                     : "(none in this range)");
 }
 
 int cmd_critical(int argc, char **argv)
@@ -100,12 +109,12 @@ int cmd_critical(int argc, char **argv)
     spt_critical_options co;
     spt_critical_default_options(&co);
     if (!rc && o.steps) {
-        long steps;
-        rc = cli_count(o.steps, "--steps", 1, &steps);
-        co.steps = (int)(steps > 1000000 ? 1000000 : steps);
+        long steps = 0;
+        rc = cli_count_in(o.steps, "--steps", 1, MAX_STEPS, &steps);
+        co.steps = (int)steps;
     }
     if (!rc && !(orders = malloc(((size_t)o.norders + 1) * sizeof *orders)))
-        rc = cli_error(EXIT_NUMERIC, "out of memory");
+        rc = cli_error(EXIT_NOMEM, "out of memory");
     for (int i = 0; !rc && i < o.norders; i++) {
         rc = cli_number(o.orders[i], "--order", &orders[i]);
         if (!rc && !(orders[i] > 0))
@@ -122,7 +131,7 @@ int cmd_critical(int argc, char **argv)
     int max = 256, count = 0;
     found = malloc((size_t)max * sizeof *found);
     if (!found) {
-        rc = cli_error(EXIT_NUMERIC, "out of memory");
+        rc = cli_error(EXIT_NOMEM, "out of memory");
         goto done;
     }
     int status = spt_critical_speeds(d, a, b, o.norders, orders, ntol, tol, &co, found, max,
@@ -132,9 +141,9 @@ int cmd_critical(int argc, char **argv)
         count = max;
     }
     /* a search that stopped early still has its events below the stop */
-    print(found, count, o.csv);
+    print(found, count, o.csv, status != SPT_OK);
     if (status)
-        rc = cli_error(EXIT_NUMERIC, "%s", spt_data_error(d));
+        rc = cli_error(cli_exit_status(status), "%s", spt_data_error(d));
 done:
     free(found);
     free(orders);

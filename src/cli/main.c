@@ -30,8 +30,14 @@ static const char usage_text[] =
     "                                   with an engine order, with their scatter\n"
     "\n"
     "'spintol COMMAND --help' describes each command.  Output (data) goes to stdout,\n"
-    "messages to stderr.  Exit status: 0 ok, 1 usage, 2 model error, 3 numerical failure.\n"
-    "The model format: docs/model-format.md.\n";
+    "messages to stderr.  Exit status: 0 ok, 1 usage, 2 model error, 3 numerical failure,\n"
+    "4 out of memory; a write error on the output (a full disk) is 1.\n"
+    "The model format and its limits: docs/model-format.md.\n";
+
+int cli_exit_status(int status)
+{
+    return status == SPT_ENOMEM ? EXIT_NOMEM : EXIT_NUMERIC;
+}
 
 int cli_error(int status, const char *fmt, ...)
 {
@@ -48,8 +54,8 @@ void cli_push(const char ***list, int *count, const char *arg)
 {
     const char **nl = realloc(*list, (size_t)(*count + 1) * sizeof *nl);
     if (!nl) {
-        cli_error(EXIT_NUMERIC, "out of memory");
-        exit(EXIT_NUMERIC);
+        cli_error(EXIT_NOMEM, "out of memory");
+        exit(EXIT_NOMEM);
     }
     nl[(*count)++] = arg;
     *list = nl;
@@ -167,7 +173,7 @@ spt_model *cli_load(const cli_opts *o, int *exit_status)
     spt_model *m = spt_load_model(o->model, &status, err, sizeof err);
     if (!m) {
         fprintf(stderr, "%s\n", err);
-        *exit_status = EXIT_MODEL;
+        *exit_status = status == SPT_ENOMEM ? EXIT_NOMEM : EXIT_MODEL;
     }
     return m;
 }
@@ -219,11 +225,36 @@ static const char *split_assignment(const char *arg, char *name, size_t len)
     return eq + 1;
 }
 
+void cli_bytes(FILE *f, double bytes)
+{
+    static const char *const unit[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+    int u = 0;
+    while (bytes >= 1024 && u < 6)
+        bytes /= 1024, u++;
+    fprintf(f, u ? "%.1f %s" : "%.0f %s", bytes, unit[u]);
+}
+
+int cli_workspace(const spt_model *m, const char *path)
+{
+    double bytes = spt_workspace_bytes(m);
+    if (bytes <= (double)SPT_MAX_WORKSPACE)
+        return EXIT_OK;
+    int n = spt_nfree(m);
+    fprintf(stderr, "%s: too large for the dense solvers: %d free joints need a workspace of "
+            "about ", path, n);
+    cli_bytes(stderr, bytes);
+    fprintf(stderr, " (seven %d x %d matrices of doubles), more than the limit of 4 GiB\n",
+            n, n);
+    return EXIT_MODEL;
+}
+
 spt_data *cli_data(const spt_model *m, const cli_opts *o, int *exit_status)
 {
+    if ((*exit_status = cli_workspace(m, o->model)))
+        return NULL;
     spt_data *d = spt_data_create(m);
     if (!d) {
-        *exit_status = cli_error(EXIT_NUMERIC, "out of memory");
+        *exit_status = cli_error(EXIT_NOMEM, "out of memory");
         return NULL;
     }
     for (int i = 0; i < o->nsets; i++) {
@@ -245,9 +276,11 @@ spt_data *cli_data(const spt_model *m, const cli_opts *o, int *exit_status)
             goto fail;
         }
     }
-    /* the values must make a valid model, as in the file */
-    if (o->nsets > 0 && spt_validate(d)) {
-        *exit_status = cli_error(EXIT_MODEL, "%s: with the --set values: %s", o->model,
+    /* the values must make a valid model, as in the file; the file's own values are
+     * checked again for what the loader does not compute (overflowing mass properties) */
+    if (spt_validate(d)) {
+        *exit_status = cli_error(EXIT_MODEL, "%s: %s%s", o->model,
+                                 o->nsets > 0 ? "with the --set values: " : "",
                                  spt_data_error(d));
         goto fail;
     }
@@ -292,7 +325,7 @@ int cli_tolerances(const spt_model *m, const cli_opts *o, spt_tolerance **out, i
     int nfile = spt_ntolerance(m), n = 0;
     spt_tolerance *t = malloc((size_t)(nfile + o->ntols + 1) * sizeof *t);
     if (!t)
-        return cli_error(EXIT_NUMERIC, "out of memory");
+        return cli_error(EXIT_NOMEM, "out of memory");
     for (int i = 0; i < nfile; i++)
         t[n++] = *spt_tolerance_at(m, i);
     for (int i = 0; i < o->ntols; i++) {
@@ -351,12 +384,27 @@ int cli_count(const char *text, const char *what, long lo, long *value)
     return EXIT_OK;
 }
 
+int cli_count_in(const char *text, const char *what, long lo, long hi, long *value)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(text, &end, 10);
+    if (end == text || *end || (errno && errno != ERANGE))
+        return cli_error(EXIT_USAGE, "%s '%s': expected a whole number from %ld to %ld", what,
+                         text, lo, hi);
+    if (errno == ERANGE || v < lo || v > hi)
+        return cli_error(EXIT_USAGE, "%s '%s': out of range: from %ld to %ld", what, text, lo,
+                         hi);
+    *value = v;
+    return EXIT_OK;
+}
+
 int cli_correlation(const spt_model *m, const char *path, int ntol, const spt_tolerance *tol,
                     double **R)
 {
     *R = malloc(((size_t)ntol * ntol + 1) * sizeof **R);
     if (!*R)
-        return cli_error(EXIT_NUMERIC, "out of memory");
+        return cli_error(EXIT_NOMEM, "out of memory");
     if (spt_correlation_matrix(m, ntol, tol, *R) != SPT_OK) {
         int line, col;
         spt_model_error_location(m, &line, &col);
@@ -374,13 +422,34 @@ int cli_solve(spt_data *d, double omega)
         rc = spt_equilibrium(d, NULL);
     if (rc) {
         const char *msg = spt_data_error(d);
-        return cli_error(EXIT_NUMERIC, "at Omega = %.17g: %s", omega,
+        return cli_error(cli_exit_status(rc), "at Omega = %.17g: %s", omega,
                          msg && *msg ? msg : spt_strerror(rc));
     }
     return EXIT_OK;
 }
 
+/* The data went to stdout: a write that failed (a full disk, a closed pipe's EPIPE is a
+ * signal before this) must not end as success.  fclose flushes and reports it. */
+static int close_stdout(int rc)
+{
+    int bad = ferror(stdout);
+    errno = 0;
+    if (fclose(stdout) != 0 || bad) {
+        cli_error(EXIT_USAGE, "cannot write the output: %s",
+                  errno ? strerror(errno) : "write error");
+        return EXIT_USAGE;
+    }
+    return rc;
+}
+
+static int dispatch(int argc, char **argv);
+
 int main(int argc, char **argv)
+{
+    return close_stdout(dispatch(argc, argv));
+}
+
+static int dispatch(int argc, char **argv)
 {
     static const struct {
         const char *name;

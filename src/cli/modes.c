@@ -21,7 +21,8 @@ static const char modes_help[] =
     "                 phi:<joint>...,gyro_norm,gyro\n"
     "  -h, --help     this text\n"
     "\n"
-    "exit status: 0 ok, 1 usage, 2 model error, 3 numerical failure\n";
+    "exit status: 0 ok, 1 usage or output error, 2 model error, 3 numerical failure,\n"
+    "4 out of memory\n";
 
 static const char sens_help[] =
     "usage: spintol sens MODEL --omega W [--wrt P]... [--set P=V]... [--matrices] [--csv]\n"
@@ -42,8 +43,8 @@ static const char sens_help[] =
     "                 totalK_i_j, partialM_i_j, totalM_i_j)\n"
     "  -h, --help     this text\n"
     "\n"
-    "exit status: 0 ok, 1 usage, 2 model error, 3 numerical failure (for example a\n"
-    "singular K^ where the equilibrium must move)\n";
+    "exit status: 0 ok, 1 usage or output error, 2 model error, 3 numerical failure (for\n"
+    "example a singular K^ where the equilibrium must move), 4 out of memory\n";
 
 /* Parse, load, apply --set and solve at --omega: the common start of both commands. */
 static int setup(int argc, char **argv, unsigned allowed, const char *help, cli_opts *o,
@@ -184,7 +185,7 @@ static int design_variables(const spt_model *m, const cli_opts *o, int **params,
                          "in the model");
     *params = malloc((size_t)n * sizeof **params);
     if (!*params)
-        return cli_error(EXIT_NUMERIC, "out of memory");
+        return cli_error(EXIT_NOMEM, "out of memory");
     for (int i = 0; i < n; i++) {
         (*params)[i] = o->nwrts ? cli_param(m, o->wrts[i], "--wrt", 1)
                                 : spt_tolerance_at(m, i)->param;
@@ -237,17 +238,16 @@ static int sens_run(const spt_model *m, spt_data *d, const cli_opts *o, double o
     size_t nn = (size_t)n * n;
     double *buf = malloc((3 * (size_t)n * nvar + 4 * nn) * sizeof *buf);
     if (!buf)
-        return cli_error(EXIT_NUMERIC, "out of memory");
+        return cli_error(EXIT_NOMEM, "out of memory");
     double *dq = buf, *dl = dq + (size_t)n * nvar, *dw = dl + (size_t)n * nvar;
     double *mat[4] = {dw + (size_t)n * nvar, dw + (size_t)n * nvar + nn,
                       dw + (size_t)n * nvar + 2 * nn, dw + (size_t)n * nvar + 3 * nn};
     int rc = spt_sensitivity(d, nvar, params, dq, dl, dw);
     if (rc) {
         const char *msg = spt_data_error(d);
-        cli_error(EXIT_NUMERIC, "sensitivity at Omega = %.17g: %s", omega,
-                  msg && *msg ? msg : spt_strerror(rc));
         free(buf);
-        return EXIT_NUMERIC;
+        return cli_error(cli_exit_status(rc), "sensitivity at Omega = %.17g: %s", omega,
+                         msg && *msg ? msg : spt_strerror(rc));
     }
     if (o->csv)
         sens_csv_header(m, o->matrices);
@@ -271,10 +271,10 @@ static int sens_run(const spt_model *m, spt_data *d, const cli_opts *o, double o
         const double *q = dq + (size_t)n * v, *l = dl + (size_t)n * v, *w = dw + (size_t)n * v;
         if (o->matrices && (rc = sens_matrices(d, params[v], q, mat))) {
             const char *msg = spt_data_error(d);
-            cli_error(EXIT_NUMERIC, "matrices for %s: %s", pname,
+            cli_error(cli_exit_status(rc), "matrices for %s: %s", pname,
                       msg && *msg ? msg : spt_strerror(rc));
             free(buf);
-            return EXIT_NUMERIC;
+            return cli_exit_status(rc);
         }
         if (o->csv) {
             printf("%s", pname);

@@ -4,6 +4,9 @@
  * FILE is either complete or untouched, also when the sweep is interrupted. */
 /* realpath() is XSI */
 #define _XOPEN_SOURCE 700
+#include <ctype.h>
+#include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -39,23 +42,43 @@ static const char help[] =
     "                    sigma = T/3).  Adds to or overrides the model's tolerances\n"
     "  --set P=V         override the value of parameter P (repeatable)\n"
     "  --mc N            Monte Carlo with N samples at each speed (a full equilibrium and\n"
-    "                    eigen solve per sample); the same --seed gives the same output\n"
-    "                    for any --threads (default seed 1, threads 1)\n"
+    "                    eigen solve per sample; 2 <= N <= 10^9); the same --seed S\n"
+    "                    (0 <= S < 2^64) gives the same output for any --threads K\n"
+    "                    (0 = OpenMP's default, at most 1024); default seed 1, threads 1\n"
     "  --quadrature K    the quadrature reference: Gauss-Hermite with K nodes per\n"
     "                    tolerance (K^ntol solves); for one tolerance split at the part's\n"
     "                    critical value (about 10 K solves), exact across a critical\n"
-    "                    speed.  Empty cells and status 'quadrature not converged' where\n"
-    "                    several tolerances meet a critical speed and it has not converged\n"
+    "                    speed.  Where a critical speed lies within the tolerances and\n"
+    "                    the rule cannot be split there (several tolerances, or a\n"
+    "                    critical value it cannot locate), K and 2K-1 nodes must agree:\n"
+    "                    otherwise empty cells, status 'quadrature not converged' and\n"
+    "                    the reason on stderr\n"
     "  -o, --output FILE write the CSV to FILE (atomically: complete or not at all;\n"
     "                    through a symbolic link to its target; straight into a FIFO\n"
     "                    or device)\n"
     "  -h, --help        this text\n"
     "\n"
-    "exit status: 0 ok, 1 usage or output error, 2 model error, 3 if any speed failed\n";
+    "An existing FILE keeps its permission bits; the temporary file beside it is removed\n"
+    "on every way out (errors, signals, an exit from inside a library).\n"
+    "\n"
+    "exit status: 0 ok, 1 usage or output error, 2 model error, 3 if any speed failed,\n"
+    "4 out of memory\n";
 
-/* The temporary output file, removed by the signal handler. */
+/* --mc: more samples than this would run for days and hold gigabytes per speed. */
+#define MAX_SAMPLES 1000000000L
+
+/* The temporary output file, removed by the signal handler and at exit (an exit from
+ * inside a library, such as libgomp's when it cannot start a thread, included). */
 static char *tmp_path;
 static volatile sig_atomic_t tmp_live;
+
+static void remove_temp(void)
+{
+    if (tmp_live) {
+        unlink(tmp_path);
+        tmp_live = 0;
+    }
+}
 
 static void on_signal(int sig)
 {
@@ -350,16 +373,19 @@ static int row(FILE *f, sweep *s, double omega)
         put_status(f, why);
         fprintf(stderr, "%sspintol: at Omega = %.17g: %s\n", s->tty ? "\n" : "", omega, why);
     } else if (!finite) {
-        /* e.g. dfreq/db at a zero frequency (exactly at a critical speed) */
-        why = "not finite";
-        fputs("not finite (zero frequency?)", f);
-        fprintf(stderr, "spintol: at Omega = %.17g: a result is not finite (empty in the "
-                "row)\n", omega);
+        /* dfreq/db at a zero frequency (exactly at a critical speed), or an overflow */
+        int zero = 0;
+        for (int j = 0; j < n; j++)
+            zero |= spt_omega_n(s->d)[j] == 0;
+        why = zero ? "not finite (a zero frequency: dfreq/dP is infinite there)"
+                   : "not finite (an overflow: a tolerance or a value too large?)";
+        fputs(why, f);
+        fprintf(stderr, "%sspintol: at Omega = %.17g: a result is %s: empty in the row\n",
+                s->tty ? "\n" : "", omega, why);
     } else if (!quad_conv) {
         fputs("quadrature not converged", f);
-        fprintf(stderr, "%sspintol: at Omega = %.17g: the quadrature has not converged (several "
-                "tolerances across a critical speed): quad_ cells left empty; use --mc\n",
-                s->tty ? "\n" : "", omega);
+        fprintf(stderr, "%sspintol: at Omega = %.17g: %s: quad_ cells left empty; use --mc\n",
+                s->tty ? "\n" : "", omega, spt_data_error(s->d));
     } else {
         fputs(spt_n_unstable(s->d) > 0 ? "unstable" : "ok", f);
     }
@@ -367,9 +393,12 @@ static int row(FILE *f, sweep *s, double omega)
     return why ? (failure ? failure : SPT_EDOMAIN) : 0;
 }
 
-/* Open FILE's temporary sibling, with the permissions a new FILE would get. */
+/* Open FILE's temporary sibling, with the permissions of the FILE it replaces (600
+ * stays 600), or those a new FILE would get. */
 static FILE *open_temp(const char *path)
 {
+    struct stat old;
+    int replaces = stat(path, &old) == 0 && S_ISREG(old.st_mode);
     size_t len = strlen(path) + 16;
     tmp_path = malloc(len);
     if (!tmp_path)
@@ -381,7 +410,7 @@ static FILE *open_temp(const char *path)
     tmp_live = 1;
     mode_t mask = umask(0);
     umask(mask);
-    if (fchmod(fd, 0666 & ~mask) != 0) {
+    if (fchmod(fd, replaces ? old.st_mode & 07777 : 0666 & ~mask) != 0) {
         /* not fatal: the file stays private */
     }
     FILE *f = fdopen(fd, "w");
@@ -439,6 +468,8 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
         sigaction(SIGPIPE, &sa, NULL);
         sigaction(SIGXCPU, &sa, NULL);
         sigaction(SIGXFSZ, &sa, NULL);
+        sigaction(SIGABRT, &sa, NULL); /* abort(): a library's last word */
+        atexit(remove_temp);
         f = open_temp(target);
         if (!f) {
             free(resolved);
@@ -450,12 +481,12 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
         if (f != stdout) {
             fclose(f);
             if (!direct)
-                unlink(tmp_path);
+                remove_temp();
         }
         free(resolved);
-        return cli_error(EXIT_NUMERIC, "out of memory");
+        return cli_error(EXIT_NOMEM, "out of memory");
     }
-    int have_good = 0;
+    int have_good = 0, nomem = 0;
     long failed = 0;
     header(f, s);
     s->count = count;
@@ -463,8 +494,10 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
     for (long i = 0; i < count; i++) {
         double omega = a + (double)i * step;
         s->index = i;
-        if (row(f, s, omega)) {
+        int status = row(f, s, omega);
+        if (status) {
             failed++;
+            nomem |= status == SPT_ENOMEM;
             /* Restart the next speed from the last good equilibrium, not from the wreck. */
             if (have_good)
                 memcpy(spt_q(s->d), good, (size_t)s->n * sizeof *good);
@@ -478,14 +511,11 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
     free(good);
     if (s->tty && s->shown >= 0)
         fputc('\n', stderr);
-    int rc = failed ? EXIT_NUMERIC : EXIT_OK;
+    int rc = nomem ? EXIT_NOMEM : failed ? EXIT_NUMERIC : EXIT_OK;
     if (failed)
         cli_error(0, "%ld of %ld speeds failed (see the status column)", failed, count);
-    if (f == stdout) {
-        if (fflush(stdout) != 0)
-            return cli_error(EXIT_USAGE, "cannot write the output");
+    if (f == stdout) /* main() closes it and says so if a write failed */
         return rc;
-    }
     if (direct) { /* a FIFO or a device: no fsync, no rename */
         int bad = fclose(f) != 0;
         free(resolved);
@@ -494,8 +524,7 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
     int bad = fflush(f) != 0 || fsync(fileno(f)) != 0;
     bad = fclose(f) != 0 || bad;
     if (bad || rename(tmp_path, target) != 0) {
-        unlink(tmp_path);
-        tmp_live = 0;
+        remove_temp();
         free(resolved);
         return cli_error(EXIT_USAGE, "-o %s: cannot write the file", o->output);
     }
@@ -510,7 +539,7 @@ static int options(sweep *s, const cli_opts *o)
     long v;
     spt_mc_default_options(&s->mco);
     if (o->mc) {
-        if (cli_count(o->mc, "--mc", 2, &v))
+        if (cli_count_in(o->mc, "--mc", 2, MAX_SAMPLES, &v))
             return EXIT_USAGE;
         s->mc = s->mco.samples = v;
         s->tty = isatty(STDERR_FILENO);
@@ -520,16 +549,19 @@ static int options(sweep *s, const cli_opts *o)
         }
     }
     if (o->seed) {
+        /* digits only: strtoull would take "-1" for 2^64 - 1 and saturate a long one */
         char *end;
+        errno = 0;
         unsigned long long seed = strtoull(o->seed, &end, 10);
-        if (end == o->seed || *end)
-            return cli_error(EXIT_USAGE, "--seed '%s': expected a whole number", o->seed);
+        if (!isdigit((unsigned char)o->seed[0]) || *end || errno == ERANGE)
+            return cli_error(EXIT_USAGE, "--seed '%s': expected a whole number from 0 to %llu",
+                             o->seed, ULLONG_MAX);
         s->mco.seed = seed;
     }
     if (o->threads) {
-        if (cli_count(o->threads, "--threads", 0, &v))
+        if (cli_count_in(o->threads, "--threads", 0, SPT_MAX_THREADS, &v))
             return EXIT_USAGE;
-        s->mco.threads = (int)(v > 1024 ? 1024 : v);
+        s->mco.threads = (int)v;
     }
     if ((o->seed || o->threads) && !o->mc)
         return cli_error(EXIT_USAGE, "--seed and --threads go with --mc N");
@@ -579,7 +611,7 @@ int cmd_sweep(int argc, char **argv)
     s.params = malloc((nv + 1) * sizeof *s.params);
     s.block = malloc((4 * n * nv + 15 * n + 1) * sizeof *s.block);
     if (!s.params || !s.block) {
-        rc = cli_error(EXIT_NUMERIC, "out of memory");
+        rc = cli_error(EXIT_NOMEM, "out of memory");
         goto done;
     }
     /* one block: dl, dw, share (+ room for the low branch's dl), then n-vectors */

@@ -137,8 +137,12 @@ static int sweep(search *s, double a, double b, int norder, const double *orders
     stable.stable_branch = 1;
     spt_set_omega(d, a);
     /* each branch starts on the stable equilibrium at the lowest speed */
-    if ((status = spt_equilibrium(d, &stable)))
-        return status;
+    if ((status = spt_equilibrium(d, &stable))) {
+        char why[SPT_MSG_LEN];
+        snprintf(why, sizeof why, "%s", d->err);
+        return data_fail(d, status, "the search could not start: no equilibrium at the low "
+                         "end of the range, Omega = %g (%s)", a, why);
+    }
     double W_prev = a;
     memcpy(s->lam_prev, d->lambda, bytes);
     memcpy(s->q_prev, d->q, bytes);

@@ -12,6 +12,30 @@ static int coord_of_free(const spt_model *m, int i)
     return m->bodies[m->free_body[i]].coord;
 }
 
+/* Every expression can be finite and their products not (a rod of length 1e308 has an
+ * infinite inertia): name the body, rather than let a mass matrix of inf and NaN be
+ * taken for one that is not positive definite. */
+static int geometry_finite(spt_data *d)
+{
+    const spt_model *m = d->m;
+    for (int b = 1; b <= m->nbody; b++) {
+        const geom_real *g = &d->pr.geom[b];
+        double sum = g->mass + g->stiffness + g->rest + g->damping + g->force + g->speed;
+        for (int k = 0; k < 3; k++)
+            sum += g->at[k] + g->axis[k] + g->moment[k];
+        for (int k = 0; k < 9; k++)
+            sum += g->place[k] + g->inertia[k];
+        /* a sum of finite terms can overflow too; that is an overflow all the same */
+        if (!isfinite(sum))
+            return data_fail(d, SPT_EDOMAIN,
+                             "body '%s': its mass properties or joint values overflow (every "
+                             "expression is finite, their products are not): a value too "
+                             "large, such as a length of 1e308?",
+                             m->bodies[b].name);
+    }
+    return SPT_OK;
+}
+
 int data_prepare(spt_data *d)
 {
     const spt_model *m = d->m;
@@ -29,6 +53,9 @@ int data_prepare(spt_data *d)
         return data_fail(d, SPT_EDOMAIN, "%s, at %s", spt_model_error(m), values);
     }
     mech_geometry_real(m, &d->pr);
+    int status = geometry_finite(d);
+    if (status)
+        return status;
     for (int i = 0; i < m->nparam; i++) {
         d->param_d[i] = dual_const(d->param[i]);
         d->param_h[i] = hdual_const(d->param[i]);
@@ -191,7 +218,8 @@ int spt_validate(spt_data *d)
     int status = model_validate_tape(m, d->pr.tape);
     if (status)
         return data_fail(d, status, "%s", spt_model_error(m));
-    return SPT_OK;
+    mech_geometry_real(m, &d->pr);
+    return geometry_finite(d);
 }
 
 int spt_residual(spt_data *d, const double *q, double *F)

@@ -68,7 +68,8 @@ int linearize_prepared(spt_data *d, double stability_tol, int gyro)
         memset(d->C, 0, (size_t)n * n * sizeof *d->C);
     for (int i = 0; i < n * n; i++)
         if (!isfinite(d->K[i]) || !isfinite(d->M[i]) || !isfinite(d->C[i]))
-            return data_fail(d, SPT_EDOMAIN, "the linearized matrices are not finite");
+            return data_fail(d, SPT_EDOMAIN, "the linearized matrices are not finite (an "
+                             "overflow: a value too large for the products in M^ and K^?)");
     /* K̂ is symmetric for conservative forces (gravity, springs, centrifugal); a large
      * asymmetry means forces the undamped eigenproblem cannot represent. */
     double kmax = 0, asym = 0;

@@ -82,12 +82,19 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
         o = *opts;
     else
         spt_mc_default_options(&o);
-    if (o.samples < 2 || o.threads < 0)
+    if (o.samples < 2 || o.threads < 0 || o.threads > SPT_MAX_THREADS)
         return data_fail((spt_data *)nom, SPT_EINVAL,
-                         "Monte Carlo: need at least 2 samples and threads >= 0");
+                         "Monte Carlo: need at least 2 samples and 0 <= threads <= %d",
+                         SPT_MAX_THREADS);
     const spt_model *m = nom->m;
     int n = nom->n;
     long N = o.samples;
+    /* the results of every sample are kept (samples x n doubles): a count whose bytes
+     * wrap around size_t would be a heap overflow */
+    if ((double)N * ((double)n * sizeof(double) + sizeof(int) + n) > (double)SIZE_MAX / 2)
+        return data_fail((spt_data *)nom, SPT_EINVAL,
+                         "Monte Carlo: %ld samples of %d modes cannot be held in memory", N,
+                         n);
     double *F = malloc(((size_t)ntol * ntol + 1) * sizeof *F);
     double *w = malloc((size_t)N * n * sizeof *w);
     unsigned char *cross = malloc((size_t)N * n);
@@ -110,6 +117,8 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
 #else
     threads = 1;
 #endif
+    if (threads > N) /* idle threads would only hold workspaces */
+        threads = (int)N;
     int alloc_failed = 0;
 #pragma omp parallel num_threads(threads)
     {

@@ -302,11 +302,34 @@ static int quadrature_run(const spt_data *nom, int ntol, const spt_tolerance *to
         status = tensor_rule(&Q, nodes, mean, std);
         if (!status && cusp >= 0) {
             /* a cusp the rule cannot absorb: trust it only if it has converged */
+            double worst = 0;
+            int worst_j = 0;
             if (!(status = tensor_rule(&Q, 2 * nodes - 1, m2, s2)))
-                for (int j = 0; j < n; j++)
-                    if (fabs(s2[j] - std[j]) > 1e-6 * fmax(fabs(s2[j]), 1e-300) ||
-                        fabs(m2[j] - mean[j]) > 1e-6 * fmax(fabs(m2[j]), 1e-300))
+                for (int j = 0; j < n; j++) {
+                    double ds = fabs(s2[j] - std[j]) / fmax(fabs(s2[j]), 1e-300);
+                    double dm = fabs(m2[j] - mean[j]) / fmax(fabs(m2[j]), 1e-300);
+                    if (ds > 1e-6 || dm > 1e-6)
                         ok = 0;
+                    if (fmax(ds, dm) > worst)
+                        worst = fmax(ds, dm), worst_j = j;
+                }
+            /* say why the rule was not split, and by how much it missed */
+            if (!status && !ok && ntol == 1)
+                data_fail((spt_data *)nom, SPT_OK,
+                          "the quadrature has not converged: %d and %d nodes disagree by %.2g "
+                          "(relative) in mode %d; first order gives mode %d a chance of %.2g "
+                          "to cross 0 within the tolerance on '%s', but no critical value "
+                          "was found there to split the rule at (is the tolerance too wide "
+                          "for a smooth response?)",
+                          nodes, 2 * nodes - 1, worst, worst_j + 1, cusp + 1, pc[cusp],
+                          nom->m->param_names[tol[0].param]);
+            else if (!status && !ok)
+                data_fail((spt_data *)nom, SPT_OK,
+                          "the quadrature has not converged: %d and %d nodes disagree by %.2g "
+                          "(relative) in mode %d; mode %d has a first-order chance of %.2g "
+                          "to cross 0 within the %d tolerances, and with several the rule "
+                          "cannot be split at a critical speed",
+                          nodes, 2 * nodes - 1, worst, worst_j + 1, cusp + 1, pc[cusp], ntol);
         }
     }
 done:

@@ -27,25 +27,35 @@ static double parameter_correlation(double rho, spt_dist a, spt_dist b)
     return rho * sqrt(3 / pi);
 }
 
-/* xᵀ R x for x_i = g_i σ_i, and the contribution of each i (Euler allocation). */
+/* √(xᵀ R x) for x_i = g_i σ_i, and the share of each i in xᵀ R x (Euler allocation;
+ * 0 where the variance is 0).  Computed in x scaled by the power of 2 of its largest
+ * entry (exact), so that a std of 1e200 does not overflow through its square. */
 static double quadratic(const spt_data *d, int ntol, const spt_tolerance *tol, const double *R,
-                        const double *g, size_t stride, double *part)
+                        const double *g, size_t stride, double *share)
 {
+    double big = 0;
+    for (int i = 0; i < ntol; i++)
+        big = fmax(big, fabs(g[stride * i] * spt_tolerance_sigma(d, &tol[i])));
+    int e = 0;
+    if (big > 0 && isfinite(big))
+        frexp(big, &e);
     double var = 0;
     for (int i = 0; i < ntol; i++) {
-        double xi = g[stride * i] * spt_tolerance_sigma(d, &tol[i]), pi = 0;
+        double xi = ldexp(g[stride * i] * spt_tolerance_sigma(d, &tol[i]), -e), pi = 0;
         for (int k = 0; k < ntol; k++) {
             double rho = i == k ? 1
                          : R   ? parameter_correlation(R[i + ntol * k], tol[i].dist, tol[k].dist)
                                : 0;
             if (rho != 0)
-                pi += rho * xi * g[stride * k] * spt_tolerance_sigma(d, &tol[k]);
+                pi += rho * xi * ldexp(g[stride * k] * spt_tolerance_sigma(d, &tol[k]), -e);
         }
-        if (part)
-            part[stride * i] = pi;
+        if (share)
+            share[stride * i] = pi;
         var += pi;
     }
-    return var > 0 ? var : 0;
+    for (int i = 0; share && i < ntol; i++)
+        share[stride * i] = var > 0 ? share[stride * i] / var : 0;
+    return var > 0 ? ldexp(sqrt(var), e) : 0;
 }
 
 int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
@@ -61,9 +71,9 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
     for (int j = 0; j < n; j++) {
         double lam = d->lambda[j];
         /* dω/db = dλ/db / (2ω): the ω statistics are those of λ scaled by 1/(2ω) */
-        double varl = quadratic(d, ntol, tol, R, &dlambda[j], (size_t)n,
-                                share ? &share[j] : NULL);
-        double sl = sqrt(varl), w = d->omega[j];
+        double sl = quadratic(d, ntol, tol, R, &dlambda[j], (size_t)n,
+                              share ? &share[j] : NULL);
+        double w = d->omega[j];
         if (mean)
             mean[j] = w;
         if (std)
@@ -72,9 +82,6 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
             lambda_std[j] = sl;
         if (p_crossed)
             p_crossed[j] = sl > 0 ? sampling_phi(-lam / sl) : lam < 0;
-        if (share)
-            for (int i = 0; i < ntol; i++)
-                share[j + (size_t)n * i] = varl > 0 ? share[j + (size_t)n * i] / varl : 0;
     }
     return SPT_OK;
 }
@@ -90,7 +97,7 @@ int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
     int n = d->n;
     for (int j = 0; j < n; j++) {
         mean[j] = d->omega[j];
-        std[j] = sqrt(quadratic(d, ntol, tol, NULL, &domega[j], (size_t)n, NULL));
+        std[j] = quadratic(d, ntol, tol, NULL, &domega[j], (size_t)n, NULL);
     }
     return SPT_OK;
 }
