@@ -13,6 +13,7 @@ int main(void)
     srunner_add_suite(sr, parse_suite());
     srunner_add_suite(sr, loader_suite());
     srunner_add_suite(sr, cli_suite());
+    srunner_add_suite(sr, hostile_suite());
     srunner_run_all(sr, CK_NORMAL);
     int failed = srunner_ntests_failed(sr);
     srunner_free(sr);

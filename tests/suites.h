@@ -11,5 +11,6 @@ Suite *statistics_suite(void);   /* tests/check_statistics.c: Monte Carlo, quadr
 Suite *parse_suite(void);       /* tests/check_parse.c: expressions */
 Suite *loader_suite(void);      /* tests/check_loader.c: model files and their errors */
 Suite *cli_suite(void);         /* tests/check_cli.c: the spintol command */
+Suite *hostile_suite(void);     /* tests/check_hostile.c: limits, big models, careless input */
 
 #endif

@@ -281,14 +281,11 @@ spt_expr spt_param(spt_model *m, const char *name, double nominal)
         return -model_fail(m, SPT_EDOMAIN, 0, 0, "parameter '%s' is not finite", name);
     if (grow((void **)&m->param_names, &m->cap_param, m->nparam, sizeof *m->param_names))
         return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
-    double *nv = realloc(m->param_nominal, (size_t)m->cap_param * sizeof *nv);
-    if (!nv)
+    /* each array grows by itself: a realloc per call would copy it every time with
+     * allocators that do not resize in place (quadratic in the parameters) */
+    if (grow((void **)&m->param_nominal, &m->cap_nominal, m->nparam, sizeof *m->param_nominal) ||
+        grow((void **)&m->param_tol, &m->cap_ptol, m->nparam, sizeof *m->param_tol))
         return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
-    m->param_nominal = nv;
-    int *nt = realloc(m->param_tol, (size_t)m->cap_param * sizeof *nt);
-    if (!nt)
-        return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");
-    m->param_tol = nt;
     char *copy = copy_string(name);
     if (!copy)
         return -model_fail(m, SPT_ENOMEM, 0, 0, "out of memory");

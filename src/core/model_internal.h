@@ -55,7 +55,7 @@ struct spt_model {
     char **param_names;
     double *param_nominal;
     int *param_tol;   /* nparam: the parameter's tolerance in tols, or -1 */
-    int nparam, cap_param;
+    int nparam, cap_param, cap_nominal, cap_ptol;
     /* names -> parameter, body, joint (the body's index) */
     name_index param_by_name, body_by_name, joint_by_name;
     /* bodies 1..nbody (index 0 unused: the ground) */
