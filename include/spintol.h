@@ -471,7 +471,11 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
 /* Load a model file (YAML; the format is docs/model-format.md) and finalize it.
  * Returns the model (free with spt_model_free), or NULL with *status set (SPT_EMODEL,
  * SPT_ENAME, SPT_EDOMAIN, SPT_ENOMEM, SPT_EINVAL when the file cannot be read) and
- * "FILE:LINE:COL: message" in err (at most errlen bytes, always terminated). */
+ * "FILE:LINE:COL: message" in err (at most errlen bytes, always terminated).  A file
+ * beyond the limits above (SPT_MAX_FILE_BYTES, SPT_MAX_DEPTH, SPT_MAX_ANCHORS,
+ * SPT_MAX_ALIASES, SPT_MAX_NODES) is SPT_EMODEL at the place the limit is crossed; no
+ * more than SPT_MAX_FILE_BYTES + 1 bytes are read, from a device or a pipe too.  Time
+ * and memory are linear in the size of the file. */
 spt_model *spt_load_model(const char *path, int *status, char *err, size_t errlen);
 /* The same from text in memory; `name` stands for FILE in messages. */
 spt_model *spt_load_model_text(const char *text, size_t len, const char *name,
