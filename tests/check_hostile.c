@@ -741,6 +741,41 @@ START_TEST(test_temp_removed_at_exit)
 }
 END_TEST
 
+/* A crash (SIGSEGV, SIGBUS, SIGFPE, SIGILL) and abort() are ways out too. */
+START_TEST(test_temp_removed_on_crash)
+{
+    char root[1024], bin[2048];
+    ck_assert_ptr_nonnull(getcwd(root, sizeof root));
+    if (spintol()[0] == '/')
+        snprintf(bin, sizeof bin, "%s", spintol());
+    else
+        snprintf(bin, sizeof bin, "%s/%s", root, spintol());
+    const char *sigs[] = {"SEGV", "ABRT", "FPE"};
+    for (size_t i = 0; i < sizeof sigs / sizeof *sigs; i++) {
+        /* a long sweep; once its temporary exists, the signal */
+        char cmd[4096];
+        snprintf(cmd, sizeof cmd,
+                 "(cd '%s' && { '%s' sweep '%s/examples/simple_pendulum.yaml' --omega "
+                 "0:6:0.00001 --tol L=1%% -o out.csv 2>/dev/null & pid=$!; n=0; "
+                 "while ! ls out.csv.tmp* >/dev/null 2>&1 && [ $n -lt 250 ]; do "
+                 "sleep 0.02; n=$((n+1)); done; kill -%s $pid; wait $pid; echo $? >rc; }) "
+                 "2>/dev/null",
+                 scratch, bin, root, sigs[i]);
+        ck_assert_int_ne(system(cmd), -1);
+        char path[256];
+        snprintf(path, sizeof path, "%s/rc", scratch);
+        char *rc = slurp(path);
+        ck_assert_ptr_nonnull(rc);
+        ck_assert_msg(atoi(rc) != 0, "SIG%s: exit %s", sigs[i], rc);
+        free(rc);
+        unlink(path);
+        assert_no_temp();
+        snprintf(path, sizeof path, "%s/out.csv", scratch);
+        ck_assert_msg(access(path, F_OK) != 0, "SIG%s: out.csv exists", sigs[i]);
+    }
+}
+END_TEST
+
 /* ------------------------------------------------------ out-of-range options ---- */
 
 START_TEST(test_no_silent_clamps)
@@ -1080,6 +1115,7 @@ Suite *hostile_suite(void)
     tcase_add_test(cli, test_output_mode_kept);
     tcase_add_test(cli, test_threads);
     tcase_add_test(cli, test_temp_removed_at_exit);
+    tcase_add_test(cli, test_temp_removed_on_crash);
     tcase_add_test(cli, test_no_silent_clamps);
     tcase_add_test(cli, test_critical_stopped);
     tcase_add_test(cli, test_quadrature_words);

@@ -93,6 +93,37 @@ static void on_signal(int sig)
     raise(sig);
 }
 
+/* A crash is a way out too.  The temporary goes, then the handler there was before (a
+ * sanitizer's, or the default core dump) gets the fault: returning re-executes the
+ * faulting instruction; a signal sent by kill() is raised again instead. */
+static const int crash_signal[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL};
+#define NCRASH ((int)(sizeof crash_signal / sizeof *crash_signal))
+static struct sigaction crash_before[NCRASH];
+
+static void on_crash(int sig, siginfo_t *info, void *context)
+{
+    (void)context;
+    if (tmp_live)
+        unlink(tmp_path);
+    tmp_live = 0;
+    for (int k = 0; k < NCRASH; k++)
+        if (crash_signal[k] == sig)
+            sigaction(sig, &crash_before[k], NULL);
+    if (info->si_code <= 0) /* SI_USER, SI_TKILL: not a fault */
+        raise(sig);
+}
+
+static void catch_crashes(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_sigaction = on_crash;
+    sa.sa_flags = SA_SIGINFO;
+    sigemptyset(&sa.sa_mask);
+    for (int k = 0; k < NCRASH; k++)
+        sigaction(crash_signal[k], &sa, &crash_before[k]);
+}
+
 /* The speeds A:B:STEP: count = round((B - A)/STEP) + 1, none beyond B. */
 static int parse_range(const char *text, double *a, double *step, long *count)
 {
@@ -469,6 +500,7 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
         sigaction(SIGXCPU, &sa, NULL);
         sigaction(SIGXFSZ, &sa, NULL);
         sigaction(SIGABRT, &sa, NULL); /* abort(): a library's last word */
+        catch_crashes();
         atexit(remove_temp);
         f = open_temp(target);
         if (!f) {

@@ -100,7 +100,8 @@ int spt_monte_carlo(const spt_data *nom, int ntol, const spt_tolerance *tol, con
     unsigned char *cross = malloc((size_t)N * n);
     int *stat = malloc((size_t)N * sizeof *stat);
     if (!F || !w || !cross || !stat) {
-        status = SPT_ENOMEM;
+        status = data_fail((spt_data *)nom, SPT_ENOMEM, "Monte Carlo: out of memory for the "
+                           "results of %ld samples", N);
         goto done;
     }
     if ((status = sampling_factor(ntol, R, F))) {

@@ -337,7 +337,10 @@ done:
         *converged = status == SPT_OK && ok;
     if (solves)
         *solves = Q.solves;
-    if (status && Q.d && nom != Q.d)
+    /* out of memory leaves no message of its own: say it, not the last one there */
+    if (status == SPT_ENOMEM)
+        data_fail((spt_data *)nom, status, "quadrature: out of memory");
+    else if (status && Q.d && nom != Q.d)
         data_fail((spt_data *)nom, status, "quadrature: %s", spt_data_error(Q.d));
     spt_data_free(Q.d);
     free(F);
@@ -358,7 +361,8 @@ int spt_quadrature(const spt_data *nom, int ntol, const spt_tolerance *tol, cons
     spt_tolerance *act = malloc((size_t)ntol * sizeof *act);
     double *Ra = malloc((size_t)ntol * ntol * sizeof *Ra);
     int *keep = malloc((size_t)ntol * sizeof *keep), na = 0;
-    status = act && Ra && keep ? SPT_OK : SPT_ENOMEM;
+    status = act && Ra && keep ? SPT_OK
+                               : data_fail((spt_data *)nom, SPT_ENOMEM, "quadrature: out of memory");
     for (int i = 0; i < ntol && !status; i++)
         if (spt_tolerance_sigma(nom, &tol[i]) > 0)
             keep[na] = i, act[na++] = tol[i];
