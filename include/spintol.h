@@ -56,8 +56,9 @@ const char *spt_strerror(int status);
 #define SPT_MAX_DEPTH 64               /* YAML collections nested in a model file */
 #define SPT_MAX_ANCHORS 1024           /* YAML anchors (&name) in a model file */
 #define SPT_MAX_ALIASES 65536          /* YAML aliases (*name) in a model file */
-#define SPT_MAX_NODES (1L << 24)       /* YAML nodes, aliases expanded (a small file can
-                                          alias its way to billions) */
+#define SPT_MAX_NODES (1L << 22)       /* YAML nodes, aliases expanded (a small file can
+                                          alias its way to billions; a 16 MiB model of
+                                          100,000 bodies has about 3 million) */
 #define SPT_MAX_CORRELATED 1000        /* tolerances linked into one group by
                                           correlations (its check is cubic in it) */
 #define SPT_MAX_WORKSPACE (4LL << 30)  /* bytes of one spt_data: 4 GiB, about 8700 free

@@ -15,6 +15,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <lapacke.h>
+
 #include "spintol.h"
 #include "suites.h"
 #include "testutil.h"
@@ -370,7 +372,7 @@ START_TEST(test_alias_expansion)
     double t0 = now();
     ck_assert_ptr_null(load(&t, "bomb.yaml", &status));
     ck_assert_msg(now() - t0 < 1.0, "%g s", now() - t0);
-    ck_assert_msg(strstr(load_err, "more than 16777216 YAML nodes"), "%s", load_err);
+    ck_assert_msg(strstr(load_err, "more than 4194304 YAML nodes"), "%s", load_err);
     free(t.s);
     /* aliases as a model uses them: one mass list for three bodies */
     t = (text){0};
@@ -1056,6 +1058,49 @@ START_TEST(test_correlated_group)
 }
 END_TEST
 
+/* The group-by-group check says what the whole matrix says: random pairs (some given
+ * twice) over up to 10 tolerances, against the smallest eigenvalue of the full matrix. */
+START_TEST(test_correlation_groups_agree)
+{
+    unsigned seed = 2385;
+    int both[2] = {0, 0};
+    for (int trial = 0; trial < 600; trial++) {
+        int ntol = 2 + (int)(rand_r(&seed) % 9), npair = (int)(rand_r(&seed) % 12);
+        spt_model *m = spt_model_create();
+        double R[100];
+        int p[10];
+        for (int i = 0; i < ntol * ntol; i++)
+            R[i] = i % (ntol + 1) == 0;
+        for (int i = 0; i < ntol; i++) {
+            char name[8];
+            snprintf(name, sizeof name, "p%d", i);
+            ck_assert_int_gt(spt_param(m, name, 1.0 + i), 0);
+            p[i] = spt_param_index(m, name);
+            spt_tolerance t = {.param = p[i], .tol = 0.1};
+            ck_assert_int_eq(spt_add_tolerance(m, &t), SPT_OK);
+        }
+        for (int c = 0; c < npair; c++) {
+            int a = (int)(rand_r(&seed) % (unsigned)ntol), b = (int)(rand_r(&seed) % (unsigned)ntol);
+            double rho = ((int)(rand_r(&seed) % 2001) - 1000) / 1000.0;
+            if (a != b && spt_add_correlation(m, p[a], p[b], rho) == SPT_OK)
+                R[a + ntol * b] = R[b + ntol * a] = rho;
+        }
+        spt_joint j;
+        spt_joint_init(&j);
+        j.name = "q";
+        ck_assert_int_gt(spt_body_add(m, "bar", &j), 0);
+        int status = spt_model_finalize(m);
+        double w[10];
+        ck_assert_int_eq(LAPACKE_dsyev(LAPACK_COL_MAJOR, 'N', 'U', ntol, R, ntol, w), 0);
+        ck_assert_msg((status == SPT_OK) == (w[0] >= -1e-10), "trial %d: status %d, smallest "
+                      "eigenvalue %g", trial, status, w[0]);
+        both[status == SPT_OK]++;
+        spt_model_free(m);
+    }
+    ck_assert(both[0] > 100 && both[1] > 100); /* both verdicts were tried */
+}
+END_TEST
+
 /* ----------------------------------------------------------------- check ---- */
 
 /* A chain 100 deep: the indentation stops growing at 32 levels (a chain of n bodies
@@ -1106,6 +1151,7 @@ Suite *hostile_suite(void)
     tcase_add_test(linear, test_workspace_refused);
     tcase_add_test(linear, test_workspace_refused_cli);
     tcase_add_test(linear, test_correlated_group);
+    tcase_add_test(linear, test_correlation_groups_agree);
     suite_add_tcase(s, linear);
 
     TCase *cli = tcase_create("cli");

@@ -74,7 +74,7 @@ static volatile sig_atomic_t tmp_live;
 
 static void remove_temp(void)
 {
-    if (tmp_live) {
+    if (tmp_live && tmp_path) {
         unlink(tmp_path);
         tmp_live = 0;
     }
@@ -662,7 +662,9 @@ done:
     free(s.R);
     free(s.tol);
     spt_data_free(s.low);
+    tmp_live = 0; /* every path of run() has renamed or removed it */
     free(tmp_path);
+    tmp_path = NULL;
     spt_data_free(s.d);
     spt_model_free(m);
     cli_opts_free(&o);
