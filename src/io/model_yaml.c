@@ -1010,7 +1010,9 @@ spt_model *spt_load_model_text(const char *text, size_t len, const char *name,
     int have_doc = 0;
     if (!yaml_parser_load(&parser, &ld.doc)) {
         yaml_mark_t mk = parser.problem_mark;
-        if (parser.error == YAML_READER_ERROR) {
+        if (parser.error == YAML_MEMORY_ERROR) {
+            fail_mark(&ld, SPT_ENOMEM, mk, "out of memory while reading the YAML");
+        } else if (parser.error == YAML_READER_ERROR) {
             mk.line = 0; /* the reader knows only a byte offset */
             mk.column = 0;
             fail_mark(&ld, SPT_EMODEL, mk, "malformed YAML: %s at byte %zu", yaml_problem(&parser),
