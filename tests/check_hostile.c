@@ -1072,7 +1072,7 @@ START_TEST(test_correlation_groups_agree)
         for (int i = 0; i < ntol * ntol; i++)
             R[i] = i % (ntol + 1) == 0;
         for (int i = 0; i < ntol; i++) {
-            char name[8];
+            char name[16];
             snprintf(name, sizeof name, "p%d", i);
             ck_assert_int_gt(spt_param(m, name, 1.0 + i), 0);
             p[i] = spt_param_index(m, name);
