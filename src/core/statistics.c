@@ -46,8 +46,10 @@ static double quadratic(const spt_data *d, int ntol, const spt_tolerance *tol, c
             double rho = i == k ? 1
                          : R   ? parameter_correlation(R[i + ntol * k], tol[i].dist, tol[k].dist)
                                : 0;
+            /* the products in the order they always had, then scaled: the same bits
+             * as unscaled wherever that did not overflow */
             if (rho != 0)
-                pi += rho * xi * ldexp(g[stride * k] * spt_tolerance_sigma(d, &tol[k]), -e);
+                pi += ldexp(rho * xi * g[stride * k] * spt_tolerance_sigma(d, &tol[k]), -e);
         }
         if (share)
             share[stride * i] = pi;
