@@ -64,6 +64,24 @@ typedef struct {
     char text[SPT_ERROR_TEXT];     /* the message, without the location */
 } spt_error;
 
+/* ---------------------------------------------------------------- limits ---- */
+
+/* What the library refuses rather than run out of time or memory on (hostile or
+ * careless input); docs/model-format.md, "Limits". */
+#define SPT_MAX_FILE_BYTES (16L << 20) /* a model file: 16 MiB (spt_load_model reads no
+                                          more, also from a pipe or a device) */
+#define SPT_MAX_DEPTH 64               /* YAML collections nested in a model file */
+#define SPT_MAX_ANCHORS 1024           /* YAML anchors (&name) in a model file */
+#define SPT_MAX_ALIASES 65536          /* YAML aliases (*name) in a model file */
+#define SPT_MAX_NODES (1L << 22)       /* YAML nodes, aliases expanded (a small file can
+                                          alias its way to billions; a 16 MiB model of
+                                          100,000 bodies has about 3 million) */
+#define SPT_MAX_CORRELATED 1000        /* tolerances linked into one group by
+                                          correlations (its check is cubic in it) */
+#define SPT_MAX_WORKSPACE (4LL << 30)  /* bytes of one spt_data: 4 GiB, about 8700 free
+                                          joints (its dense n x n matrices) */
+#define SPT_MAX_THREADS 1024           /* spt_mc_options.threads */
+
 /* -------------------------------------------------------- model building ---- */
 
 typedef struct spt_model spt_model;
@@ -202,9 +220,14 @@ typedef struct spt_data spt_data;
 /* A workspace for one model: parameter values, coordinates, M̂ K̂ Ĉ, modes, scratch.
  * Allocated once: the equilibrium, linearization and sensitivity calls do not
  * allocate (Monte Carlo, quadrature and the critical-speed search allocate their own
- * scratch, and workspaces for their threads).  NULL if out of memory or the model is
- * not finalized. */
+ * scratch, and workspaces for their threads).  NULL if out of memory, if the model is
+ * not finalized, or if it needs more than SPT_MAX_WORKSPACE bytes (see
+ * spt_workspace_bytes), which is refused before anything is allocated. */
 spt_data *spt_data_create(const spt_model *m);
+/* An estimate of the bytes spt_data_create(m) allocates (its seven dense n x n matrices,
+ * 56 n² bytes, and what grows with the tape and the bodies); 0 for a model that is not
+ * finalized.  (Added: to say why a model is too large.) */
+double spt_workspace_bytes(const spt_model *m);
 void spt_data_free(spt_data *d);
 const spt_model *spt_data_model(const spt_data *d);
 
@@ -215,8 +238,10 @@ int spt_set_omega(spt_data *d, double omega);
 double spt_get_param(const spt_data *d, int index);
 /* The model's checks (finite values, positive masses and lengths, non-zero axes,
  * physical inertias) at this workspace's parameter values, as spt_model_finalize does
- * at the nominal ones: SPT_OK, SPT_EMODEL or SPT_EDOMAIN with the body or joint named.
- * For parameter values set by hand (the solvers do not repeat it). */
+ * at the nominal ones, and finite mass properties (SPT_EDOMAIN where finite values
+ * overflow in their products, a length of 1e308): SPT_OK, SPT_EMODEL or SPT_EDOMAIN with
+ * the body or joint named.  For parameter values set by hand (the solvers check only
+ * the overflow). */
 int spt_validate(spt_data *d);
 
 /* Copy the parameter values and coordinates of another workspace of the same model. */
@@ -467,6 +492,11 @@ typedef struct {
 int spt_add_tolerance(spt_model *m, const spt_tolerance *t);
 int spt_ntolerance(const spt_model *m);
 const spt_tolerance *spt_tolerance_at(const spt_model *m, int i);
+/* The model's correlations (after finalize: one per pair, in the order first given):
+ * their number, and entry i's parameters and coefficient (any output may be NULL).
+ * SPT_EINVAL for a bad i.  (Added for `spintol check`.) */
+int spt_ncorrelation(const spt_model *m);
+int spt_correlation_at(const spt_model *m, int i, int *param_a, int *param_b, double *rho);
 
 /* σ of the parameter for this workspace's parameter values. */
 double spt_tolerance_sigma(const spt_data *d, const spt_tolerance *t);
@@ -484,13 +514,16 @@ int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
  * copula, which is what Monte Carlo and the quadrature sample): for two normal
  * tolerances the parameters' own correlation; with a uniform one, first order uses the
  * parameters' correlation it implies (ρ√(3/π), or (6/π)asin(ρ/2) for two uniforms).
- * Before finalize, which checks that the matrix over the
+ * Before finalize, which checks that both parameters have tolerances (SPT_EMODEL at
+ * the location set by spt_set_location before this call) and that the matrix over the
  * model's tolerances is positive semi-definite (SPT_EMODEL, with the location set by
- * spt_set_location before the first spt_add_correlation). */
+ * spt_set_location before the first spt_add_correlation), group by group of
+ * tolerances linked by correlations, at most SPT_MAX_CORRELATED in a group. */
 int spt_add_correlation(spt_model *m, int param_a, int param_b, double rho);
 /* The ntol x ntol correlation matrix of these tolerances (identity plus the model's
  * pairs among them).  SPT_EINVAL, SPT_ENOMEM, or SPT_EMODEL if it is not positive
- * semi-definite, with the message and the location of the model's correlations in err
+ * semi-definite or more than SPT_MAX_CORRELATED of them are linked into one group,
+ * with the message and the location of the model's correlations in err
  * (NULL allowed). */
 int spt_correlation_matrix(const spt_model *m, int ntol, const spt_tolerance *tol,
                            double *R, spt_error *err);
@@ -529,7 +562,8 @@ const spt_error *spt_stats_error(const spt_stats *w);
 typedef struct {
     long samples;            /* 3000 (the paper's) */
     unsigned long long seed; /* 1 */
-    int threads;             /* 1; 0 = OpenMP's default */
+    int threads;             /* 1; 0 = OpenMP's default; at most SPT_MAX_THREADS (and
+                                no more are started than there are samples) */
     /* the branch that tells whether a part is past its own critical speed: free
      * coordinates to continue from without the stable-branch escape, normally the
      * branch continued from rest (spt_branch_q once spt_branch_parted; NULL: the
@@ -552,8 +586,9 @@ void spt_mc_default_options(spt_mc_options *o);
  * such a part is past its critical speed); counted in crossed, not in mean and std.
  * *failed: samples where the solver failed otherwise (a value not finite, a mass
  * matrix not positive definite, ...), left out of everything.  SPT_EINVAL for bad
- * arguments, SPT_ENOMEM, SPT_ENOCONV if fewer than two parts have an equilibrium; the
- * message is in spt_stats_error(w). */
+ * arguments (fewer than 2 samples, more than SPT_MAX_THREADS threads, more samples than
+ * the results, samples x n doubles, can be held), SPT_ENOMEM, SPT_ENOCONV if fewer than
+ * two parts have an equilibrium; the message is in spt_stats_error(w). */
 int spt_monte_carlo(spt_stats *w, const spt_data *nominal, int ntol, const spt_tolerance *tol,
                     const double *R, const spt_mc_options *o, double *mean, double *std,
                     double *se_std, double *crossed, long *lost, long *failed);
@@ -583,7 +618,9 @@ void spt_quad_default_options(spt_quad_options *o);
  * cusp, the same split runs along lines parallel to the gradient of λ, one per
  * Gauss-Hermite node of the other directions (nodes^(ntol-1) lines), and the rule is
  * run again with 2·nodes - 1 nodes: if the two disagree (relative agreement_tol in a
- * mean or std), *converged = 0 and the values must not be used.  *solves: the number of equilibrium solves it took.  SPT_EINVAL
+ * mean or std), *converged = 0, the values must not be used, and spt_stats_error(w)
+ * says why (status SPT_OK: by how much, which mode, how many tolerances).  *solves: the
+ * number of equilibrium solves it took.  SPT_EINVAL
  * when the tensor product would take more than max_solves solves (then Monte Carlo is
  * cheaper).  In the statistics workspace w; opts NULL = defaults; a failure's message
  * is in spt_stats_error(w). */
@@ -642,7 +679,11 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
  * allowed): status (SPT_EMODEL, SPT_ENAME, SPT_EDOMAIN, SPT_ENOMEM, SPT_EINVAL when the
  * file cannot be read), source = path, the 1-based line and column of the offending
  * key or value (0 when there is none: the file cannot be read) and the text.  On
- * success *err is cleared (status SPT_OK) with source = path. */
+ * success *err is cleared (status SPT_OK) with source = path.  A file beyond the
+ * limits above (SPT_MAX_FILE_BYTES, SPT_MAX_DEPTH, SPT_MAX_ANCHORS, SPT_MAX_ALIASES,
+ * SPT_MAX_NODES) is SPT_EMODEL at the place the limit is crossed; no more than
+ * SPT_MAX_FILE_BYTES + 1 bytes are read, from a device or a pipe too.  Time and memory
+ * are linear in the size of the file. */
 spt_model *spt_load_model(const char *path, spt_error *err);
 /* The same from len bytes of text in memory; `name` is the source in err ("<model>"
  * if NULL). */

@@ -138,7 +138,7 @@ START_TEST(montecarlo_errors)
     o.threads = -3;
     ck_assert_int_eq(spt_monte_carlo(w, d, 1, &good, NULL, &o, &mean, &std, NULL, NULL, NULL, NULL),
                      SPT_EINVAL);
-    ck_assert_message(spt_stats_error(w)->text, "threads >= 0");
+    ck_assert_message(spt_stats_error(w)->text, "0 <= threads <= 1024");
     ck_assert_str_eq(spt_data_error(d), "");
     spt_stats_free(w);
     spt_data_free(d);

@@ -14,10 +14,14 @@ int spti_sym_eigenvalues(int n, double *A, double *w)
 
 int spti_psd_factor(int ntol, const double *R, double *F)
 {
+    int identity = 1;
     for (int j = 0; j < ntol; j++)
-        for (int i = 0; i < ntol; i++)
-            F[i + ntol * j] = R ? R[i + ntol * j] : i == j;
-    if (!R || ntol == 0)
+        for (int i = 0; i < ntol; i++) {
+            F[i + (size_t)ntol * j] = R ? R[i + (size_t)ntol * j] : i == j;
+            identity &= F[i + (size_t)ntol * j] == (i == j);
+        }
+    /* independent tolerances: F = I without an eigen-decomposition (cubic in ntol) */
+    if (!R || ntol == 0 || identity)
         return SPT_OK;
     double *w = malloc((size_t)ntol * sizeof *w);
     if (!w)

@@ -13,9 +13,19 @@
 #include "src/cli/cli.h"
 #include "src/cli/output.h"
 
-/* The temporary output file, removed by the signal handler (one per process). */
+/* The temporary output file, removed by the signal handler and at exit (an exit from
+ * inside a library, such as libgomp's when it cannot start a thread, included); one
+ * per process. */
 static char *tmp_path;
 static volatile sig_atomic_t tmp_live;
+
+static void remove_temp(void)
+{
+    if (tmp_live && tmp_path) {
+        unlink(tmp_path);
+        tmp_live = 0;
+    }
+}
 
 static void on_signal(int sig)
 {
@@ -30,20 +40,55 @@ static void on_signal(int sig)
     raise(sig);
 }
 
+/* A crash is a way out too.  The temporary goes, then the handler there was before (a
+ * sanitizer's, or the default core dump) gets the fault: returning re-executes the
+ * faulting instruction; a signal sent by kill() is raised again instead. */
+static const int crash_signal[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL};
+#define NCRASH ((int)(sizeof crash_signal / sizeof *crash_signal))
+static struct sigaction crash_before[NCRASH];
+
+static void on_crash(int sig, siginfo_t *info, void *context)
+{
+    (void)context;
+    if (tmp_live)
+        unlink(tmp_path);
+    tmp_live = 0;
+    for (int k = 0; k < NCRASH; k++)
+        if (crash_signal[k] == sig)
+            sigaction(sig, &crash_before[k], NULL);
+    if (info->si_code <= 0) /* SI_USER, SI_TKILL: not a fault */
+        raise(sig);
+}
+
 static void catch_signals(void)
 {
-    static const int sigs[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE, SIGXCPU, SIGXFSZ};
+    /* SIGABRT: abort(), a library's last word */
+    static const int sigs[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE, SIGXCPU, SIGXFSZ,
+                               SIGABRT};
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
     for (size_t i = 0; i < sizeof sigs / sizeof *sigs; i++)
         sigaction(sigs[i], &sa, NULL);
+    struct sigaction crash;
+    memset(&crash, 0, sizeof crash);
+    crash.sa_sigaction = on_crash;
+    crash.sa_flags = SA_SIGINFO;
+    sigemptyset(&crash.sa_mask);
+    for (int k = 0; k < NCRASH; k++)
+        sigaction(crash_signal[k], &crash, &crash_before[k]);
+    static int registered;
+    if (!registered++)
+        atexit(remove_temp);
 }
 
-/* Open FILE's temporary sibling, with the permissions a new FILE would get. */
+/* Open FILE's temporary sibling, with the permissions of the FILE it replaces (600
+ * stays 600), or those a new FILE would get. */
 static FILE *open_temp(const char *path)
 {
+    struct stat old;
+    int replaces = stat(path, &old) == 0 && S_ISREG(old.st_mode);
     size_t len = strlen(path) + 16;
     tmp_path = malloc(len);
     if (!tmp_path)
@@ -55,7 +100,7 @@ static FILE *open_temp(const char *path)
     tmp_live = 1;
     mode_t mask = umask(0);
     umask(mask);
-    if (fchmod(fd, 0666 & ~mask) != 0) {
+    if (fchmod(fd, replaces ? old.st_mode & 07777 : 0666 & ~mask) != 0) {
         /* not fatal: the file stays private */
     }
     FILE *f = fdopen(fd, "w");
@@ -136,9 +181,9 @@ void cli_output_abort(cli_output *out)
 int cli_output_commit(cli_output *out, int rc)
 {
     FILE *f = out->f;
-    if (f == stdout) {
+    if (f == stdout) { /* main() closes it and says so if a write failed */
         out->f = NULL;
-        return fflush(stdout) != 0 ? cli_error(EXIT_USAGE, "cannot write the output") : rc;
+        return rc;
     }
     int bad;
     if (out->direct) { /* a FIFO or a device: no fsync, no rename */

@@ -2,6 +2,9 @@
  * last good equilibrium (the library's sweep point: the stable equilibrium and the
  * branch continued from rest); a failure at one speed fills that row's status and the
  * sweep goes on.  -o FILE is complete or untouched (src/cli/output.h). */
+#include <ctype.h>
+#include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -40,19 +43,27 @@ static const char help[] =
     "                    sigma = T/3).  Adds to or overrides the model's tolerances\n"
     "  --set P=V         override the value of parameter P (repeatable)\n"
     "  --mc N            Monte Carlo with N samples at each speed (a full equilibrium and\n"
-    "                    eigen solve per sample); the same --seed gives the same output\n"
-    "                    for any --threads (default seed 1, threads 1)\n"
+    "                    eigen solve per sample; 2 <= N <= 10^9); the same --seed S\n"
+    "                    (0 <= S < 2^64) gives the same output for any --threads K\n"
+    "                    (0 = OpenMP's default, at most 1024); default seed 1, threads 1\n"
     "  --quadrature K    the quadrature reference: Gauss-Hermite with K nodes per\n"
     "                    tolerance (K^ntol solves); for one tolerance split at the part's\n"
     "                    critical value (about 10 K solves), exact across a critical\n"
-    "                    speed.  Empty cells and status 'quadrature not converged' where\n"
-    "                    several tolerances meet a critical speed and it has not converged\n"
+    "                    speed; for several, split line by line along the gradient of\n"
+    "                    lambda (K^(ntol-1) lines).  Where a critical speed lies within\n"
+    "                    the tolerances, K and 2K-1 nodes must agree: otherwise empty\n"
+    "                    cells, status 'quadrature not converged' and the reason on\n"
+    "                    stderr\n"
     "  -o, --output FILE write the CSV to FILE (atomically: complete or not at all;\n"
     "                    through a symbolic link to its target; straight into a FIFO\n"
     "                    or device)\n"
     "  -h, --help        this text\n"
     "\n"
-    "exit status: 0 ok, 1 usage or output error, 2 model error, 3 if any speed failed\n";
+    "An existing FILE keeps its permission bits; the temporary file beside it is removed\n"
+    "on every way out (errors, signals, an exit from inside a library).\n"
+    "\n"
+    "exit status: 0 ok, 1 usage or output error, 2 model error, 3 if any speed failed,\n"
+    "4 out of memory\n";
 
 /* The speeds A:B:STEP: count = round((B - A)/STEP) + 1, none beyond B. */
 static int parse_range(const char *text, double *a, double *step, long *count)
@@ -320,22 +331,28 @@ static int row(FILE *f, sweep *s, double omega)
                     omega, neutral_mode(s) + 1);
         }
     } else if (!finite) {
-        /* e.g. dfreq/db at a zero frequency (exactly at a critical speed) */
-        why = "not finite";
-        fputs("not finite (zero frequency?)", f);
-        fprintf(stderr, "spintol: at Omega = %.17g: a result is not finite (empty in the "
-                "row)\n", omega);
+        /* dfreq/db at a zero frequency (exactly at a critical speed), or an overflow */
+        int zero = 0;
+        for (int j = 0; j < n; j++)
+            zero |= spt_omega_n(s->d)[j] == 0;
+        why = zero ? "not finite (a zero frequency: dfreq/dP is infinite there)"
+                   : "not finite (an overflow: a tolerance or a value too large?)";
+        fputs(why, f);
+        fprintf(stderr, "%sspintol: at Omega = %.17g: a result is %s: empty in the row\n",
+                s->tty ? "\n" : "", omega, why);
     } else if (!quad_conv) {
         fputs("quadrature not converged", f);
-        fprintf(stderr, "%sspintol: at Omega = %.17g: the quadrature has not converged (several "
-                "tolerances across a critical speed): quad_ cells left empty; use --mc\n",
-                s->tty ? "\n" : "", omega);
+        fprintf(stderr, "%sspintol: at Omega = %.17g: %s: quad_ cells left empty; use --mc\n",
+                s->tty ? "\n" : "", omega, spt_stats_error(s->stats)->text);
     } else {
         fputs(spt_n_unstable(s->d) > 0 ? "unstable" : "ok", f);
     }
     fputc('\n', f);
     return why ? (failure ? failure : SPT_EDOMAIN) : 0;
 }
+
+/* --mc: more samples than this would run for days and hold gigabytes per speed. */
+#define MAX_SAMPLES 1000000000L
 
 /* The rows, into -o FILE or stdout. */
 static int run(sweep *s, const cli_opts *o, double a, double step, long count)
@@ -347,9 +364,9 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
     double *good = malloc((size_t)s->n * sizeof *good);
     if (!good) {
         cli_output_abort(&out);
-        return cli_error(EXIT_NUMERIC, "out of memory");
+        return cli_error(EXIT_NOMEM, "out of memory");
     }
-    int have_good = 0;
+    int have_good = 0, nomem = 0;
     long failed = 0;
     header(out.f, s);
     s->count = count;
@@ -357,8 +374,10 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
     for (long i = 0; i < count; i++) {
         double omega = a + (double)i * step;
         s->index = i;
-        if (row(out.f, s, omega)) {
+        int status = row(out.f, s, omega);
+        if (status) {
             failed++;
+            nomem |= status == SPT_ENOMEM;
             /* Restart the next speed from the last good equilibrium, not from the wreck. */
             if (have_good)
                 memcpy(spt_q(s->d), good, (size_t)s->n * sizeof *good);
@@ -372,9 +391,10 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
     free(good);
     if (s->tty && s->shown >= 0)
         fputc('\n', stderr);
+    rc = nomem ? EXIT_NOMEM : failed ? EXIT_NUMERIC : EXIT_OK;
     if (failed)
         cli_error(0, "%ld of %ld speeds failed (see the status column)", failed, count);
-    return cli_output_commit(&out, failed ? EXIT_NUMERIC : EXIT_OK);
+    return cli_output_commit(&out, rc);
 }
 
 /* --mc, --seed, --threads, --quadrature. */
@@ -383,7 +403,7 @@ static int options(sweep *s, const cli_opts *o)
     long v;
     spt_mc_default_options(&s->mco);
     if (o->mc) {
-        if (cli_count(o->mc, "--mc", 2, &v))
+        if (cli_count_in(o->mc, "--mc", 2, MAX_SAMPLES, &v))
             return EXIT_USAGE;
         s->mc = s->mco.samples = v;
         s->tty = isatty(STDERR_FILENO);
@@ -393,16 +413,19 @@ static int options(sweep *s, const cli_opts *o)
         }
     }
     if (o->seed) {
+        /* digits only: strtoull would take "-1" for 2^64 - 1 and saturate a long one */
         char *end;
+        errno = 0;
         unsigned long long seed = strtoull(o->seed, &end, 10);
-        if (end == o->seed || *end)
-            return cli_error(EXIT_USAGE, "--seed '%s': expected a whole number", o->seed);
+        if (!isdigit((unsigned char)o->seed[0]) || *end || errno == ERANGE)
+            return cli_error(EXIT_USAGE, "--seed '%s': expected a whole number from 0 to %llu",
+                             o->seed, ULLONG_MAX);
         s->mco.seed = seed;
     }
     if (o->threads) {
-        if (cli_count(o->threads, "--threads", 0, &v))
+        if (cli_count_in(o->threads, "--threads", 0, SPT_MAX_THREADS, &v))
             return EXIT_USAGE;
-        s->mco.threads = (int)(v > 1024 ? 1024 : v);
+        s->mco.threads = (int)v;
     }
     if ((o->seed || o->threads) && !o->mc)
         return cli_error(EXIT_USAGE, "--seed and --threads go with --mc N");
@@ -460,7 +483,7 @@ int cmd_sweep(int argc, char **argv)
     s.params = malloc((nv + 1) * sizeof *s.params);
     s.block = malloc((4 * n * nv + 10 * n + 1) * sizeof *s.block);
     if (!s.params || !s.block) {
-        rc = cli_error(EXIT_NUMERIC, "out of memory");
+        rc = cli_error(EXIT_NOMEM, "out of memory");
         goto done;
     }
     /* one block: dl, dw, share (+ room for the branch's dl), then n-vectors */

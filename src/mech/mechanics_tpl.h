@@ -167,6 +167,15 @@ static void FN(axpy3)(NUM alpha, const NUM *x, NUM *y)
 
 static void FN(normalize)(NUM *v)
 {
+    /* scaled first by the power of 2 of its largest component (exact), so that |v|²
+     * neither overflows (an axis [0, 1e300, 1e300]) nor underflows */
+    double big = fmax(fabs(ad_value(v[0])), fmax(fabs(ad_value(v[1])), fabs(ad_value(v[2]))));
+    if (big > 0 && isfinite(big)) {
+        int e;
+        frexp(big, &e);
+        for (int i = 0; i < 3; i++)
+            v[i] = ad_div_real(v[i], ldexp(1.0, e));
+    }
     NUM len = ad_sqrt(FN(dot)(v, v));
     for (int i = 0; i < 3; i++)
         v[i] = ad_div(v[i], len);

@@ -6,9 +6,10 @@
 #include "src/base/linalg.h"
 #include "src/model/model.h"
 
+/* |v| without overflow or underflow (an axis [0, 1e300, 1e300] is not zero or inf). */
 static double norm3(const double *v)
 {
-    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    return hypot(hypot(v[0], v[1]), v[2]);
 }
 
 static int check_masses(const spt_model *m, const double *tape, spt_error *err)

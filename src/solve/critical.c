@@ -211,8 +211,12 @@ static int sweep(search *s, double a, double b, int norder, const double *orders
     stable.stable_branch = 1;
     spt_set_omega(d, a);
     /* each branch starts on the stable equilibrium at the lowest speed */
-    if ((status = spt_equilibrium(d, &stable)))
-        return status;
+    if ((status = spt_equilibrium(d, &stable))) {
+        char why[SPT_ERROR_TEXT];
+        snprintf(why, sizeof why, "%s", spt_data_error(d));
+        return spti_data_fail(d, status, "the search could not start: no equilibrium at the "
+                              "low end of the range, Omega = %g (%s)", a, why);
+    }
     if (on_branch && (status = spt_branch_set(s->branch, d)))
         return spti_data_fail(d, status, "%s", spt_branch_error(s->branch));
     const spt_data *at = on_branch ? spt_branch_data(s->branch) : d;

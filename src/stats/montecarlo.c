@@ -5,6 +5,7 @@
  * writes its result into slot s, and the moments are reduced in sample order after
  * the parallel loop.  Threads share the read-only model and own their workspace. */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #ifdef _OPENMP
@@ -127,9 +128,17 @@ int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_toler
         o = *opts;
     else
         spt_mc_default_options(&o);
-    if (o.samples < 2 || o.threads < 0)
+    if (o.samples < 2 || o.threads < 0 || o.threads > SPT_MAX_THREADS)
         return spti_stats_fail(w, SPT_EINVAL,
-                               "Monte Carlo: need at least 2 samples and threads >= 0");
+                               "Monte Carlo: need at least 2 samples and 0 <= threads <= %d",
+                               SPT_MAX_THREADS);
+    /* the results of every sample are kept (samples x n doubles): a count whose bytes
+     * wrap around size_t would be a heap overflow */
+    if ((double)o.samples * ((double)nom->n * sizeof(double) + sizeof(int) + nom->n) >
+        (double)SIZE_MAX / 2)
+        return spti_stats_fail(w, SPT_EINVAL,
+                               "Monte Carlo: %ld samples of %d modes cannot be held in memory",
+                               o.samples, nom->n);
     int threads = o.threads;
 #ifdef _OPENMP
     if (threads <= 0)
@@ -139,6 +148,8 @@ int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_toler
 #endif
     int n = nom->n;
     long N = o.samples;
+    if (threads > N) /* idle threads would only hold workspaces */
+        threads = (int)N;
     if ((status = spti_stats_reserve(w, threads, ntol, N)))
         return status;
     if ((status = spti_psd_factor(ntol, R, w->factor)))

@@ -481,13 +481,41 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
         status = tensor_rule(&Q, nodes, mean, std);
         if (!status && (cusp >= 0 || Q.lost > 0)) {
             /* a cusp the rule cannot absorb: trust it only if it has converged */
+            double worst = 0;
+            int worst_j = 0;
             if (!(status = tensor_rule(&Q, 2 * nodes - 1, m2, s2)))
-                for (int j = 0; j < n; j++)
-                    if (fabs(s2[j] - std[j]) > o->agreement_tol * fmax(fabs(s2[j]), 1e-300) ||
-                        fabs(m2[j] - mean[j]) > o->agreement_tol * fmax(fabs(m2[j]), 1e-300))
+                for (int j = 0; j < n; j++) {
+                    double ds = fabs(s2[j] - std[j]) / fmax(fabs(s2[j]), 1e-300);
+                    double dm = fabs(m2[j] - mean[j]) / fmax(fabs(m2[j]), 1e-300);
+                    if (ds > o->agreement_tol || dm > o->agreement_tol)
                         ok = 0;
+                    if (fmax(ds, dm) > worst)
+                        worst = fmax(ds, dm), worst_j = j;
+                }
+            /* say why the rule was not split, and by how much it missed */
+            if (!status && !ok)
+                spti_stats_fail(w, SPT_OK,
+                                "the quadrature has not converged: %d and %d nodes disagree "
+                                "by %.2g (relative) in mode %d; first order gives mode %d a "
+                                "chance of %.2g to cross 0 within the tolerance on '%s', but "
+                                "no critical value was found there to split the rule at (is "
+                                "the tolerance too wide for a smooth response?)",
+                                nodes, 2 * nodes - 1, worst, worst_j + 1, cusp + 1,
+                                cusp >= 0 ? pc[cusp] : 0.0, nom->m->param_names[tol[0].param]);
         }
     }
+    if (!status && ok && Q.partial)
+        spti_stats_fail(w, SPT_OK,
+                        "the quadrature has not converged: %ld nodes have no equilibrium, some "
+                        "of them on the side of a critical value where parts have one (an "
+                        "ill-conditioned equilibrium right at the cusp)",
+                        Q.lost);
+    if (!status && !ok && cusp >= 0 && ntol > 1)
+        spti_stats_fail(w, SPT_OK,
+                        "the quadrature has not converged: the rules with %d and %d nodes split "
+                        "along the gradient of lambda_%d across its critical surface disagree "
+                        "by more than %g",
+                        nodes, 2 * nodes - 1, cusp + 1, o->agreement_tol);
 done:
     if (converged)
         *converged = status == SPT_OK && ok && !Q.partial;

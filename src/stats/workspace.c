@@ -119,5 +119,8 @@ int spti_stats_reserve(spt_stats *w, int threads, int ntol, long count)
         if (!bad)
             w->cap_factor = ntol;
     }
-    return bad ? spti_stats_fail(w, SPT_ENOMEM, "statistics: out of memory") : SPT_OK;
+    return bad ? spti_stats_fail(w, SPT_ENOMEM, "statistics: out of memory for %d threads' "
+                                                "workspaces and the results of %ld samples",
+                                 threads, count)
+               : SPT_OK;
 }
