@@ -44,7 +44,9 @@ typedef enum {
     SPT_EMASS,      /* the mass matrix M̂ is not positive definite */
     SPT_EASYM,      /* the stiffness matrix K̂ is not symmetric (non-conservative forces) */
     SPT_ESINGULAR,  /* K̂ is singular where the equilibrium must move: dq* / db undefined */
-    SPT_ELAPACK     /* LAPACK reported a failure */
+    SPT_ELAPACK,    /* LAPACK reported a failure */
+    SPT_EDEFECTIVE  /* a root of the full problem is defective (two roots meet): its
+                       derivative does not exist (the others are given) */
 } spt_status;
 
 /* A short description of a status code (static string). */
@@ -263,6 +265,11 @@ typedef struct {
     /* |λ| <= singular_tol · max(|λ|, Ω²) is a zero eigenvalue: dq* / db is undefined
      * where the load pushes along it (SPT_ESINGULAR) (1e-12) */
     double singular_tol;
+    /* full problem: a root whose |yᴴ(2sM̂ + Ĉ)x| (x, y M̂-normalized) is at most
+     * defect_tol · (2 max(|s|, |Ω|) + ‖Φᵀ Ĉ Φ‖_F) is defective (two roots meet), and its
+     * derivative is not given (1e-6: the square root of singular_tol, so that with
+     * Ĉ = 0 a defective root is a zero eigenvalue) */
+    double defect_tol;
 } spt_solve_options;
 
 void spt_solve_default_options(spt_solve_options *o);
@@ -353,6 +360,86 @@ int spt_partial_M_q(spt_data *d, double *T);
  * spt_sensitivity) or NULL to compute it. */
 int spt_total_K(spt_data *d, int param, const double *dq, double *dK);
 int spt_total_M(spt_data *d, int param, const double *dq, double *dM);
+
+/* ------------------------------------------ full (gyroscopic, damped) modes ---- */
+
+/* The full linearized problem (DESIGN Sec. 8)
+ *     Q(s) x = (s² M̂ + s Ĉ + K̂) x = 0,   Ĉ = gyroscopic (skew) + damping (symmetric),
+ * at the current linearization.  Its 2n roots come in conjugate pairs; n are kept, one
+ * per mode: every root with Im s > 0 (one of each pair), and of the real roots (an even
+ * number of them) the half with the largest Re s (an overdamped pair gives its slower
+ * root, a divergent pair ±σ its growing one).  Modes ascend by damped frequency Im s,
+ * then descend by growth rate Re s (so real roots come first, the fastest-growing
+ * first): with Ĉ = 0 this is the undamped order, and s_j = i ω_j exactly (ω_j = √λ_j of
+ * spt_omega_n), or s_j = √(-λ_j) for a mode with λ_j < 0.  Modes are not tracked: the
+ * order is the sorted one at each linearization. */
+typedef enum {
+    SPT_FULL_STABLE,     /* Im s > 0 and not growing: a (damped) vibration */
+    SPT_FULL_OVERDAMPED, /* s real and not growing: creeps back without vibrating (s = 0
+                            at a critical speed counts here) */
+    SPT_FULL_FLUTTER,    /* Im s > 0, Re s > 0: a growing vibration */
+    SPT_FULL_DIVERGENCE  /* s real, s > 0: grows without vibrating */
+} spt_full_kind;
+
+/* Solve the full problem at the current linearization (after spt_equilibrium or
+ * spt_linearize, at the same spt_q(d)): LAPACK dgeev on the 2n x 2n first-order matrix
+ * written in the undamped modes' basis (right and left vectors).  A root grows when
+ * Re s > stability_tol · max(|s|, |Ω|) (complex) or s > √stability_tol · max(|s|, |Ω|)
+ * (real: s² = -λ when Ĉ = 0, the undamped test).  Ĉ is the one of the linearization:
+ * with the solve option gyro = 0 it is 0 and this is the undamped problem.  Overwrites
+ * only the results below (valid until the next linearization); does not allocate.
+ * SPT_OK, SPT_EINVAL (no linearization at spt_q(d)), SPT_ELAPACK. */
+int spt_full_modes(spt_data *d);
+
+/* The roots, n of them: 2n values, (Re s_j, Im s_j) for mode j (the layout of C99's
+ * double complex), Im s_j >= 0. */
+const double *spt_full_s(const spt_data *d);
+/* Damped frequencies Im s_j, rad/s (0 for a real root), n values. */
+const double *spt_full_freq(const spt_data *d);
+/* Growth rates Re s_j, 1/s (> 0: unstable), n values. */
+const double *spt_full_growth(const spt_data *d);
+/* Damping ratios ζ_j = -Re s_j / |s_j| (1 for a decaying real root, -1 for a growing
+ * one, 0 for s = 0), n values. */
+const double *spt_full_zeta(const spt_data *d);
+/* Mode vectors, n x n complex, column-major, (re, im) interleaved: component i of mode
+ * j is V[2(i + n j)] + i V[2(i + n j) + 1].  left = 0: right vectors x_j (Q(s_j) x_j = 0),
+ * x_jᴴ M̂ x_j = 1, largest |component| real positive (the first of equal ones); left = 1:
+ * left vectors y_j (y_jᴴ Q(s_j) = 0), normalized the same way.  For Ĉ skew (no
+ * damping) and Im s_j > 0, y_j = x_j; with Ĉ = 0, x_j = y_j = φ_j of spt_modes. */
+const double *spt_full_vectors(const spt_data *d, int left);
+/* The kind of mode j (1-based): an spt_full_kind, or -1 for a bad j. */
+int spt_full_mode_kind(const spt_data *d, int j);
+/* Modes that grow (flutter or divergence). */
+int spt_full_n_unstable(const spt_data *d);
+/* 1 if mode j's root (1-based) is defective: two roots meet there (the onset of
+ * flutter, critical damping, a zero root with λ = 0), yᴴ(2sM̂ + Ĉ)x vanishes
+ * (defect_tol of the solve options) and ds/db does not exist; 0 otherwise. */
+int spt_full_mode_defective(const spt_data *d, int j);
+/* 1 if mode j (1-based) is one of a cluster of (semi-simple) repeated roots, within
+ * cluster_tol · max(|s|, |Ω|) of each other: its derivatives are the cluster's
+ * (directional ones, ascending by dfreq), not those of a smooth function. */
+int spt_full_mode_repeated(const spt_data *d, int j);
+
+/* Total sensitivities of the full problem's roots (DESIGN Sec. 8), after spt_full_modes
+ * at this linearization, with respect to nvar parameters (indices; 0 = Omega):
+ *     ds_j/db = -y_jᴴ (s_j² M̂' + s_j Ĉ' + K̂') x_j / y_jᴴ (2 s_j M̂ + Ĉ) x_j,
+ * the primes total derivatives through the moving equilibrium (dq* / db as in
+ * spt_sensitivity), each product one or two hyper-dual passes of the inverse dynamics.
+ * Outputs n x nvar column-major, or NULL: dq (dq* / db_i), dgrowth (d Re s_j / db_i),
+ * dfreq (d Im s_j / db_i), dzeta (dζ_j / db_i; 0 for a real root).  A cluster of
+ * repeated roots gets the eigenvalues of its projected derivative (as spt_sensitivity).
+ * Returns SPT_OK; SPT_EDEFECTIVE when some root is defective: its entries are NaN
+ * (spt_full_mode_defective says which), every other entry is valid; SPT_EINVAL (no
+ * spt_full_modes at this linearization, a bad index), SPT_ESINGULAR (the equilibrium
+ * must move but K̂ is singular), SPT_EDOMAIN, SPT_ELAPACK.  Does not allocate. */
+int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
+                         double *dgrowth, double *dfreq, double *dzeta);
+
+/* ∂Ĉ/∂b at fixed q (n x n) at the current spt_q(d): a hyper-dual pass per column. */
+int spt_partial_C(spt_data *d, int param, double *dC);
+/* dĈ/db through the moving equilibrium (n x n), dq given (dq* / db, e.g. from
+ * spt_sensitivity) or NULL to compute it (linearizes at spt_q(d)). */
+int spt_total_C(spt_data *d, int param, const double *dq, double *dC);
 
 /* ------------------------------------------------------------- statistics ---- */
 

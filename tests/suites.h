@@ -12,6 +12,7 @@ Suite *parse_suite(void);       /* tests/check_parse.c: expressions */
 Suite *loader_suite(void);      /* tests/check_loader.c: model files and their errors */
 Suite *cli_suite(void);         /* tests/check_cli.c: the spintol command */
 Suite *threads_suite(void);     /* tests/check_threads.c: workspaces on threads, one model */
+Suite *full_suite(void);        /* tests/check_full.c: gyroscopic and damped modes, ds/db */
 
 Suite *edges_suite(void);       /* tests/check_edges.c: parts that lose their equilibrium, ... */
 

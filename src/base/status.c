@@ -14,6 +14,7 @@ static const char *const status_text[] = {
     [SPT_EASYM] = "stiffness matrix is not symmetric",
     [SPT_ESINGULAR] = "stiffness matrix is singular",
     [SPT_ELAPACK] = "LAPACK failure",
+    [SPT_EDEFECTIVE] = "defective root: two roots meet, the derivative does not exist",
 };
 
 const char *spt_strerror(int status)

@@ -35,6 +35,44 @@ typedef struct {
     int splits_known;
 } spti_sens_ws;
 
+/* The full eigenproblem Q(s) x = (s² M̂ + s Ĉ + K̂) x = 0 (full.c: LAPACK dgeev on the
+ * 2n x 2n first-order matrix in the undamped modes' basis) and its sensitivities
+ * (full_sensitivity.c).  Results are those of the last spt_full_modes at this
+ * linearization (valid when solved). */
+typedef struct {
+    double *A, *VL, *VR;      /* 2n x 2n: the first-order matrix, left and right vectors */
+    double *wr, *wi;          /* 2n: dgeev's eigenvalues */
+    double *work;             /* lwork: dgeev's optimal work space */
+    int lwork;
+    double *G;                /* n x n: Φᵀ Ĉ Φ, Ĉ in the undamped modes' basis */
+    double *dscale;           /* n: the state scaling d_j = √|λ_j| */
+    int *pick;                /* 2n: the roots kept (indices into wr, wi), sorted */
+    /* per mode j (n): s_j as (re, im), Im s_j >= 0; freq = Im s, growth = Re s, ζ */
+    double _Complex *s;
+    double *freq, *growth, *zeta;
+    int *kind;                /* spt_full_kind */
+    /* n x n complex, column j: right and left vectors x_j, y_j (xᴴ M̂ x = yᴴ M̂ y = 1)
+     * and their modal coordinates u_j, v_j (x = Φ u, y = Φ v) */
+    double _Complex *X, *Y, *U, *V;
+    double _Complex *den;     /* n: y_jᴴ (2 s_j M̂ + Ĉ) x_j */
+    int *cluster;             /* n: first mode of j's cluster of repeated roots */
+    unsigned char *defective; /* n: the root's derivative does not exist */
+    int n_unstable;
+    double sscale;            /* max(|s_j|, |Ω|): the scale of the roots */
+    int solved;               /* 1 after spt_full_modes, 0 after a new linearization */
+    /* sensitivity scratch */
+    double _Complex *dQx;     /* n x n: (s_j² M̂' + s_j Ĉ' + K̂') x_j, a column per mode */
+    double _Complex *ds;      /* n: ds_j / db */
+    double _Complex *P, *R;   /* n x n: a cluster's projections Yᴴ Q' X and Yᴴ Q_s X */
+    double _Complex *zwork;   /* lzwork: zgeev of a cluster */
+    int lzwork;
+    double *rwork;            /* 2n: zgeev and zgecon */
+    int *ipiv;                /* n */
+    double *shift;            /* n: dq* / db */
+    double *dir_q, *dir_v, *dir_a; /* n each: a pass's ε₁ direction in q, q̇, q̈ */
+    double *out;              /* n: a pass's result */
+} spti_full_ws;
+
 /* The steady-state test (steady.c). */
 typedef struct {
     double *F0, *F_turned, *q_near;   /* n each */
@@ -78,6 +116,7 @@ struct spt_data {
     spti_modes_ws modes;
     spti_sens_ws sens;
     spti_steady_ws steady;
+    spti_full_ws full;
 
     spt_error error;  /* the last failure (spti_data_fail); the model is never written */
 };
@@ -92,6 +131,8 @@ int spti_sens_ws_alloc(spti_sens_ws *w, int n);
 void spti_sens_ws_free(spti_sens_ws *w);
 int spti_steady_ws_alloc(spti_steady_ws *w, int n);
 void spti_steady_ws_free(spti_steady_ws *w);
+int spti_full_ws_alloc(spti_full_ws *w, int n);
+void spti_full_ws_free(spti_full_ws *w);
 
 /* Record an error in the workspace (printf-style, no location); returns status. */
 int spti_data_fail(spt_data *d, int status, const char *fmt, ...)
@@ -132,6 +173,18 @@ double spti_force_scale(const spt_data *d);
 /* Generalized symmetric eigenproblem K φ = λ M φ into d->lambda, d->phi (and omega,
  * n_unstable) from the given K, M.  SPT_EMASS or SPT_ELAPACK. */
 int spti_modes_solve(spt_data *d, const double *K, const double *M, double stability_tol);
+
+/* dq* / db at the current linearization (after the undamped modes): ∂F/∂b by one dual
+ * pass, then -K̂⁻¹ ∂F/∂b in the mode basis.  SPT_ESINGULAR (sensitivity.c). */
+int spti_sens_shift(spt_data *d, int p, double *dq);
+/* dq given, or (NULL) the shift from a fresh linearization at d->q, into *out. */
+int spti_sens_shift_for(spt_data *d, int p, const double *dq, const double **out);
+
+/* The full problem's helpers shared with its sensitivities (full.c): the scale of the
+ * defectiveness test, and a cluster's r x r matrix R_ab = y_aᴴ (2 s M̂ + Ĉ) x_b at the
+ * cluster's mean root (modes j0 .. j0 + r - 1). */
+double spti_full_defect_scale(const spt_data *d);
+void spti_full_cluster_matrix(const spt_data *d, int j0, int r, double _Complex *R);
 
 /* K̂, M̂, Ĉ (if gyro) and the modes at d->q (after spti_data_prepare), with the
  * workspace's options (d->opts). */

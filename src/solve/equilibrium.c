@@ -31,6 +31,7 @@ void spt_solve_default_options(spt_solve_options *o)
     o->symmetry_tol = 1e-8;
     o->cluster_tol = 1e-8;
     o->singular_tol = 1e-12;
+    o->defect_tol = 1e-6;
 }
 
 /* Safety bounds, not accuracy settings: a step rejected by the line search is still

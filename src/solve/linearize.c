@@ -17,6 +17,7 @@ static double frobenius(const double *A, int n)
 int spti_linearize_prepared(spt_data *d, int gyro)
 {
     int n = d->n;
+    d->full.solved = 0;
     spti_eval_stiffness(d, d->q, d->F, d->K);
     spti_eval_mass(d, d->q, d->M);
     if (gyro)

@@ -361,8 +361,14 @@ int spt_partial_M(spt_data *d, int param, double *dM)
     return status;
 }
 
+int spti_sens_shift(spt_data *d, int p, double *dq)
+{
+    partial_F(d, p, d->sens.dF);
+    return equilibrium_shift(d, d->sens.dF, dq);
+}
+
 /* dq* / db from the caller, or from a fresh linearization at d->q. */
-static int shift_for(spt_data *d, int p, const double *dq, const double **out)
+int spti_sens_shift_for(spt_data *d, int p, const double *dq, const double **out)
 {
     if (dq) {
         *out = dq;
@@ -382,7 +388,7 @@ int spt_total_K(spt_data *d, int param, const double *dq, double *dK)
     int status = dK ? begin(d, param) : SPT_EINVAL;
     const double *v = NULL;
     if (!status)
-        status = shift_for(d, param, dq, &v);
+        status = spti_sens_shift_for(d, param, dq, &v);
     if (!status)
         stiffness_derivative(d, param, v, dK);
     return status;
@@ -393,7 +399,7 @@ int spt_total_M(spt_data *d, int param, const double *dq, double *dM)
     int status = dM ? begin(d, param) : SPT_EINVAL;
     const double *v = NULL;
     if (!status)
-        status = shift_for(d, param, dq, &v);
+        status = spti_sens_shift_for(d, param, dq, &v);
     if (!status)
         mass_derivative(d, param, v, dM);
     return status;

@@ -1,0 +1,251 @@
+/* Total sensitivities of the full problem's roots (DESIGN Sec. 8).
+ *
+ * For a simple root s with right and left vectors x, y, differentiating Q(s) x = 0
+ * along b (x and s move, the matrices move with b and with the equilibrium) and
+ * multiplying by yᴴ gives
+ *     ds/db = -yᴴ (s² M̂' + s Ĉ' + K̂') x / yᴴ (2 s M̂ + Ĉ) x,
+ * with the primes the totals along v = (dq* / db, 1) of Sec. 5.  The numerator needs no
+ * matrix: τ_R(q, q̇, q̈) is linear in q̈ with coefficient M̂, so at the equilibrium its
+ * derivative along (a_q, a_v, a_a) in (q_R, q̇_R, q̈_R) is K̂ a_q + Ĉ a_v + M̂ a_a.  One
+ * hyper-dual pass with ε₁ along (a, s a, s² a) in (q, q̇, q̈) and ε₂ along v (q along
+ * dq* / db, b seeded) returns (K̂' + s Ĉ' + s² M̂') a in its ε₁ε₂ part, for real s and a.
+ * A complex x and s take two passes, the real and imaginary parts of (x, s x, s² x):
+ * the matrices are real.  A real root takes one.  The ε₁ part is Q(s) x (≈ 0).
+ *
+ * A cluster of r semi-simple repeated roots (a symmetric rotor at rest, identical
+ * arms) with bases X, Y: Yᴴ(Q' + μ Q_s)X c = 0, so the r derivatives μ are the
+ * eigenvalues of -(Yᴴ Q_s X)⁻¹ (Yᴴ Q' X), the full problem's form of Sec. 5's cluster
+ * rule.  Where Yᴴ Q_s X is singular (a defective root) no derivative exists. */
+#include <complex.h>
+#include <math.h>
+#include <string.h>
+
+#include <lapacke.h>
+
+#include "src/solve/data.h"
+
+static int coord_of_free(const spt_model *m, int i)
+{
+    return m->bodies[m->free_body[i]].coord;
+}
+
+/* τ_R at d->q with parameters P, ε₁ along (aq, av, aa) in (q_R, q̇_R, q̈_R) and ε₂ along
+ * vq in q_R (NULL: zero): out12 = ε₁ε₂ part, out1 = ε₁ part (either may be NULL). */
+static void pass(spt_data *d, const params_hdual *P, const double *aq, const double *av,
+                 const double *aa, const double *vq, double *out12, double *out1)
+{
+    const spt_model *m = d->m;
+    spti_mech_load_hdual(m, P, d->q, d->pres_value, &d->sh);
+    for (int k = 0; k < d->n; k++) {
+        int c = coord_of_free(m, k);
+        d->sh.q[c].e1 = aq ? aq[k] : 0;
+        d->sh.q[c].e2 = vq ? vq[k] : 0;
+        d->sh.qd[c].e1 = av ? av[k] : 0;
+        d->sh.qdd[c].e1 = aa ? aa[k] : 0;
+    }
+    spti_mech_inverse_hdual(m, P, d->sh.q, d->sh.qd, d->sh.qdd, 0, d->sh.fr, d->sh.tau);
+    for (int i = 0; i < d->n; i++) {
+        ad_hdual t = d->sh.tau[coord_of_free(m, i)];
+        if (out12)
+            out12[i] = t.e12;
+        if (out1)
+            out1[i] = t.e1;
+    }
+}
+
+/* (s² M̂' + s Ĉ' + K̂') x for mode j along (dq, b = p seeded in d->ph_seed), into dQx. */
+static void derivative_times_x(spt_data *d, int j, const double *dq, double complex *dQx)
+{
+    int n = d->n;
+    spti_full_ws *w = &d->full;
+    double complex s = w->s[j];
+    const double complex *x = &w->X[(size_t)n * j];
+    int real = cimag(s) == 0;
+    for (int i = 0; i < n && real; i++)
+        real = cimag(x[i]) == 0;
+    for (int part = 0; part < (real ? 1 : 2); part++) {
+        for (int i = 0; i < n; i++) {
+            double complex a = x[i], b = s * x[i], c = s * s * x[i];
+            w->dir_q[i] = part ? cimag(a) : creal(a);
+            w->dir_v[i] = part ? cimag(b) : creal(b);
+            w->dir_a[i] = part ? cimag(c) : creal(c);
+        }
+        pass(d, &d->ph_seed, w->dir_q, w->dir_v, w->dir_a, dq, w->out, NULL);
+        for (int i = 0; i < n; i++)
+            dQx[i] = part ? dQx[i] + CMPLX(0, w->out[i]) : CMPLX(w->out[i], 0);
+    }
+}
+
+static double complex dot_h(const double complex *y, const double complex *x, int n)
+{
+    double complex r = 0;
+    for (int i = 0; i < n; i++)
+        r += conj(y[i]) * x[i];
+    return r;
+}
+
+/* μ (ascending Im μ, then descending Re μ: the order the sorted roots take along +b). */
+static void sort_derivatives(double complex *mu, int r)
+{
+    for (int a = 1; a < r; a++) {
+        double complex t = mu[a];
+        int b = a;
+        for (; b > 0 && (cimag(t) < cimag(mu[b - 1]) ||
+                         (cimag(t) == cimag(mu[b - 1]) && creal(t) > creal(mu[b - 1])));
+             b--)
+            mu[b] = mu[b - 1];
+        mu[b] = t;
+    }
+}
+
+/* The r derivatives of a semi-simple cluster j0 .. j0 + r - 1: the eigenvalues of
+ * -R⁻¹ P with R = Yᴴ Q_s X and P = Yᴴ Q' X (zgetrf, zgetrs, zgeev). */
+static int cluster_derivatives(spt_data *d, int j0, int r, double complex *mu)
+{
+    int n = d->n;
+    spti_full_ws *w = &d->full;
+    double complex *R = w->R, *P = w->P;
+    spti_full_cluster_matrix(d, j0, r, R);
+    for (int b = 0; b < r; b++)
+        for (int a = 0; a < r; a++)
+            P[a + r * b] = -dot_h(&w->Y[(size_t)n * (j0 + a)], &w->dQx[(size_t)n * (j0 + b)], n);
+    int info = LAPACKE_zgetrf_work(LAPACK_COL_MAJOR, r, r, R, r, w->ipiv);
+    if (info == 0)
+        info = LAPACKE_zgetrs_work(LAPACK_COL_MAJOR, 'N', r, r, R, r, w->ipiv, P, r);
+    double complex none = 0;
+    if (info == 0)
+        info = LAPACKE_zgeev_work(LAPACK_COL_MAJOR, 'N', 'N', r, P, r, mu, &none, 1, &none, 1,
+                                  w->zwork, w->lzwork, w->rwork);
+    if (info != 0)
+        return spti_data_fail(d, SPT_ELAPACK,
+                              "the derivatives of a cluster of repeated roots failed (info %d)",
+                              info);
+    sort_derivatives(mu, r);
+    return SPT_OK;
+}
+
+/* ds_j/db for every mode at one parameter (seeded), given dq* / db; NaN for defective
+ * roots. */
+static int root_derivatives(spt_data *d, const double *dq)
+{
+    int n = d->n;
+    spti_full_ws *w = &d->full;
+    for (int j = 0; j < n; j++)
+        derivative_times_x(d, j, dq, &w->dQx[(size_t)n * j]);
+    for (int j0 = 0; j0 < n;) {
+        int r = 1;
+        while (j0 + r < n && w->cluster[j0 + r] == j0)
+            r++;
+        if (w->defective[j0]) {
+            for (int k = 0; k < r; k++)
+                w->ds[j0 + k] = CMPLX(NAN, NAN);
+        } else if (r == 1) {
+            w->ds[j0] = -dot_h(&w->Y[(size_t)n * j0], &w->dQx[(size_t)n * j0], n) / w->den[j0];
+        } else {
+            int status = cluster_derivatives(d, j0, r, &w->ds[j0]);
+            if (status)
+                return status;
+        }
+        j0 += r;
+    }
+    return SPT_OK;
+}
+
+/* dζ/db from ds/db: ζ = -σ/|s| with s = σ + iω gives dζ = -ω (ω dσ - σ dω) / |s|³
+ * (0 for a real root, whose ζ is ±1). */
+static double zeta_derivative(double complex s, double complex ds)
+{
+    double sr = creal(s), si = cimag(s), a = cabs(s);
+    if (si == 0 || a == 0)
+        return isnan(creal(ds)) ? NAN : 0;
+    return -si * (si * creal(ds) - sr * cimag(ds)) / (a * a * a);
+}
+
+int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
+                         double *dgrowth, double *dfreq, double *dzeta)
+{
+    if (!d || nvar < 0 || (nvar > 0 && !params))
+        return SPT_EINVAL;
+    int n = d->n;
+    spti_full_ws *w = &d->full;
+    if (!w->solved || !d->linearized || memcmp(d->q, d->q_lin, (size_t)n * sizeof *d->q) != 0)
+        return spti_data_fail(d, SPT_EINVAL,
+                              "no full modes for the current state: call spt_full_modes after "
+                              "spt_equilibrium or spt_linearize");
+    int defective = 0;
+    for (int j = 0; j < n; j++)
+        defective |= w->defective[j];
+    for (int i = 0; i < nvar; i++) {
+        int p = params[i], status;
+        if (p < 0 || p >= d->m->nparam)
+            return spti_data_fail(d, SPT_EINVAL, "parameter index %d out of range", p);
+        if ((status = spti_sens_shift(d, p, w->shift)))
+            return status;
+        spti_data_seed_hdual(d, p);
+        if ((status = root_derivatives(d, w->shift)))
+            return status;
+        for (int j = 0; j < n; j++) {
+            size_t at = j + (size_t)n * i;
+            double complex ds = w->ds[j];
+            if (!w->defective[j] && !(isfinite(creal(ds)) && isfinite(cimag(ds))))
+                return spti_data_fail(d, SPT_EDOMAIN, "a sensitivity is not finite");
+            if (dq)
+                dq[at] = w->shift[j];
+            if (dgrowth)
+                dgrowth[at] = creal(ds);
+            if (dfreq)
+                dfreq[at] = cimag(ds);
+            if (dzeta)
+                dzeta[at] = zeta_derivative(w->s[j], ds);
+        }
+    }
+    if (defective)
+        return spti_data_fail(d, SPT_EDEFECTIVE,
+                              "a root of the full problem is defective (two roots meet): its "
+                              "derivative does not exist (see spt_full_mode_defective)");
+    return SPT_OK;
+}
+
+/* ------------------------------------------- the derivatives, for inspection ---- */
+
+/* Columns of (d/db along (dq, 1)) Ĉ: a hyper-dual pass per column, ε₁ on q̇_k. */
+static void gyro_derivative(spt_data *d, int p, const double *dq, double *dC)
+{
+    int n = d->n;
+    double *e = d->full.dir_v;
+    spti_data_seed_hdual(d, p);
+    memset(e, 0, (size_t)n * sizeof *e);
+    for (int k = 0; k < n; k++) {
+        e[k] = 1;
+        pass(d, &d->ph_seed, NULL, e, NULL, dq, &dC[(size_t)n * k], NULL);
+        e[k] = 0;
+    }
+}
+
+static int begin(spt_data *d, int p, const double *out)
+{
+    if (!d || !out)
+        return SPT_EINVAL;
+    if (p < 0 || p >= d->m->nparam)
+        return spti_data_fail(d, SPT_EINVAL, "parameter index %d out of range", p);
+    return spti_data_prepare(d);
+}
+
+int spt_partial_C(spt_data *d, int param, double *dC)
+{
+    int status = begin(d, param, dC);
+    if (!status)
+        gyro_derivative(d, param, NULL, dC);
+    return status;
+}
+
+int spt_total_C(spt_data *d, int param, const double *dq, double *dC)
+{
+    int status = begin(d, param, dC);
+    const double *v = NULL;
+    if (!status)
+        status = spti_sens_shift_for(d, param, dq, &v);
+    if (!status)
+        gyro_derivative(d, param, v, dC);
+    return status;
+}
