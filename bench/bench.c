@@ -7,6 +7,11 @@
  *   bench_spintol point N                 time of one warm-started point (equilibrium
  *                                         + modes) and of the sensitivities of all
  *                                         modes for one design variable
+ *   bench_spintol full N [damped]         the full problem's point (equilibrium +
+ *                                         spt_full_modes) against the undamped one, and
+ *                                         the full sensitivities of all modes for one
+ *                                         design variable (damped: the double pendulum
+ *                                         with joint dampers, so that Ĉ ≠ 0)
  *   bench_spintol paper MODEL P SAMPLES   the paper's sweep (0-6 rad/s, 601 speeds,
  *                                         P ±3 %): first order vs Monte Carlo on 1 and
  *                                         2 threads vs quadrature, times and errors
@@ -218,8 +223,92 @@ static int paper(const char *path, const char *param, long samples)
     return 0;
 }
 
+/* The paper's double pendulum with a damper on each joint: its Ĉ is not 0, so the full
+ * problem goes through dgeev (the plain one has Ĉ = 0 and costs nothing more). */
+static spt_model *damped_double_pendulum(void)
+{
+    static const char text[] =
+        "parameters: {m: 3, L: 1, c: 0.7}\n"
+        "bodies:\n"
+        "  - name: shaft\n"
+        "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
+        "  - name: bar1\n"
+        "    joint: {name: theta1, parent: shaft, axis: [0, 1, 0], damping: c}\n"
+        "    rod: {mass: m, length: L, direction: [0, 0, -1]}\n"
+        "  - name: bar2\n"
+        "    joint: {name: theta2, parent: bar1, at: [0, 0, -L], axis: [0, 1, 0], damping: c}\n"
+        "    rod: {mass: m, length: L, direction: [0, 0, -1]}\n";
+    spt_error err;
+    spt_model *m = spt_load_model_text(text, sizeof text - 1, "damped double pendulum", &err);
+    if (!m) {
+        fprintf(stderr, "bench: %s\n", err.text);
+        exit(1);
+    }
+    return m;
+}
+
+static int by_value(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *t, int count)
+{
+    qsort(t, (size_t)count, sizeof *t, by_value);
+    return count % 2 ? t[count / 2] : 0.5 * (t[count / 2 - 1] + t[count / 2]);
+}
+
+/* Warm-started points as in `point`, each timed in its stages: the equilibrium (the
+ * undamped point: Newton, M̂ K̂ Ĉ, the undamped modes), spt_full_modes, then the full
+ * and the undamped sensitivities of all modes for one length; medians over the reps. */
+static int full_point(int N, int damped)
+{
+    spt_model *m = damped ? damped_double_pendulum() : chain(N);
+    spt_data *d = spt_data_create(m);
+    int iL = spt_param_index(m, "L");
+    if (iL < 0)
+        iL = spt_param_index(m, "L1");
+    int n = spt_nfree(m);
+    double *out = malloc(4 * (size_t)n * sizeof *out);
+    double W = 3.0;
+    spt_set_omega(d, W);
+    check(spt_equilibrium(d, NULL), d);
+    enum { MAXREP = 20000 };
+    double *t = malloc(4 * (size_t)MAXREP * sizeof *t);
+    int reps = 0;
+    double t0 = now();
+    while (reps < MAXREP && (now() - t0 < 1.0 || reps < 5)) {
+        spt_set_omega(d, W + (reps % 2 ? 1e-3 : 0));
+        double a = now();
+        check(spt_equilibrium(d, NULL), d);
+        double b = now();
+        check(spt_full_modes(d), d);
+        double c = now();
+        int status = spt_full_sensitivity(d, 1, &iL, NULL, out, out + n, out + 2 * n);
+        check(status == SPT_EDEFECTIVE ? SPT_OK : status, d);
+        double e = now();
+        check(spt_sensitivity(d, 1, &iL, NULL, NULL, out + 3 * n), d);
+        double f = now();
+        t[reps] = b - a, t[MAXREP + reps] = c - b;
+        t[2 * MAXREP + reps] = e - c, t[3 * MAXREP + reps] = f - e;
+        reps++;
+    }
+    double point = median(t, reps), modes = median(t + MAXREP, reps);
+    double sens = median(t + 2 * MAXREP, reps), usens = median(t + 3 * MAXREP, reps);
+    printf("%d %d %.6g %.6g %.6g %.6g %.6g %d %.3g\n", N, n, point, modes, sens, usens,
+           spt_gyro_ratio(d), reps, spt_full_freq(d)[0]);
+    free(t);
+    free(out);
+    spt_data_free(d);
+    spt_model_free(m);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc >= 3 && strcmp(argv[1], "full") == 0)
+        return full_point(atoi(argv[2]), argc >= 4 && strcmp(argv[3], "damped") == 0);
     if (argc >= 5 && strcmp(argv[1], "paper") == 0)
         return paper(argv[2], argv[3], atol(argv[4]));
     if (argc >= 5 && strcmp(argv[1], "residual") == 0) {
@@ -273,6 +362,7 @@ int main(int argc, char **argv)
         spt_model_free(m);
         return 0;
     }
-    fprintf(stderr, "usage: bench_spintol residual real|dual|hdual N COUNT | point N\n");
+    fprintf(stderr, "usage: bench_spintol residual real|dual|hdual N COUNT | point N | "
+                    "full N [damped] | paper MODEL P SAMPLES\n");
     return 1;
 }

@@ -288,6 +288,74 @@ START_TEST(disk_fixed_frame)
 }
 END_TEST
 
+/* The fixed-frame gimbal with a damper c on each hinge: in z = θx + iθy the whirl obeys
+ * P(s) = Id s² + (c + i Ip Ω) s + k = 0, whose roots and their conjugates are the four
+ * roots of the real problem.  The kept two (Im s > 0), with ds/db = -(∂P/∂b) / P'(s)
+ * (conjugated with the root): gyroscopic and damped at once.  At rest the pair is a
+ * repeated, semi-simple root, and the derivatives in Omega are the directional ones
+ * ∓Ip s / (2 Id ω_d). */
+static const char DISK_FIXED_DAMPED[] =
+    "gravity: [0, 0, 0]\n"
+    "parameters: {k: 500, Id: 0.05, Ip: 0.08, c: 0.37}\n"
+    "bodies:\n"
+    "  - name: gimbal\n"
+    "    joint: {name: tx, parent: ground, axis: [1, 0, 0], stiffness: k, damping: c}\n"
+    "  - name: housing\n"
+    "    joint: {name: ty, parent: gimbal, axis: [0, 1, 0], stiffness: k, damping: c}\n"
+    "  - name: disk\n"
+    "    joint: {name: spin, parent: housing, axis: [0, 0, 1], speed: Omega}\n"
+    "    inertia: {mass: 3, com: [0, 0, 0], I: [Id, Id, Ip, 0, 0, 0]}\n";
+
+START_TEST(disk_fixed_damped)
+{
+    const double c = 0.37, Id = ID_DISK, Ip = IP_DISK, k = K_DISK;
+    spt_model *m = load(DISK_FIXED_DAMPED, "disk_fixed_damped");
+    spt_data *d = spt_data_create(m);
+    ck_assert_ptr_nonnull(d);
+    int params[3] = {0, param(m, "k"), param(m, "c")};
+    const double speeds[] = {0, 20, 50, 62.017367294604227, 200};
+    for (int t = 0; t < 5; t++) {
+        double W = speeds[t];
+        ck_assert_int_eq(spt_set_omega(d, W), SPT_OK);
+        solve_full(d);
+        /* the closed form: both roots of P, moved to Im s > 0, with their derivatives */
+        double complex b = c + I * Ip * W, sq = csqrt(b * b - 4 * Id * k);
+        double complex r[2] = {(-b + sq) / (2 * Id), (-b - sq) / (2 * Id)}, dr[2][3];
+        for (int a = 0; a < 2; a++) {
+            double complex dP = 2 * Id * r[a] + b;
+            double complex partial[3] = {I * Ip * r[a], 1, r[a]}; /* ∂P/∂Ω, ∂P/∂k, ∂P/∂c */
+            int flip = cimag(r[a]) < 0;
+            for (int v = 0; v < 3; v++)
+                dr[a][v] = flip ? conj(-partial[v] / dP) : -partial[v] / dP;
+            if (flip)
+                r[a] = conj(r[a]);
+        }
+        /* sorted: by frequency; at rest (equal roots) by the derivative in Omega */
+        int lo = cimag(r[0]) < cimag(r[1]) || (W == 0 && cimag(dr[0][0]) < cimag(dr[1][0])) ? 0 : 1;
+        double dg[6], df[6];
+        ck_assert_int_eq(spt_full_sensitivity(d, 3, params, NULL, dg, df, NULL), SPT_OK);
+        for (int j = 0; j < 2; j++) {
+            int a = j ? 1 - lo : lo;
+            ck_assert_msg(cabs(root(d, j) - r[a]) <= 1e-10 * cabs(r[a]),
+                          "Omega = %g: s%d = %.15g%+.15gi, closed form %.15g%+.15gi", W, j + 1,
+                          creal(root(d, j)), cimag(root(d, j)), creal(r[a]), cimag(r[a]));
+            ck_assert_int_eq(spt_full_mode_kind(d, j + 1), SPT_FULL_STABLE);
+            ck_assert_int_eq(spt_full_mode_repeated(d, j + 1), W == 0);
+            ck_assert_int_eq(spt_full_mode_defective(d, j + 1), 0);
+            for (int v = 0; v < 3; v++) {
+                double complex got = CMPLX(dg[j + 2 * v], df[j + 2 * v]);
+                ck_assert_msg(cabs(got - dr[a][v]) <= 1e-9 * cabs(dr[a][v]),
+                              "Omega = %g: ds%d/d%s = %.15g%+.15gi, closed form %.15g%+.15gi", W,
+                              j + 1, spt_param_name(m, params[v]), creal(got), cimag(got),
+                              creal(dr[a][v]), cimag(dr[a][v]));
+            }
+        }
+    }
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
 /* The undamped frequencies of the spinning disk ignore Ĉ and are wrong by tens of per
  * cent (DESIGN Sec. 3): √((k + (Ip - Id)Ω²)/Id) against the whirl. */
 START_TEST(disk_undamped_is_wrong)
@@ -677,25 +745,29 @@ END_TEST
 /* ---------------------------------------- the left/right vector identities ---- */
 
 /* Q(s)x = 0, yᴴQ(s) = 0, the normalization, and with z = [x; s x] and w = [(sM + C)ᴴy; y]
- * the pencil's bi-orthogonality over all 2n roots (the kept ones and their
- * conjugates, whose vectors are the conjugates):
+ * the pencil's bi-orthogonality over the roots at hand (the kept ones and the
+ * conjugates of the complex ones, whose vectors are the conjugates):
  *   y_kᴴ((s_j + s_k) M̂ + Ĉ) x_j = 0 and y_kᴴ(s_j s_k M̂ - K̂) x_j = 0 for j ≠ k;
- * the trace and determinant of the companion matrix: Σ 2 Re s_j = -tr(M̂⁻¹Ĉ),
- * Π |s_j|² = det(M̂⁻¹K̂) = Π λ_j. */
+ * when all 2n are at hand (no real root), the trace and determinant of the companion
+ * matrix: Σ 2 Re s_j = -tr(M̂⁻¹Ĉ), Π |s_j|² = det(M̂⁻¹K̂) = Π λ_j. */
 static void check_identities(spt_data *d, int gyroscopic_only)
 {
-    int n = spt_nfree(spt_data_model(d)), N = 2 * n;
+    int n = spt_nfree(spt_data_model(d)), N = 0;
     const double *M = spt_mass_matrix(d), *C = spt_gyro_matrix(d), *K = spt_stiffness_matrix(d);
     double nm = norm_of(M, n), nc = norm_of(C, n), nk = norm_of(K, n);
     double complex s[2 * MAXN], x[2 * MAXN][MAXN], y[2 * MAXN][MAXN];
-    for (int j = 0; j < n; j++) {
-        ck_assert_double_gt(spt_full_freq(d)[j], 0); /* no real roots here */
-        s[j] = root(d, j), s[n + j] = conj(s[j]);
-        vector(d, 0, j, x[j]);
-        vector(d, 1, j, y[j]);
-        for (int i = 0; i < n; i++)
-            x[n + j][i] = conj(x[j][i]), y[n + j][i] = conj(y[j][i]);
+    for (int j = 0; j < n; j++, N++) {
+        s[N] = root(d, j);
+        vector(d, 0, j, x[N]);
+        vector(d, 1, j, y[N]);
     }
+    for (int j = 0; j < n; j++)
+        if (cimag(s[j]) > 0) {
+            s[N] = conj(s[j]);
+            for (int i = 0; i < n; i++)
+                x[N][i] = conj(x[j][i]), y[N][i] = conj(y[j][i]);
+            N++;
+        }
     for (int j = 0; j < n; j++) {
         double complex Mx[MAXN], Cx[MAXN], Kx[MAXN], My[MAXN], Cty[MAXN], Ky[MAXN];
         double Ct[MAXNN];
@@ -742,6 +814,8 @@ static void check_identities(spt_data *d, int gyroscopic_only)
             ck_assert_msg(cabs(b2) <= 1e-12 * (a * a * nm + nk), "bi-orthogonality K (%d, %d): %.3g",
                           j, k, cabs(b2));
         }
+    if (N < 2 * n)
+        return;
     /* trace and determinant of the companion matrix (M⁻¹ = Φ Φᵀ) */
     const double *phi = spt_modes(d), *lambda = spt_lambda(d);
     double tr = 0, sum = 0, det = 1, prod = 1;
@@ -764,6 +838,46 @@ START_TEST(identities_damped)
     spt_model *m = load(MECH3D, "mech3d");
     spt_data *d = mech3d(m);
     check_identities(d, 0);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+/* Heavy damping (c = 30): mode 1 is overdamped, a real root (the slower of its pair),
+ * the others still vibrate; the identities hold and ds/db (one pass for the real root)
+ * matches the re-solved FD. */
+START_TEST(identities_overdamped)
+{
+    spt_model *m = load(MECH3D, "mech3d");
+    spt_data *d = spt_data_create(m), *w = spt_data_create(m);
+    ck_assert_ptr_nonnull(d);
+    ck_assert_ptr_nonnull(w);
+    ck_assert_int_eq(spt_set_param_by_name(d, "c", 30), SPT_OK);
+    ck_assert_int_eq(spt_set_omega(d, MECH3D_OMEGA), SPT_OK);
+    solve_full(d);
+    ck_assert_int_eq(spt_full_mode_kind(d, 1), SPT_FULL_OVERDAMPED);
+    ck_assert_double_eq(spt_full_freq(d)[0], 0);
+    ck_assert_double_eq(spt_full_zeta(d)[0], 1);
+    ck_assert_int_eq(spt_full_mode_kind(d, 2), SPT_FULL_STABLE);
+    ck_assert_int_eq(spt_full_mode_kind(d, 3), SPT_FULL_STABLE);
+    check_identities(d, 0);
+    const char *const names[] = {"Omega", "L1", "c"};
+    for (int v = 0; v < 3; v++) {
+        int p = param(m, names[v]), n = 3;
+        double dg[3], df[3], dz[3];
+        ck_assert_int_eq(spt_full_sensitivity(d, 1, &p, NULL, dg, df, dz), SPT_OK);
+        ck_assert_double_eq(df[0], 0);
+        ck_assert_double_eq(dz[0], 0);
+        double complex fs[MAXN], ad[MAXN];
+        fd_roots(w, d, p, step_of(spt_get_param(d, p), 1e-5), fs, NULL, NULL);
+        for (int j = 0; j < n; j++)
+            ad[j] = CMPLX(dg[j], df[j]);
+        double e = complex_rel_err(ad, fs, n);
+        ck_assert_msg(e <= FD_TOL, "overdamped: ds/d%s rel err %.3g against FD", names[v], e);
+        ck_assert_msg(fabs(dg[0] - creal(fs[0])) <= FD_TOL * fabs(creal(fs[0])),
+                      "the real root: ds/d%s = %.12g, FD %.12g", names[v], dg[0], creal(fs[0]));
+    }
+    spt_data_free(w);
     spt_data_free(d);
     spt_model_free(m);
 }
@@ -1032,6 +1146,7 @@ Suite *full_suite(void)
     TCase *tc = tcase_create("gyroscopic_disk");
     tcase_add_test(tc, disk_spinning_frame);
     tcase_add_test(tc, disk_fixed_frame);
+    tcase_add_test(tc, disk_fixed_damped);
     tcase_add_test(tc, disk_undamped_is_wrong);
     suite_add_tcase(s, tc);
     tc = tcase_create("one_damped_dof");
@@ -1050,6 +1165,7 @@ Suite *full_suite(void)
     tc = tcase_create("identities");
     tcase_add_test(tc, identities_damped);
     tcase_add_test(tc, identities_gyroscopic);
+    tcase_add_test(tc, identities_overdamped);
     suite_add_tcase(s, tc);
     tc = tcase_create("undamped");
     tcase_add_test(tc, paper_pendulums_exact);
