@@ -6,7 +6,8 @@
  * solve the dynamic equilibrium F(q_R; b, Omega) = 0 of an open-tree mechanism that
  * spins at a constant speed, linearize there (M̂, K̂, Ĉ), solve K̂ φ = λ M̂ φ, and
  * differentiate λ with respect to any named parameter b -- totally, through the
- * equilibrium that moves with b.  Every derivative comes from forward-mode AD.
+ * equilibrium that moves with b; the same for the full problem s²M̂ + sĈ + K̂ with its
+ * gyroscopic and damping terms.  Every derivative comes from forward-mode AD.
  *
  * Conventions
  *   - SI units, angles in rad, speeds in rad/s.
