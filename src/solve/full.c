@@ -20,6 +20,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifndef CMPLX /* C11, but glibc defines it for GCC only (not for clang) */
+#define CMPLX(x, y) __builtin_complex((double)(x), (double)(y))
+#endif
+
 #include <lapacke.h>
 
 #include "src/solve/data.h"
