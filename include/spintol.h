@@ -322,46 +322,6 @@ int spt_n_unstable(const spt_data *d);
 double spt_gyro_norm(const spt_data *d);
 double spt_gyro_ratio(const spt_data *d);
 
-/* ---------------------------------------------------------- sensitivities ---- */
-
-/* Total sensitivities at the current equilibrium (after spt_equilibrium) with respect
- * to nvar parameters (indices; 0 = Omega).  Outputs, each n x nvar column-major or
- * NULL: dq (column i = dq* / db_i), dlambda (column i = dλ_j/db_i for all modes j),
- * domega (dω_j/db_i = dλ_j/db_i / (2|ω_j|): the derivative of spt_omega_n(), also
- * for unstable modes).  Repeated eigenvalues are handled as a cluster.
- * Returns SPT_OK, SPT_EINVAL, SPT_ESINGULAR (the equilibrium must move but K̂ is
- * singular there), SPT_EDOMAIN. */
-int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
-                    double *dlambda, double *domega);
-
-/* 1 if mode j (1-based) is one of a cluster of repeated eigenvalues (within cluster_tol
- * of the solve options, 1e-8, of the largest |λ|, or of Ω²).  Its derivatives are the cluster's (directional, ascending),
- * but ω_j is not a smooth function of the parameters there (the sorted eigenvalues
- * have a kink), so first-order statistics of it are not defined. */
-int spt_mode_repeated(const spt_data *d, int j);
-
-/* 1 if mode j (1-based) is repeated and its cluster splits to first order for some
- * variable of the last spt_sensitivity call at this linearization (the cluster's
- * derivative matrix is not a multiple of the identity: the sorted frequencies have a
- * kink, first-order statistics of ω_j are not defined); 0 for a simple mode and for a
- * cluster that moves together (identical arms with one shared tolerance), where the
- * derivatives and first order are valid.  Before any spt_sensitivity at this
- * linearization, spt_mode_repeated(d, j). */
-int spt_mode_splits(const spt_data *d, int j);
-
-/* The derivatives behind it, at the current spt_q(d), for users who inspect them. */
-int spt_partial_F(spt_data *d, int param, double *dF);  /* ∂F/∂b (n) */
-int spt_partial_K(spt_data *d, int param, double *dK);  /* ∂K̂/∂b at fixed q (n x n) */
-int spt_partial_M(spt_data *d, int param, double *dM);  /* ∂M̂/∂b at fixed q (n x n) */
-/* ∂K̂/∂q_R: n x n x n, T[i + n*j + n*n*k] = ∂K̂_ij/∂q_k (n(n+1)/2 hyper-dual passes). */
-int spt_partial_K_q(spt_data *d, double *T);
-/* ∂M̂/∂q_R: n x n x n, the same layout. */
-int spt_partial_M_q(spt_data *d, double *T);
-/* Totals through the moving equilibrium, dq given (dq* / db, e.g. from
- * spt_sensitivity) or NULL to compute it. */
-int spt_total_K(spt_data *d, int param, const double *dq, double *dK);
-int spt_total_M(spt_data *d, int param, const double *dq, double *dM);
-
 /* ------------------------------------------ full (gyroscopic, damped) modes ---- */
 
 /* The full linearized problem (DESIGN Sec. 8)
@@ -441,6 +401,46 @@ int spt_partial_C(spt_data *d, int param, double *dC);
 /* dĈ/db through the moving equilibrium (n x n), dq given (dq* / db, e.g. from
  * spt_sensitivity) or NULL to compute it (linearizes at spt_q(d)). */
 int spt_total_C(spt_data *d, int param, const double *dq, double *dC);
+
+/* ---------------------------------------------------------- sensitivities ---- */
+
+/* Total sensitivities at the current equilibrium (after spt_equilibrium) with respect
+ * to nvar parameters (indices; 0 = Omega).  Outputs, each n x nvar column-major or
+ * NULL: dq (column i = dq* / db_i), dlambda (column i = dλ_j/db_i for all modes j),
+ * domega (dω_j/db_i = dλ_j/db_i / (2|ω_j|): the derivative of spt_omega_n(), also
+ * for unstable modes).  Repeated eigenvalues are handled as a cluster.
+ * Returns SPT_OK, SPT_EINVAL, SPT_ESINGULAR (the equilibrium must move but K̂ is
+ * singular there), SPT_EDOMAIN. */
+int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
+                    double *dlambda, double *domega);
+
+/* 1 if mode j (1-based) is one of a cluster of repeated eigenvalues (within cluster_tol
+ * of the solve options, 1e-8, of the largest |λ|, or of Ω²).  Its derivatives are the cluster's (directional, ascending),
+ * but ω_j is not a smooth function of the parameters there (the sorted eigenvalues
+ * have a kink), so first-order statistics of it are not defined. */
+int spt_mode_repeated(const spt_data *d, int j);
+
+/* 1 if mode j (1-based) is repeated and its cluster splits to first order for some
+ * variable of the last spt_sensitivity call at this linearization (the cluster's
+ * derivative matrix is not a multiple of the identity: the sorted frequencies have a
+ * kink, first-order statistics of ω_j are not defined); 0 for a simple mode and for a
+ * cluster that moves together (identical arms with one shared tolerance), where the
+ * derivatives and first order are valid.  Before any spt_sensitivity at this
+ * linearization, spt_mode_repeated(d, j). */
+int spt_mode_splits(const spt_data *d, int j);
+
+/* The derivatives behind it, at the current spt_q(d), for users who inspect them. */
+int spt_partial_F(spt_data *d, int param, double *dF);  /* ∂F/∂b (n) */
+int spt_partial_K(spt_data *d, int param, double *dK);  /* ∂K̂/∂b at fixed q (n x n) */
+int spt_partial_M(spt_data *d, int param, double *dM);  /* ∂M̂/∂b at fixed q (n x n) */
+/* ∂K̂/∂q_R: n x n x n, T[i + n*j + n*n*k] = ∂K̂_ij/∂q_k (n(n+1)/2 hyper-dual passes). */
+int spt_partial_K_q(spt_data *d, double *T);
+/* ∂M̂/∂q_R: n x n x n, the same layout. */
+int spt_partial_M_q(spt_data *d, double *T);
+/* Totals through the moving equilibrium, dq given (dq* / db, e.g. from
+ * spt_sensitivity) or NULL to compute it. */
+int spt_total_K(spt_data *d, int param, const double *dq, double *dK);
+int spt_total_M(spt_data *d, int param, const double *dq, double *dM);
 
 /* ------------------------------------------------------------- statistics ---- */
 

@@ -13,9 +13,9 @@ int main(void)
     srunner_add_suite(sr, parse_suite());
     srunner_add_suite(sr, loader_suite());
     srunner_add_suite(sr, cli_suite());
+    srunner_add_suite(sr, full_suite());
     srunner_add_suite(sr, edges_suite());
     srunner_add_suite(sr, threads_suite());
-    srunner_add_suite(sr, full_suite());
     srunner_run_all(sr, CK_NORMAL);
     int failed = srunner_ntests_failed(sr);
     srunner_free(sr);
