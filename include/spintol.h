@@ -352,8 +352,9 @@ typedef enum {
  * SPT_OK, SPT_EINVAL (no linearization at spt_q(d)), SPT_ELAPACK. */
 int spt_full_modes(spt_data *d);
 
-/* The roots, n of them: 2n values, (Re s_j, Im s_j) for mode j (the layout of C99's
- * double complex), Im s_j >= 0. */
+/* The results of the last spt_full_modes on d, in arrays owned by d (zeros before the
+ * first; overwritten by the next).  The roots, n of them: 2n values, (Re s_j, Im s_j)
+ * for mode j (the layout of C99's double complex), Im s_j >= 0. */
 const double *spt_full_s(const spt_data *d);
 /* Damped frequencies Im s_j, rad/s (0 for a real root), n values. */
 const double *spt_full_freq(const spt_data *d);
@@ -368,13 +369,15 @@ const double *spt_full_zeta(const spt_data *d);
  * left vectors y_j (y_jᴴ Q(s_j) = 0), normalized the same way.  For Ĉ skew (no
  * damping) and Im s_j > 0, y_j = x_j; with Ĉ = 0, x_j = y_j = φ_j of spt_modes. */
 const double *spt_full_vectors(const spt_data *d, int left);
-/* The kind of mode j (1-based): an spt_full_kind, or -1 for a bad j. */
+/* The kind of mode j (1-based): an spt_full_kind, or -1 for a bad j or before
+ * spt_full_modes at this linearization. */
 int spt_full_mode_kind(const spt_data *d, int j);
-/* Modes that grow (flutter or divergence). */
+/* Modes that grow (flutter or divergence), at the last spt_full_modes. */
 int spt_full_n_unstable(const spt_data *d);
 /* 1 if mode j's root (1-based) is defective: two roots meet there (the onset of
  * flutter, critical damping, a zero root with λ = 0), yᴴ(2sM̂ + Ĉ)x vanishes
- * (defect_tol of the solve options) and ds/db does not exist; 0 otherwise. */
+ * (defect_tol of the solve options) and ds/db does not exist; 0 otherwise (and for a
+ * bad j). */
 int spt_full_mode_defective(const spt_data *d, int j);
 /* 1 if mode j (1-based) is one of a cluster of (semi-simple) repeated roots, within
  * cluster_tol · max(|s|, |Ω|) of each other: its derivatives are the cluster's
@@ -392,14 +395,17 @@ int spt_full_mode_repeated(const spt_data *d, int j);
  * Returns SPT_OK; SPT_EDEFECTIVE when some root is defective: its entries are NaN
  * (spt_full_mode_defective says which), every other entry is valid; SPT_EINVAL (no
  * spt_full_modes at this linearization, a bad index), SPT_ESINGULAR (the equilibrium
- * must move but K̂ is singular), SPT_EDOMAIN, SPT_ELAPACK.  Does not allocate. */
+ * must move but K̂ is singular), SPT_EDOMAIN, SPT_ELAPACK.  Writes only the outputs and
+ * scratch (the full modes stay valid); does not allocate. */
 int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
                          double *dgrowth, double *dfreq, double *dzeta);
 
-/* ∂Ĉ/∂b at fixed q (n x n) at the current spt_q(d): a hyper-dual pass per column. */
+/* ∂Ĉ/∂b at fixed q (n x n, caller's) at the current spt_q(d): a hyper-dual pass per
+ * column.  SPT_OK, SPT_EINVAL (NULL, a bad index), SPT_EDOMAIN. */
 int spt_partial_C(spt_data *d, int param, double *dC);
-/* dĈ/db through the moving equilibrium (n x n), dq given (dq* / db, e.g. from
- * spt_sensitivity) or NULL to compute it (linearizes at spt_q(d)). */
+/* dĈ/db through the moving equilibrium (n x n, caller's), dq given (dq* / db, e.g. from
+ * spt_sensitivity) or NULL to compute it: then it linearizes at spt_q(d) (so the full
+ * modes must be solved again) and may fail as spt_linearize and spt_sensitivity do. */
 int spt_total_C(spt_data *d, int param, const double *dq, double *dC);
 
 /* ---------------------------------------------------------- sensitivities ---- */
