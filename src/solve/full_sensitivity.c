@@ -203,7 +203,7 @@ int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
                 dzeta[at] = zeta_derivative(w->s[j], ds);
         }
     }
-    if (defective)
+    if (defective && nvar > 0)
         return spti_data_fail(d, SPT_EDEFECTIVE,
                               "a root of the full problem is defective (two roots meet): its "
                               "derivative does not exist (see spt_full_mode_defective)");
