@@ -5,8 +5,9 @@
  * negative damping, a negative spring), ds/db against central finite differences of the
  * re-solved full problem on a non-planar 3-D model with dampers and a prismatic joint
  * (with a step study), ∂Ĉ/∂b and dĈ/db against finite differences, the left/right
- * vector identities, the paper's pendulums (Ĉ = 0: exactly the undamped modes), and bad
- * input.  The models are built here, from text. */
+ * vector identities (damped, gyroscopic only, overdamped), a chain of 12 links, the
+ * paper's pendulums (Ĉ = 0: exactly the undamped modes; a zero root at the critical
+ * speed is defective), and bad input.  The models are built here, from text. */
 #include <complex.h>
 #include <math.h>
 #include <stdio.h>
@@ -1086,8 +1087,9 @@ START_TEST(full_errors)
 }
 END_TEST
 
-/* Workspaces of every size allocate the full problem's scratch once: a chain of 12
- * links solves without allocating (checked by ASan's leak report and by the totals). */
+/* A larger problem: a non-planar chain of 12 sprung and damped links (24 roots, the
+ * QR algorithm on 24 x 24): every mode stable and sorted, ds/dL against the re-solved
+ * FD. */
 START_TEST(full_chain_many_modes)
 {
     char text[8192];
