@@ -934,6 +934,7 @@ static void check_undamped_equal(spt_data *d, int p)
             ck_assert_double_eq(creal(s), 0);
             ck_assert_double_eq(cimag(s), om[j]);
             ck_assert_double_eq(spt_full_zeta(d)[j], 0);
+            ck_assert(!signbit(spt_full_zeta(d)[j])); /* no -0 to print */
         } else {
             ck_assert_double_eq(creal(s), -om[j]); /* ω = -√(-λ): the growth rate */
             ck_assert_double_eq(cimag(s), 0);

@@ -350,9 +350,10 @@ static void classify_roots(spt_data *d)
     w->n_unstable = 0;
     for (int j = 0; j < d->n; j++) {
         double sr = creal(w->s[j]), si = cimag(w->s[j]), a = cabs(w->s[j]);
-        w->freq[j] = si;
-        w->growth[j] = sr;
-        w->zeta[j] = a > 0 ? -sr / a : 0;
+        /* + 0.0: no negative zeros (-0 / |s| for an undamped root) */
+        w->freq[j] = si + 0.0;
+        w->growth[j] = sr + 0.0;
+        w->zeta[j] = a > 0 ? -sr / a + 0.0 : 0;
         if (si > 0)
             w->kind[j] = sr > tol ? SPT_FULL_FLUTTER : SPT_FULL_STABLE;
         else

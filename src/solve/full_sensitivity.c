@@ -195,12 +195,13 @@ int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
                 return spti_data_fail(d, SPT_EDOMAIN, "a sensitivity is not finite");
             if (dq)
                 dq[at] = w->shift[j];
+            /* + 0.0: no negative zeros in what is printed */
             if (dgrowth)
-                dgrowth[at] = creal(ds);
+                dgrowth[at] = creal(ds) + 0.0;
             if (dfreq)
-                dfreq[at] = cimag(ds);
+                dfreq[at] = cimag(ds) + 0.0;
             if (dzeta)
-                dzeta[at] = zeta_derivative(w->s[j], ds);
+                dzeta[at] = zeta_derivative(w->s[j], ds) + 0.0;
         }
     }
     if (defective && nvar > 0)
