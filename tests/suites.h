@@ -19,6 +19,7 @@ Suite *quadrature_suite(void);  /* tests/check_quadrature.c: the quadrature refe
 Suite *loader_suite(void);      /* tests/check_loader.c: model files and their errors */
 Suite *cli_suite(void);         /* tests/check_cli.c: the spintol command */
 Suite *threads_suite(void);     /* tests/check_threads.c: workspaces on threads, one model */
+Suite *full_suite(void);        /* tests/check_full.c: gyroscopic and damped modes, ds/db */
 
 Suite *edges_suite(void);       /* tests/check_edges.c: parts that lose their equilibrium, ... */
 Suite *branch_suite(void);      /* tests/check_branch.c: branch continuation, the sweep pair */
