@@ -441,6 +441,10 @@ static int list_bodies(loader *ld, yaml_node_t *n)
 /* The body index of body i's parent: ground, or a body listed (and added) before it. */
 static int resolve_parent(loader *ld, int i, yaml_node_t *pnode, int *parent)
 {
+    if (pnode->type == YAML_SEQUENCE_NODE)
+        return fail(ld, SPT_EMODEL, pnode, "parent: a list of parents would close a "
+                    "kinematic loop, which tree joints cannot: each body hangs from exactly "
+                    "one parent through its joint");
     const char *name = scalar(ld, pnode, "parent");
     if (!name)
         return ld->status;
