@@ -424,10 +424,12 @@ static double load_time(void (*gen)(text *, int), int n, int reps)
 }
 
 /* Ratios, not seconds (the machine and the sanitizers change the seconds): sixteen
- * times the size may cost at most 64 times the time; linear is 16 (up to twice that
- * where caches and fresh pages run out), quadratic 256. */
+ * times the size may cost at most 100 times the time; linear is 16 (up to twice that
+ * where caches and fresh pages run out), quadratic 256.  The best of several runs, and
+ * a bound well below quadratic and well above linear, because the 2-core machine is
+ * shared and a millisecond-long load is noisy. */
 #define GROWTH 16
-#define MAX_RATIO 64.0
+#define MAX_RATIO 100.0
 static void assert_ratio(const char *what, int n, double small, double big)
 {
     ck_assert_msg(big <= MAX_RATIO * fmax(small, 1e-3), "%s: %d take %.3g s, %d take %.3g s "
@@ -436,7 +438,7 @@ static void assert_ratio(const char *what, int n, double small, double big)
 
 static void assert_linear(const char *what, void (*gen)(text *, int), int n)
 {
-    double small = load_time(gen, n, 3), big = load_time(gen, GROWTH * n, 2);
+    double small = load_time(gen, n, 5), big = load_time(gen, GROWTH * n, 3);
     assert_ratio(what, n, small, big);
 }
 

@@ -112,6 +112,53 @@ static void sampling_loop(spt_stats *w, const spt_data *nom, int ntol,
     }
 }
 
+/* The statistics of the N samples in w's result arrays, in sample order: moments over
+ * the parts with an equilibrium, the crossing fraction over those and the ones without,
+ * the standard error of the std. */
+static int reduce(spt_stats *w, int n, long N, double *mean, double *std, double *se_std,
+                  double *crossed, long *lost, long *failed)
+{
+    long good = 0, nlost = 0;
+    for (long s = 0; s < N; s++) {
+        good += w->status[s] == SPT_OK;
+        nlost += w->status[s] == SAMPLE_LOST;
+    }
+    if (failed)
+        *failed = N - good - nlost;
+    if (lost)
+        *lost = nlost;
+    if (good < 2) {
+        int why = first_failure(w->status, N);
+        return spti_stats_fail(w, SPT_ENOCONV,
+                               "Monte Carlo: %ld of %ld samples have no equilibrium and %ld "
+                               "failed to solve%s%s%s",
+                               nlost, N, N - good - nlost, why == SAMPLE_LOST ? "" : " (first: ",
+                               why == SAMPLE_LOST ? "" : spt_strerror(why),
+                               why == SAMPLE_LOST ? "" : ")");
+    }
+    double *mu = w->moments, *m2 = mu + n, *m4 = m2 + n;
+    spti_moments(n, N, w->values, NULL, w->status, mu, m2, m4);
+    for (int j = 0; j < n; j++) {
+        double c = 0;
+        for (long s = 0; s < N; s++)
+            if (w->status[s] == SPT_OK || w->status[s] == SAMPLE_LOST)
+                c += w->crossed[(size_t)n * s + j];
+        double var = m2[j] / (good - 1), f4 = m4[j] / good;
+        /* Var(s²) ≈ (μ₄ - (N-3)/(N-1) σ⁴) / N, and se(s) = se(s²) / (2s) */
+        double v4 = (f4 - (double)(good - 3) / (good - 1) * var * var) / good;
+        double sd = sqrt(var);
+        if (mean)
+            mean[j] = mu[j];
+        if (std)
+            std[j] = sd;
+        if (se_std)
+            se_std[j] = sd > 0 ? sqrt(fmax(v4, 0)) / (2 * sd) : 0;
+        if (crossed)
+            crossed[j] = c / (double)(good + nlost);
+    }
+    return SPT_OK;
+}
+
 int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_tolerance *tol,
                     const double *R, const spt_mc_options *opts, double *mean, double *std,
                     double *se_std, double *crossed, long *lost, long *failed)
@@ -156,46 +203,5 @@ int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_toler
         return spti_stats_fail(w, status, "Monte Carlo: the correlation matrix is not "
                                           "positive semi-definite");
     sampling_loop(w, nom, ntol, tol, &o, threads);
-
-    /* moments, in sample order, over the parts with an equilibrium; the crossing
-     * fraction over those and the ones without */
-    long good = 0, nlost = 0;
-    for (long s = 0; s < N; s++) {
-        good += w->status[s] == SPT_OK;
-        nlost += w->status[s] == SAMPLE_LOST;
-    }
-    if (failed)
-        *failed = N - good - nlost;
-    if (lost)
-        *lost = nlost;
-    if (good < 2) {
-        int why = first_failure(w->status, N);
-        return spti_stats_fail(w, SPT_ENOCONV,
-                               "Monte Carlo: %ld of %ld samples have no equilibrium and %ld "
-                               "failed to solve%s%s%s",
-                               nlost, N, N - good - nlost, why == SAMPLE_LOST ? "" : " (first: ",
-                               why == SAMPLE_LOST ? "" : spt_strerror(why),
-                               why == SAMPLE_LOST ? "" : ")");
-    }
-    double *mu = w->moments, *m2 = mu + n, *m4 = m2 + n;
-    spti_moments(n, N, w->values, NULL, w->status, mu, m2, m4);
-    for (int j = 0; j < n; j++) {
-        double c = 0;
-        for (long s = 0; s < N; s++)
-            if (w->status[s] == SPT_OK || w->status[s] == SAMPLE_LOST)
-                c += w->crossed[(size_t)n * s + j];
-        double var = m2[j] / (good - 1), f4 = m4[j] / good;
-        /* Var(s²) ≈ (μ₄ - (N-3)/(N-1) σ⁴) / N, and se(s) = se(s²) / (2s) */
-        double v4 = (f4 - (double)(good - 3) / (good - 1) * var * var) / good;
-        double sd = sqrt(var);
-        if (mean)
-            mean[j] = mu[j];
-        if (std)
-            std[j] = sd;
-        if (se_std)
-            se_std[j] = sd > 0 ? sqrt(fmax(v4, 0)) / (2 * sd) : 0;
-        if (crossed)
-            crossed[j] = c / (double)(good + nlost);
-    }
-    return SPT_OK;
+    return reduce(w, n, N, mean, std, se_std, crossed, lost, failed);
 }

@@ -400,11 +400,100 @@ static int rotated_split(quad *Q, int j, const double *grad, int Ko, int K, doub
     return status;
 }
 
+/* Do two rules agree (relative agreement_tol in every mean and std)?  *worst: the
+ * largest relative difference, in mode *worst_j. */
+static int agree(const quad *Q, const double *m1, const double *s1, const double *m2,
+                 const double *s2, double *worst, int *worst_j)
+{
+    int ok = 1;
+    *worst = 0, *worst_j = 0;
+    for (int j = 0; j < Q->d->n; j++) {
+        double ds = fabs(s2[j] - s1[j]) / fmax(fabs(s2[j]), 1e-300);
+        double dm = fabs(m2[j] - m1[j]) / fmax(fabs(m2[j]), 1e-300);
+        if (ds > Q->o->agreement_tol || dm > Q->o->agreement_tol)
+            ok = 0;
+        if (fmax(ds, dm) > *worst)
+            *worst = fmax(ds, dm), *worst_j = j;
+    }
+    return ok;
+}
+
+/* Where is a cusp likely?  First order at the nominal part: the mode most likely to
+ * cross 0 within the tolerances (p_crossed > 1e-15), or -1.  dlam (n x ntol) and pc
+ * (n) are filled. */
+static int likely_cusp(quad *Q, const double *R, double *dlam, double *lstd, double *pc,
+                       int *cusp)
+{
+    spt_data_copy_state(Q->d, Q->nom);
+    int status = spt_linearize(Q->d);
+    if (!status)
+        status = spt_sensitivity(Q->d, Q->ntol, Q->params, NULL, dlam, NULL);
+    if (!status)
+        status = spt_first_order_stats(Q->d, Q->ntol, Q->tol, R, dlam, NULL, NULL, lstd, pc,
+                                       NULL, &Q->d->error);
+    *cusp = -1;
+    for (int j = 0; !status && j < Q->d->n; j++)
+        if (pc[j] > 1e-15 && (*cusp < 0 || pc[j] > pc[*cusp]))
+            *cusp = j;
+    return status;
+}
+
+/* Several tolerances with a cusp of mode j: the split along the gradient of λ_j in the
+ * standard normals (z = F ξ) at the nominal part, checked with 2 nodes - 1 in both
+ * directions (the line integrals are smooth in v, the split absorbs the cusp in u). */
+static int several_split(quad *Q, int j, const double *dlam, double *grad, double *mean,
+                         double *std, double *m2, double *s2, int *ok)
+{
+    int ntol = Q->ntol, nodes = Q->o->nodes;
+    size_t nt = (size_t)ntol, nn = (size_t)Q->d->n;
+    for (int k = 0; k < ntol; k++) {
+        grad[k] = 0;
+        for (int i = 0; i < ntol; i++)
+            grad[k] += dlam[j + nn * i] * db_dz(Q, i, 0) * Q->F[i + nt * k];
+    }
+    int status = rotated_split(Q, j, grad, nodes, nodes, mean, std);
+    if (!status)
+        status = rotated_split(Q, j, grad, 2 * nodes - 1, 2 * nodes - 1, m2, s2);
+    double worst;
+    int worst_j;
+    if (!status && !(*ok = agree(Q, mean, std, m2, s2, &worst, &worst_j)))
+        spti_stats_fail(Q->w, SPT_OK,
+                        "the quadrature has not converged: the rules with %d and %d nodes "
+                        "split along the gradient of lambda_%d across its critical surface "
+                        "disagree by %.2g (relative) in mode %d",
+                        nodes, 2 * nodes - 1, j + 1, worst, worst_j + 1);
+    return status;
+}
+
+/* The tensor-product rule; where a cusp is likely (mode cusp, first-order chance pc)
+ * but could not be split at, or nodes lost their equilibrium, trusted only if it has
+ * converged: the rule with 2 nodes - 1 must agree. */
+static int tensor_checked(quad *Q, int cusp, const double *pc, double *mean, double *std,
+                          double *m2, double *s2, int *ok)
+{
+    int nodes = Q->o->nodes, status = tensor_rule(Q, nodes, mean, std);
+    if (status || (cusp < 0 && Q->lost == 0))
+        return status;
+    if ((status = tensor_rule(Q, 2 * nodes - 1, m2, s2)))
+        return status;
+    double worst;
+    int worst_j;
+    if (!(*ok = agree(Q, mean, std, m2, s2, &worst, &worst_j)))
+        spti_stats_fail(Q->w, SPT_OK,
+                        "the quadrature has not converged: %d and %d nodes disagree by %.2g "
+                        "(relative) in mode %d; first order gives mode %d a chance of %.2g to "
+                        "cross 0 within the tolerance on '%s', but no critical value was "
+                        "found there to split the rule at (is the tolerance too wide for a "
+                        "smooth response?)",
+                        nodes, 2 * nodes - 1, worst, worst_j + 1, cusp + 1,
+                        cusp >= 0 ? pc[cusp] : 0.0, Q->nom->m->param_names[Q->tol[0].param]);
+    return status;
+}
+
 static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_data *nom,
                           int ntol, const spt_tolerance *tol, const double *R, double *mean,
                           double *std, int *converged, long *solves)
 {
-    int nodes = o->nodes;
     int n = nom->n;
     int independent = 1;
     for (int i = 0; R && i < ntol * ntol; i++)
@@ -419,17 +508,18 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
     if (status)
         return status;
     Q.d = w->data[0];
-    double *F = w->factor;
+    Q.F = w->factor;
     size_t nt = (size_t)ntol, nn = (size_t)n;
     double *scratch = malloc((5 * nt + 4 * nn + 2 * nn * nt) * sizeof *scratch);
     int *params = malloc(nt * sizeof *params);
     status = scratch && params ? SPT_OK : SPT_ENOMEM;
-    int ok = 1;
-    if (!status && (status = spti_psd_factor(ntol, R, F)))
+    int ok = 1, cusp = -1;
+    if (!status && (status = spti_psd_factor(ntol, R, w->factor)))
         spti_data_fail(Q.d, status, "the correlation matrix is not positive semi-definite");
-    Q.F = F;
     if (status)
         goto done;
+    /* scratch: z, lambda_std, p_crossed, a second rule's mean and std, dλ/db, the
+     * gradient, the line (base, dir, ξ), dλ/db along it */
     Q.z = scratch;
     double *lstd = scratch + nt, *pc = lstd + n, *m2 = pc + n, *s2 = m2 + n;
     double *dlam = s2 + n, *grad = dlam + nn * nt;
@@ -441,81 +531,22 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
         Q.base[i] = 0;
         Q.dir[i] = i == 0; /* one variable: the line is the variable itself */
     }
-
-    /* where is a cusp likely?  first order: a part crosses with probability p_crossed */
-    spt_data_copy_state(Q.d, nom);
-    status = spt_linearize(Q.d);
-    if (!status)
-        status = spt_sensitivity(Q.d, ntol, params, NULL, dlam, NULL);
-    if (!status)
-        status = spt_first_order_stats(Q.d, ntol, tol, R, dlam, NULL, NULL, lstd, pc, NULL,
-                                       &Q.d->error);
-    if (status)
+    if ((status = likely_cusp(&Q, R, dlam, lstd, pc, &cusp)))
         goto done;
-    int cusp = -1;
-    for (int j = 0; j < n; j++)
-        if (pc[j] > 1e-15 && (cusp < 0 || pc[j] > pc[cusp]))
-            cusp = j;
-
     double zc = 0, dgc = 0;
     int found = cusp >= 0 && ntol == 1 ? critical_value(&Q, cusp, &zc, &dgc) : -1;
-    if (found == 0 && fabs(zc) < o->z_max) {
-        status = split(&Q, nodes, zc, dgc, mean, std);
-    } else if (cusp >= 0 && ntol > 1) {
-        /* the gradient of λ in the standard normals ξ (z = F ξ) at the nominal part */
-        for (int k = 0; k < ntol; k++) {
-            grad[k] = 0;
-            for (int i = 0; i < ntol; i++)
-                grad[k] += dlam[cusp + nn * i] * db_dz(&Q, i, 0) * F[i + nt * k];
-        }
-        status = rotated_split(&Q, cusp, grad, nodes, nodes, mean, std);
-        /* both rules converge (the line integrals are smooth in v, the split absorbs the
-         * cusp in u): check it with 2 nodes - 1 in both */
-        if (!status && !(status = rotated_split(&Q, cusp, grad, 2 * nodes - 1, 2 * nodes - 1,
-                                                m2, s2)))
-            for (int j = 0; j < n; j++)
-                if (fabs(s2[j] - std[j]) > o->agreement_tol * fmax(fabs(s2[j]), 1e-300) ||
-                    fabs(m2[j] - mean[j]) > o->agreement_tol * fmax(fabs(m2[j]), 1e-300))
-                    ok = 0;
-    } else {
-        status = tensor_rule(&Q, nodes, mean, std);
-        if (!status && (cusp >= 0 || Q.lost > 0)) {
-            /* a cusp the rule cannot absorb: trust it only if it has converged */
-            double worst = 0;
-            int worst_j = 0;
-            if (!(status = tensor_rule(&Q, 2 * nodes - 1, m2, s2)))
-                for (int j = 0; j < n; j++) {
-                    double ds = fabs(s2[j] - std[j]) / fmax(fabs(s2[j]), 1e-300);
-                    double dm = fabs(m2[j] - mean[j]) / fmax(fabs(m2[j]), 1e-300);
-                    if (ds > o->agreement_tol || dm > o->agreement_tol)
-                        ok = 0;
-                    if (fmax(ds, dm) > worst)
-                        worst = fmax(ds, dm), worst_j = j;
-                }
-            /* say why the rule was not split, and by how much it missed */
-            if (!status && !ok)
-                spti_stats_fail(w, SPT_OK,
-                                "the quadrature has not converged: %d and %d nodes disagree "
-                                "by %.2g (relative) in mode %d; first order gives mode %d a "
-                                "chance of %.2g to cross 0 within the tolerance on '%s', but "
-                                "no critical value was found there to split the rule at (is "
-                                "the tolerance too wide for a smooth response?)",
-                                nodes, 2 * nodes - 1, worst, worst_j + 1, cusp + 1,
-                                cusp >= 0 ? pc[cusp] : 0.0, nom->m->param_names[tol[0].param]);
-        }
-    }
+    if (found == 0 && fabs(zc) < o->z_max)
+        status = split(&Q, o->nodes, zc, dgc, mean, std);
+    else if (cusp >= 0 && ntol > 1)
+        status = several_split(&Q, cusp, dlam, grad, mean, std, m2, s2, &ok);
+    else
+        status = tensor_checked(&Q, cusp, pc, mean, std, m2, s2, &ok);
     if (!status && ok && Q.partial)
         spti_stats_fail(w, SPT_OK,
                         "the quadrature has not converged: %ld nodes have no equilibrium, some "
                         "of them on the side of a critical value where parts have one (an "
                         "ill-conditioned equilibrium right at the cusp)",
                         Q.lost);
-    if (!status && !ok && cusp >= 0 && ntol > 1)
-        spti_stats_fail(w, SPT_OK,
-                        "the quadrature has not converged: the rules with %d and %d nodes split "
-                        "along the gradient of lambda_%d across its critical surface disagree "
-                        "by more than %g",
-                        nodes, 2 * nodes - 1, cusp + 1, o->agreement_tol);
 done:
     if (converged)
         *converged = status == SPT_OK && ok && !Q.partial;
