@@ -10,7 +10,8 @@
  *
  * Conventions
  *   - SI units, angles in rad, speeds in rad/s.
- *   - Matrices are column-major, n x n with n = spt_nfree(m): A[i + n*j] = A_ij.
+ *   - Matrices are column-major, n x n with n = spt_nfree(m): A[i + n*j] = A_ij (a model
+ *     with closed loops: see "closed loops" for the sizes of its linearization).
  *   - A model (spt_model) is built once and is read-only after spt_model_finalize():
  *     no call writes it any more, so any number of spt_data workspaces (one per
  *     thread, per sweep, per sample) can share it.  The model owns everything it
@@ -44,7 +45,9 @@ typedef enum {
     SPT_EMASS,      /* the mass matrix M̂ is not positive definite */
     SPT_EASYM,      /* the stiffness matrix K̂ is not symmetric (non-conservative forces) */
     SPT_ESINGULAR,  /* K̂ is singular where the equilibrium must move: dq* / db undefined */
-    SPT_ELAPACK     /* LAPACK reported a failure */
+    SPT_ELAPACK,    /* LAPACK reported a failure */
+    SPT_ELOOP,      /* a closed loop cannot be closed (Gauss-Newton from the initial values) */
+    SPT_ERANK       /* the loop constraints change rank: a singular configuration */
 } spt_status;
 
 /* A short description of a status code (static string). */
@@ -268,6 +271,13 @@ typedef struct {
     /* |λ| <= singular_tol · max(|λ|, Ω²) is a zero eigenvalue: dq* / db is undefined
      * where the load pushes along it (SPT_ESINGULAR) (1e-12) */
     double singular_tol;
+    /* closed loops (DESIGN Sec. 9): singular values of Phi_q below rank_tol times the
+     * largest count as zero (1e-9); the loops are closed when max |Phi| <= assembly_tol
+     * (1 + the size of the mechanism) (1e-12), in at most assembly_iter Gauss-Newton
+     * steps (50) */
+    double rank_tol;
+    double assembly_tol;
+    int assembly_iter;
 } spt_solve_options;
 
 void spt_solve_default_options(spt_solve_options *o);
@@ -358,6 +368,83 @@ int spt_partial_M_q(spt_data *d, double *T);
  * spt_sensitivity) or NULL to compute it. */
 int spt_total_K(spt_data *d, int param, const double *dq, double *dK);
 int spt_total_M(spt_data *d, int param, const double *dq, double *dM);
+
+/* ----------------------------------------------------------- closed loops ---- */
+
+/* Closed kinematic loops (DESIGN Sec. 9): the tree of bodies and joints is cut at one
+ * point per loop, and the loop adds constraint equations Phi(q) = 0 on the tree's free
+ * coordinates.  A ball loop makes two points coincide (3 equations); a hinge loop makes
+ * them coincide and keeps two axes parallel (5 equations).  Planar loops written in 3-D
+ * give dependent equations: the rank r of Phi_q is found numerically (SVD, relative
+ * tolerance rank_tol) and the mechanism keeps n - r degrees of freedom.
+ *
+ * With loops, q (spt_q, spt_nfree values) is still every free tree coordinate, the
+ * dependent ones included; the equilibrium solves the KKT system F + Phi_qᵀ mu = 0,
+ * Phi = 0 (mu: the constraint forces) and the linearization lives on the
+ * spt_ndof(d) = n - r independent directions N (an orthonormal basis of null(Phi_q)):
+ * M̂ = NᵀMN, Ĉ = NᵀCN, K̂ = NᵀHN with H = ∂F/∂q + Σ mu_k ∂²Phi_k/∂q².  So spt_lambda,
+ * spt_omega_n have spt_ndof(d) values, spt_mass_matrix, spt_stiffness_matrix and
+ * spt_gyro_matrix are spt_ndof(d) x spt_ndof(d), and spt_modes is n x spt_ndof(d): column
+ * j the mode shape in the tree coordinates, x_j = N phi_j (x_jᵀ M x_j = 1, largest
+ * component positive).  spt_sensitivity: dq is n x nvar, dlambda and domega are
+ * spt_ndof(d) x nvar.  For a tree all of this is n. */
+
+typedef enum { SPT_LOOP_BALL, SPT_LOOP_HINGE } spt_loop_type;
+
+/* One loop closure between a point of `body` and a point of `to` (another body, or
+ * SPT_GROUND).  Fill with spt_loop_init(), then set what differs. */
+typedef struct {
+    const char *name;         /* unique among loops; copied */
+    spt_loop_type type;
+    int body;                 /* a body (>= 1) */
+    spt_expr at[3];           /* the point in body's frame, m */
+    int to;                   /* the other body, or SPT_GROUND */
+    spt_expr to_at[3];        /* the point in to's frame (the world for the ground), m */
+    spt_expr axis[3];         /* hinge: an axis fixed in body (any length, not zero) */
+    spt_expr to_axis[3];      /* hinge: the axis fixed in `to` that stays parallel to it */
+    int line, col;            /* source location for messages (0 = unknown) */
+} spt_loop;
+
+/* Defaults: a ball loop from body 1 to the ground, both points at the origin, no axes. */
+void spt_loop_init(spt_loop *l);
+/* Add a loop (before finalize); returns its index (>= 0) or a negative status:
+ * -SPT_ENAME (duplicate name), -SPT_EINVAL (a body that does not exist, a bad handle),
+ * -SPT_EMODEL (a loop from a body to itself, a hinge without axes). */
+int spt_add_loop(spt_model *m, const spt_loop *l);
+int spt_nloop(const spt_model *m);
+/* Loop i as added (its name owned by the model); NULL if out of range. */
+const spt_loop *spt_loop_at(const spt_model *m, int i);
+/* The number of constraint equations: 3 per ball loop, 5 per hinge loop. */
+int spt_nconstraint(const spt_model *m);
+
+/* The degrees of freedom of a workspace: the number of modes (spt_nfree for a tree).
+ * For a loop model n - r, with r the rank of Phi_q at the initial configuration:
+ * the joints' initial values closed by spt_assemble at the nominal parameters when the
+ * workspace is created (if they cannot be closed, at the initial values as they are).
+ * Every linearization checks that the rank is still r: where it is not (a singular
+ * configuration: a toggle, a folded linkage) the call fails with SPT_ERANK instead of
+ * giving frequencies of the wrong problem. */
+int spt_ndof(const spt_data *d);
+/* r, the rank of Phi_q the degrees of freedom are counted with (0 for a tree). */
+int spt_constraint_rank(const spt_data *d);
+/* Close the loops from spt_q(d): Gauss-Newton with minimum-norm steps to Phi = 0
+ * (spt_equilibrium and spt_linearize do it first).  SPT_OK (always, for a tree),
+ * SPT_ELOOP naming the loop that cannot be closed and its residual (with the loop's
+ * source location) in the workspace's error record, or SPT_EDOMAIN. */
+int spt_assemble(spt_data *d);
+/* Phi at spt_q(d) (spt_nconstraint values; point equations in m, axis equations
+ * dimensionless).  SPT_OK, SPT_EINVAL, SPT_EDOMAIN. */
+int spt_constraint_residual(spt_data *d, double *phi);
+/* The constraint forces mu of the last linearization (spt_nconstraint values, loop by
+ * loop), the minimum-norm solution of Phi_qᵀ mu = -F: for a loop's point equations the
+ * force `to` exerts on `body` at the point is -mu (N, world axes; +mu acts on `to`); a
+ * hinge's two axis equations carry the moment that keeps the axes parallel (N m).  NULL
+ * for a tree. */
+const double *spt_constraint_forces(const spt_data *d);
+/* Total derivatives dmu/db (spt_nconstraint x nvar, column-major) at the current
+ * equilibrium, through the moving equilibrium (implicit function theorem on the KKT
+ * system).  The same returns as spt_sensitivity; SPT_EINVAL for a tree. */
+int spt_constraint_force_sensitivity(spt_data *d, int nvar, const int *params, double *dmu);
 
 /* ---------------------------------------------------- branch continuation ---- */
 

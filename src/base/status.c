@@ -14,6 +14,8 @@ static const char *const status_text[] = {
     [SPT_EASYM] = "stiffness matrix is not symmetric",
     [SPT_ESINGULAR] = "stiffness matrix is singular",
     [SPT_ELAPACK] = "LAPACK failure",
+    [SPT_ELOOP] = "a closed loop cannot be closed",
+    [SPT_ERANK] = "singular configuration: the loop constraints change rank",
 };
 
 const char *spt_strerror(int status)

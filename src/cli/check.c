@@ -8,7 +8,9 @@ static const char help[] =
     "usage: spintol check MODEL\n"
     "\n"
     "Parse and validate a model file; print the body tree with its joints, the free and\n"
-    "prescribed joints, the parameters and the tolerances.  A malformed model gets\n"
+    "prescribed joints, the parameters and the tolerances; with closed loops, the loops,\n"
+    "their constraint equations, the equations' rank at the initial configuration (closed\n"
+    "from the joints' initial values) and the degrees of freedom left.  A malformed model gets\n"
     "FILE:LINE:COL: message on stderr and exit status 2; so does a model with no steady\n"
     "state (F, M^, K^ or C^ depending on the angle of a prescribed joint, tested at\n"
     "Omega = 1 rad/s, the nominal parameters and the initial values).\n"
@@ -103,6 +105,27 @@ static int print_correlations(const spt_model *m)
     return EXIT_OK;
 }
 
+/* The closed loops: each with its ends, then equations, rank and degrees of freedom. */
+static void print_loops(const spt_model *m, const spt_data *d)
+{
+    int nl = spt_nloop(m);
+    if (nl == 0)
+        return;
+    printf("loops (%d):\n", nl);
+    for (int i = 0; i < nl; i++) {
+        const spt_loop *l = spt_loop_at(m, i);
+        int hinge = l->type == SPT_LOOP_HINGE;
+        printf("  %s: %s, body %s to %s (%d equations)\n", l->name, hinge ? "hinge" : "ball",
+               spt_body_name(m, l->body), spt_body_name(m, l->to), hinge ? 5 : 3);
+    }
+    int eq = spt_nconstraint(m), rank = spt_constraint_rank(d);
+    printf("constraint equations: %d, rank %d at the initial configuration%s\n", eq, rank,
+           rank < eq ? " (dependent equations: a planar loop written in 3-D, or a redundant one)"
+                     : "");
+    printf("degrees of freedom: %d (%d free joints - rank %d): %d mode%s\n", spt_ndof(d),
+           spt_nfree(m), rank, spt_ndof(d), spt_ndof(d) == 1 ? "" : "s");
+}
+
 int cmd_check(int argc, char **argv)
 {
     cli_opts o;
@@ -152,6 +175,7 @@ int cmd_check(int argc, char **argv)
         printf("\n");
     }
     rc = print_correlations(m);
+    print_loops(m, d);
 done:
     spt_data_free(d);
     spt_model_free(m);

@@ -86,7 +86,7 @@ static const char *free_joint(const spt_model *m, int i)
 /* q: the equilibrium, spt_q(d) */
 static void modes_csv(const spt_model *m, const spt_data *d, const double *q, double omega)
 {
-    int n = spt_nfree(m);
+    int n = spt_nfree(m), nd = spt_ndof(d);
     printf("Omega,mode,lambda,freq,status");
     for (int i = 0; i < n; i++)
         printf(",q:%s", free_joint(m, i));
@@ -94,7 +94,7 @@ static void modes_csv(const spt_model *m, const spt_data *d, const double *q, do
         printf(",phi:%s", free_joint(m, i));
     printf(",gyro_norm,gyro\n");
     const double *lambda = spt_lambda(d), *w = spt_omega_n(d), *phi = spt_modes(d);
-    for (int j = 0; j < n; j++) {
+    for (int j = 0; j < nd; j++) {
         cli_num(stdout, omega, "");
         printf(",%d,", j + 1);
         cli_num(stdout, lambda[j], "");
@@ -119,7 +119,7 @@ static void modes_csv(const spt_model *m, const spt_data *d, const double *q, do
 
 static void modes_text(const spt_model *m, spt_data *d, double omega)
 {
-    int n = spt_nfree(m);
+    int n = spt_nfree(m), nd = spt_ndof(d);
     const double *lambda = spt_lambda(d), *w = spt_omega_n(d), *phi = spt_modes(d);
     printf("Omega = ");
     cli_num(stdout, omega, "?");
@@ -130,7 +130,7 @@ static void modes_text(const spt_model *m, spt_data *d, double omega)
         printf("\n");
     }
     printf("modes (ascending):\n  mode  lambda (1/s^2)  freq (rad/s)\n");
-    for (int j = 0; j < n; j++) {
+    for (int j = 0; j < nd; j++) {
         printf("  %d  ", j + 1);
         cli_num(stdout, lambda[j], "undefined");
         printf("  ");
@@ -140,7 +140,7 @@ static void modes_text(const spt_model *m, spt_data *d, double omega)
     printf("mode shapes (column j = phi_j, phi_j' M^ phi_j = 1):\n");
     for (int i = 0; i < n; i++) {
         printf("  %s", free_joint(m, i));
-        for (int j = 0; j < n; j++) {
+        for (int j = 0; j < nd; j++) {
             printf("  ");
             cli_num(stdout, phi[i + (size_t)n * j], "undefined");
         }
@@ -213,16 +213,16 @@ static int sens_matrices(spt_data *d, int p, const double *dq, double *out[4])
     return rc;
 }
 
-static void sens_csv_header(const spt_model *m, int matrices)
+static void sens_csv_header(const spt_model *m, const spt_data *d, int matrices)
 {
     static const char *const names[4] = {"partialK", "totalK", "partialM", "totalM"};
-    int n = spt_nfree(m);
+    int n = spt_nfree(m), nd = spt_ndof(d);
     printf("param");
     for (int i = 0; i < n; i++)
         printf(",dq:%s", free_joint(m, i));
-    for (int j = 1; j <= n; j++)
+    for (int j = 1; j <= nd; j++)
         printf(",dlambda%d", j);
-    for (int j = 1; j <= n; j++)
+    for (int j = 1; j <= nd; j++)
         printf(",dfreq%d", j);
     for (int k = 0; matrices && k < 4; k++)
         for (int i = 1; i <= n; i++)
@@ -234,7 +234,8 @@ static void sens_csv_header(const spt_model *m, int matrices)
 static int sens_run(const spt_model *m, spt_data *d, const cli_opts *o, double omega,
                     const int *params, int nvar)
 {
-    int n = spt_nfree(m);
+    /* q has n values, the modes nd (fewer with closed loops) */
+    int n = spt_nfree(m), nd = spt_ndof(d);
     size_t nn = (size_t)n * n;
     double *buf = malloc((3 * (size_t)n * nvar + 4 * nn) * sizeof *buf);
     if (!buf)
@@ -251,7 +252,7 @@ static int sens_run(const spt_model *m, spt_data *d, const cli_opts *o, double o
         return EXIT_NUMERIC;
     }
     if (o->csv)
-        sens_csv_header(m, o->matrices);
+        sens_csv_header(m, d, o->matrices);
     else {
         printf("Omega = ");
         cli_num(stdout, omega, "?");
@@ -261,7 +262,7 @@ static int sens_run(const spt_model *m, spt_data *d, const cli_opts *o, double o
             cli_num(stdout, spt_q(d)[i], "undefined");
             printf("\n");
         }
-        for (int j = 0; j < n; j++) {
+        for (int j = 0; j < nd; j++) {
             printf("  freq%d = ", j + 1);
             cli_num(stdout, spt_omega_n(d)[j], "undefined");
             printf(" rad/s%s\n", spt_lambda(d)[j] < 0 ? " (unstable)" : "");
@@ -269,7 +270,7 @@ static int sens_run(const spt_model *m, spt_data *d, const cli_opts *o, double o
     }
     for (int v = 0; v < nvar; v++) {
         const char *pname = spt_param_name(m, params[v]);
-        const double *q = dq + (size_t)n * v, *l = dl + (size_t)n * v, *w = dw + (size_t)n * v;
+        const double *q = dq + (size_t)n * v, *l = dl + (size_t)nd * v, *w = dw + (size_t)nd * v;
         if (o->matrices && (rc = sens_matrices(d, params[v], q, mat))) {
             const char *msg = spt_data_error(d);
             cli_error(EXIT_NUMERIC, "matrices for %s: %s", pname,
@@ -281,7 +282,7 @@ static int sens_run(const spt_model *m, spt_data *d, const cli_opts *o, double o
             printf("%s", pname);
             const double *cols[3] = {q, l, w};
             for (int k = 0; k < 3; k++)
-                for (int i = 0; i < n; i++) {
+                for (int i = 0; i < (k ? nd : n); i++) {
                     printf(",");
                     cli_num(stdout, cols[k][i], "");
                 }
@@ -302,7 +303,7 @@ static int sens_run(const spt_model *m, spt_data *d, const cli_opts *o, double o
             cli_num(stdout, q[i], "undefined");
             printf("\n");
         }
-        for (int j = 0; j < n; j++) {
+        for (int j = 0; j < nd; j++) {
             printf("  dlambda%d/d%s = ", j + 1, pname);
             cli_num(stdout, l[j], "undefined");
             printf("  dfreq%d/d%s = ", j + 1, pname);

@@ -17,7 +17,8 @@ static const char help[] =
     "\n"
     "Speeds Omega = A + i*STEP, i = 0..round((B-A)/STEP) (A:A:1 is one speed), each solved\n"
     "from the previous equilibrium.  CSV on stdout (or FILE), one row per speed:\n"
-    "  Omega, q:<joint> (each free joint), lambda<j>, freq<j> (rad/s),\n"
+    "  Omega, q:<joint> (each free joint; with closed loops the dependent ones too),\n"
+    "  lambda<j>, freq<j> (rad/s; one per degree of freedom),\n"
     "  dfreq<j>/d<P> (each design variable P, the tolerances), mean<j>, std<j> (first\n"
     "  order, all tolerances together), lambda_std<j> (first-order std of lambda_j,\n"
     "  finite where dfreq/dP is not), p_crossed<j> (first-order fraction of parts past\n"
@@ -111,7 +112,8 @@ typedef struct {
     /* The branch continued from rest without the stable-branch escape: whether a part
      * is past its own critical speed is the sign of its λ there. */
     spt_branch *branch;
-    int n, ntol;
+    int n, ntol;   /* n: the modes (degrees of freedom) */
+    int nq;        /* the free joints' coordinates (more than n with closed loops) */
     spt_tolerance *tol;
     int *params;   /* ntol: the design variables */
     double *R;     /* ntol x ntol correlation */
@@ -154,7 +156,7 @@ static void progress(void *ctx, long done, long total)
 static void header(FILE *f, const sweep *s)
 {
     fprintf(f, "Omega");
-    for (int i = 0; i < s->n; i++)
+    for (int i = 0; i < s->nq; i++)
         fprintf(f, ",q:%s", spt_joint_name(s->m, spt_free_body(s->m, i)));
     for (int j = 1; j <= s->n; j++)
         fprintf(f, ",lambda%d", j);
@@ -279,7 +281,7 @@ static int row(FILE *f, sweep *s, double omega)
     cli_num(f, omega, "");
     /* After a failed solve nothing of the row is defined; after a failed sensitivity the
      * equilibrium and frequencies are. */
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < s->nq; i++)
         cell(f, !solved, spt_q(s->d)[i], &finite);
     for (int j = 0; j < n; j++)
         cell(f, !solved, spt_lambda(s->d)[j], &finite);
@@ -344,7 +346,7 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
     int rc = cli_output_open(&out, o->output);
     if (rc)
         return rc;
-    double *good = malloc((size_t)s->n * sizeof *good);
+    double *good = malloc((size_t)s->nq * sizeof *good);
     if (!good) {
         cli_output_abort(&out);
         return cli_error(EXIT_NUMERIC, "out of memory");
@@ -361,11 +363,11 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
             failed++;
             /* Restart the next speed from the last good equilibrium, not from the wreck. */
             if (have_good)
-                memcpy(spt_q(s->d), good, (size_t)s->n * sizeof *good);
+                memcpy(spt_q(s->d), good, (size_t)s->nq * sizeof *good);
             else
                 spt_reset_q(s->d);
         } else {
-            memcpy(good, spt_q(s->d), (size_t)s->n * sizeof *good);
+            memcpy(good, spt_q(s->d), (size_t)s->nq * sizeof *good);
             have_good = 1;
         }
     }
@@ -445,7 +447,8 @@ int cmd_sweep(int argc, char **argv)
     if (rc)
         goto done;
     s.m = m;
-    s.n = spt_nfree(m);
+    s.nq = spt_nfree(m);
+    s.n = spt_ndof(s.d);
     if ((rc = options(&s, &o)) || (rc = cli_correlation(m, o.model, s.ntol, s.tol, &s.R)))
         goto done;
     if (!(s.branch = spt_branch_create(m))) {

@@ -31,7 +31,7 @@ typedef struct {
 } loader;
 
 static const char *const top_keys[] = {"name",   "description", "gravity",    "parameters",
-                                       "bodies", "tolerances",  "correlation"};
+                                       "bodies", "tolerances",  "correlation", "loops"};
 static const char *const body_keys[] = {"name", "joint", "point", "rod", "inertia", "mass"};
 static const char *const joint_keys[] = {"name", "type", "parent", "at", "rotation",
                                          "axis", "speed", "stiffness", "rest", "damping",
@@ -42,6 +42,8 @@ static const char *const rod_keys[] = {"mass", "length", "direction", "at"};
 static const char *const inertia_keys[] = {"mass", "com", "I"};
 static const char *const element_keys[] = {"point", "rod", "inertia"};
 static const char *const tol_keys[] = {"tol", "dist"};
+static const char *const loop_keys[] = {"name", "type", "body", "at",
+                                        "to",   "to_at", "axis", "to_axis"};
 #define NKEYS(a) ((int)(sizeof a / sizeof a[0]))
 
 /* ---------------------------------------------------------------- errors ---- */
@@ -729,9 +731,141 @@ static int read_correlations(loader *ld, yaml_node_t *n)
     return 0;
 }
 
+/* ----------------------------------------------------------------- loops ---- */
+
+/* A loop's end: a body by name (the ground only where allow_ground). */
+static int loop_body(loader *ld, yaml_node_t *n, const char *what, int allow_ground, int *body)
+{
+    const char *name = scalar(ld, n, what);
+    if (!name)
+        return ld->status;
+    if (strcmp(name, "ground") == 0) {
+        if (!allow_ground)
+            return fail(ld, SPT_EMODEL, n, "%s: a loop's 'body' is a body; the ground can "
+                        "only be its other end ('to')", what);
+        *body = SPT_GROUND;
+        return 0;
+    }
+    int k = listed_index(ld, name);
+    if (k < 0)
+        return fail(ld, SPT_ENAME, n, "%s: unknown body '%.64s' (a body of the model%s)", what,
+                    name, allow_ground ? ", or ground" : "");
+    *body = k + 1;
+    return 0;
+}
+
+static int read_loop(loader *ld, yaml_node_t *n)
+{
+    enum { L_NAME, L_TYPE, L_BODY, L_AT, L_TO, L_TO_AT, L_AXIS, L_TO_AXIS };
+    yaml_node_t *v[NKEYS(loop_keys)], *k[NKEYS(loop_keys)];
+    int rc = read_map(ld, n, "loop", loop_keys, NKEYS(loop_keys), v, k);
+    if (rc)
+        return rc;
+    spt_loop l;
+    spt_loop_init(&l);
+    l.line = (int)n->start_mark.line + 1;
+    l.col = (int)n->start_mark.column + 1;
+    static const char *const required[] = {"name", "type", "body", "to"};
+    const int req_keys[] = {L_NAME, L_TYPE, L_BODY, L_TO};
+    for (int i = 0; i < 4; i++)
+        if (!v[req_keys[i]])
+            return fail(ld, SPT_EMODEL, n, "loop: missing '%s'", required[i]);
+    l.name = scalar(ld, v[L_NAME], "name");
+    if (!l.name)
+        return ld->status;
+    if (!*l.name)
+        return fail(ld, SPT_ENAME, v[L_NAME], "name: a loop needs a name");
+    const char *t = scalar(ld, v[L_TYPE], "type");
+    if (!t)
+        return ld->status;
+    if (!strcmp(t, "ball"))
+        l.type = SPT_LOOP_BALL;
+    else if (!strcmp(t, "hinge"))
+        l.type = SPT_LOOP_HINGE;
+    else
+        return fail(ld, SPT_EMODEL, v[L_TYPE], "type: unknown loop type '%.64s' (ball: two "
+                    "points coincide; hinge: and two axes stay parallel)", t);
+    if ((rc = loop_body(ld, v[L_BODY], "body", 0, &l.body)) ||
+        (rc = loop_body(ld, v[L_TO], "to", 1, &l.to)))
+        return rc;
+    if (l.to == l.body)
+        return fail(ld, SPT_EMODEL, v[L_TO], "loop '%s' joins body '%s' to itself: a loop "
+                    "closes a chain between two different bodies", l.name,
+                    ld->listed_name[l.body - 1]);
+    if (l.type == SPT_LOOP_BALL) {
+        for (int key = L_AXIS; key <= L_TO_AXIS; key++)
+            if (v[key])
+                return fail(ld, SPT_EMODEL, k[key], "a ball loop has no '%s' (a hinge loop "
+                            "keeps two axes parallel)", loop_keys[key]);
+    } else if (!v[L_AXIS] || !v[L_TO_AXIS]) {
+        return fail(ld, SPT_EMODEL, n, "hinge loop '%s': missing '%s' (the axis fixed in %s "
+                    "that stays parallel to the other)", l.name,
+                    v[L_AXIS] ? "to_axis" : "axis", v[L_AXIS] ? "'to'" : "'body'");
+    }
+    const struct {
+        int key;
+        spt_expr *out;
+    } vecs[] = {{L_AT, l.at}, {L_TO_AT, l.to_at}, {L_AXIS, l.axis}, {L_TO_AXIS, l.to_axis}};
+    for (int i = 0; !rc && i < NKEYS(vecs); i++)
+        if (v[vecs[i].key])
+            rc = read_vec(ld, v[vecs[i].key], loop_keys[vecs[i].key], 3, 0, vecs[i].out, NULL);
+    if (rc)
+        return rc;
+    int index = spt_add_loop(ld->m, &l);
+    return index < 0 ? fail_core(ld, -index, n) : 0;
+}
+
+static int read_loops(loader *ld, yaml_node_t *n)
+{
+    if (is_null(n))
+        return 0;
+    if (n->type != YAML_SEQUENCE_NODE)
+        return fail(ld, SPT_EMODEL, n, "loops: expected a list of loops (- {name: ..., type: "
+                    "ball, body: ..., at: [...], to: ..., to_at: [...]}), found %s",
+                    kind_name(n));
+    for (yaml_node_item_t *it = n->data.sequence.items.start; it < n->data.sequence.items.top;
+         it++) {
+        yaml_node_t *item = node_at(ld, *it);
+        if (!item)
+            return fail(ld, SPT_EMODEL, n, "loops: malformed list");
+        int rc = read_loop(ld, item);
+        if (rc)
+            return rc;
+    }
+    return 0;
+}
+
+/* After finalize: the loops close from the joints' initial values at the nominal
+ * parameters (the error cites the loop), and leave a degree of freedom (at the key). */
+static int check_loops(loader *ld, yaml_node_t *key)
+{
+    if (spt_nloop(ld->m) == 0)
+        return 0;
+    spt_data *d = spt_data_create(ld->m);
+    if (!d)
+        return fail(ld, SPT_ENOMEM, key, "out of memory");
+    int rc = spt_assemble(d);
+    if (rc) {
+        const spt_error *e = spt_data_last_error(d);
+        if (e->line > 0) {
+            yaml_mark_t mk = {0, (size_t)e->line - 1, (size_t)(e->column > 0 ? e->column - 1 : 0)};
+            fail_mark(ld, rc, mk, "%s", e->text);
+        } else {
+            fail(ld, rc, key, "%s", e->text[0] ? e->text : spt_strerror(rc));
+        }
+    } else if (spt_ndof(d) == 0) {
+        rc = fail(ld, SPT_EMODEL, key, "the loops remove every degree of freedom: %d free "
+                  "joints and %d constraint equations of rank %d at the initial configuration "
+                  "leave nothing to move", spt_nfree(ld->m), spt_nconstraint(ld->m),
+                  spt_constraint_rank(d));
+    }
+    spt_data_free(d);
+    return rc;
+}
+
 static int read_model(loader *ld, yaml_node_t *root)
 {
-    enum { T_NAME, T_DESC, T_GRAVITY, T_PARAMS, T_BODIES, T_TOLS, T_CORR };
+    enum { T_NAME, T_DESC, T_GRAVITY, T_PARAMS, T_BODIES, T_TOLS, T_CORR, T_LOOPS };
     yaml_node_t *v[NKEYS(top_keys)], *k[NKEYS(top_keys)];
     if (root->type != YAML_MAPPING_NODE)
         return fail(ld, SPT_EMODEL, root, "a model file is a mapping of keys (name, "
@@ -762,8 +896,12 @@ static int read_model(loader *ld, yaml_node_t *root)
         return rc;
     if (v[T_CORR] && (rc = read_correlations(ld, v[T_CORR])))
         return rc;
+    if (v[T_LOOPS] && (rc = read_loops(ld, v[T_LOOPS])))
+        return rc;
     rc = spt_model_finalize(ld->m);
-    return rc ? fail_core(ld, rc, NULL) : 0;
+    if (rc)
+        return fail_core(ld, rc, NULL);
+    return v[T_LOOPS] ? check_loops(ld, k[T_LOOPS]) : 0;
 }
 
 static const char *yaml_problem(const yaml_parser_t *p)

@@ -18,6 +18,7 @@
  *   inverse    recursive Newton-Euler: the joint forces τ(q, q̇, q̈) - Q, all joints
  *   potential  the effective potential V - T(q̇ = prescribed speeds), whose gradient
  *              in q_R is the equilibrium residual F (used as the line-search merit)
+ *   loops      the closed loops' constraints Φ and forces Φ_qᵀμ (constraints_tpl.h)
  */
 #define MECH_CAT_(a, b) a##_##b
 #define MECH_CAT(a, b) MECH_CAT_(a, b)
@@ -459,6 +460,9 @@ NUM FN(spti_mech_potential)(const spt_model *m, const FN(params) *p, const NUM *
 }
 
 #endif /* MECH_IMPL */
+
+/* the loop-closure constraints share this instantiation and its helpers */
+#include "src/mech/constraints_tpl.h"
 
 #undef FN
 #undef MECH_CAT

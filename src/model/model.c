@@ -127,6 +127,7 @@ void spt_model_free(spt_model *m)
     free(m->corr);
     free(m->free_body);
     free(m->pres_body);
+    spti_loops_free(m);
     free(m);
 }
 

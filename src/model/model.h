@@ -39,6 +39,13 @@ typedef struct {
     int pres_index;   /* index in q_p, or -1 */
 } body_info;
 
+/* A closed loop (src/model/loops.c): the descriptor as added, its name owned. */
+typedef struct {
+    char *name;
+    spt_loop def;   /* def.name points to name */
+    int row;        /* its first equation in Phi */
+} loop_info;
+
 struct spt_model {
     /* expression tape */
     expr_node *nodes;
@@ -58,6 +65,10 @@ struct spt_model {
     struct correlation { int a, b; double rho; } *corr; /* pairs of parameters */
     int ncorr, cap_corr;
     int corr_line, corr_col;
+    /* closed loops and their constraint equations (DESIGN Sec. 9) */
+    loop_info *loops;
+    int nloop, cap_loop;
+    int ncon;       /* equations: 3 per ball, 5 per hinge */
     /* coordinates, set by finalize */
     int ncoord;     /* all joint coordinates (revolute + prismatic) */
     int nfree, npres;
@@ -99,6 +110,12 @@ int spti_correlation_validate(spt_model *m);
  * unit diagonal, symmetric, coefficients in [-1, 1].  SPT_EINVAL with the text in err. */
 int spti_tolerances_check(const spt_model *m, int ntol, const spt_tolerance *tol,
                           const double *R, spt_error *err);
+
+/* The loops' values on one evaluation of the tape: finite, hinge axes not zero (the
+ * finalize checks; the error goes to err).  And freeing them (spt_model_free). */
+int spti_loops_validate(const spt_model *m, const double *tape, spt_error *err);
+int spti_loops_nonfinite(const spt_model *m, const double *tape, spt_error *err);
+void spti_loops_free(spt_model *m);
 
 /* σ of tolerance t for a parameter value (normal: T/3, uniform: T/√3). */
 double spti_tolerance_sigma(const spt_tolerance *t, double value);

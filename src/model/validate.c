@@ -104,7 +104,7 @@ int spti_model_nonfinite(const spt_model *m, const double *tape, spt_error *err)
                                   "body '%s': a mass element's value %s", m->bodies[e->body].name,
                                   what);
     }
-    return SPT_OK;
+    return spti_loops_nonfinite(m, tape, err);
 }
 
 int spti_model_validate_tape(const spt_model *m, const double *tape, spt_error *err)
@@ -114,5 +114,7 @@ int spti_model_validate_tape(const spt_model *m, const double *tape, spt_error *
         status = check_joints(m, tape, err);
     if (!status)
         status = check_masses(m, tape, err);
+    if (!status)
+        status = spti_loops_validate(m, tape, err);
     return status;
 }

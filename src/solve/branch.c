@@ -16,7 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "src/solve/data.h"
+#include "src/solve/kkt.h"
 
 enum { PAIR_NEW, PAIR_SAME, PAIR_PARTED };
 
@@ -326,6 +326,7 @@ static void copy_solution(spt_data *dst, const spt_data *src)
     dst->gyro_norm = src->gyro_norm;
     dst->gyro_ratio = src->gyro_ratio;
     dst->iterations = src->iterations;
+    spti_kkt_copy(dst, src);
     /* the parameter-dependent values the sensitivities evaluate with (defined: src's) */
     spti_data_prepare(dst);
     dst->linearized = src->linearized;

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "src/solve/data.h"
+#include "src/solve/kkt.h"
 
 int spti_data_fail(spt_data *d, int status, const char *fmt, ...)
 {
@@ -47,7 +47,8 @@ spt_data *spt_data_create(const spt_model *m)
              spti_mech_state_alloc_dual(m, &d->sd) == 0 &&
              spti_mech_state_alloc_hdual(m, &d->sh) == 0 &&
              spti_newton_ws_alloc(&d->newton, n) == 0 && spti_modes_ws_alloc(&d->modes, n) == 0 &&
-             spti_sens_ws_alloc(&d->sens, n) == 0 && spti_steady_ws_alloc(&d->steady, n) == 0;
+             spti_sens_ws_alloc(&d->sens, n) == 0 && spti_steady_ws_alloc(&d->steady, n) == 0 &&
+             spti_kkt_ws_alloc(&d->kkt, n, m->ncon) == 0;
     d->param = malloc((size_t)m->nparam * sizeof *d->param);
     d->param_d = malloc((size_t)m->nparam * sizeof *d->param_d);
     d->param_h = malloc((size_t)m->nparam * sizeof *d->param_h);
@@ -68,6 +69,7 @@ spt_data *spt_data_create(const spt_model *m)
     d->q_lin = d->q + n;
     memcpy(d->param, m->param_nominal, (size_t)m->nparam * sizeof *d->param);
     spt_reset_q(d);
+    spti_kkt_setup(d); /* the degrees of freedom, with closed loops */
     return d;
 }
 
@@ -86,6 +88,7 @@ void spt_data_free(spt_data *d)
     spti_modes_ws_free(&d->modes);
     spti_sens_ws_free(&d->sens);
     spti_steady_ws_free(&d->steady);
+    spti_kkt_ws_free(&d->kkt);
     void *blocks[] = {d->param, d->param_d, d->param_h, d->q, d->F, d->K, d->M, d->C,
                       d->phi, d->lambda, d->omega, d->pres_value};
     for (size_t i = 0; i < sizeof blocks / sizeof *blocks; i++)

@@ -41,9 +41,37 @@ typedef struct {
     double *X0, *X_turned;            /* n x n: a matrix at the two shaft angles */
 } spti_steady_ws;
 
+/* Closed loops (kkt.c, DESIGN Sec. 9): the constraints, their rank-revealing
+ * factorization Φ_q = U S Vᵀ (LAPACK dgesvd), the multipliers, the tree's matrices and
+ * the null-space basis of the last evaluation.  m = 0 for a tree (nothing allocated). */
+typedef struct {
+    int m;                   /* constraint equations (spt_nconstraint) */
+    int rank;                /* r: the rank the degrees of freedom are counted with */
+    double *phi, *mu, *dmu;  /* m each: Φ, the constraint forces μ, dμ/db */
+    double *J, *A;           /* m x n: Φ_q, and its copy dgesvd overwrites */
+    double *U;               /* m x m: left singular vectors */
+    double *sv;              /* min(m, n) singular values, descending */
+    double *VT;              /* n x n: right singular vectors as rows */
+    double *N;               /* n x nd: orthonormal basis of null(Φ_q) (the last rows of VT) */
+    double *H, *Mt, *Ct;     /* n x n: the tree's H = ∂(F + Φ_qᵀμ)/∂q, M and C */
+    double *X;               /* n x n: products */
+    double *phir;            /* nd x nd: the reduced eigenvectors φ_j (x_j = N φ_j) */
+    double *nu, *w;          /* m x nd: per mode ν_j and (dΦ_q/db) x_j (sensitivities) */
+    double *g;               /* nd: the reduced gradient Nᵀ F */
+    double *dz, *trial;      /* n each: a reduced step (nd used), a trial point */
+    double *v1, *v2, *v3;    /* n each: scratch */
+    double *c1, *c2;         /* m each: scratch */
+    double *work;            /* lwork: dgesvd's work space */
+    int lwork;
+    ad_dual *phid, *mud;     /* m each: Φ and μ in a dual pass */
+    ad_hdual *phih, *muh;    /* m each: in a hyper-dual pass */
+} spti_kkt_ws;
+
 struct spt_data {
     const spt_model *m;
     int n;        /* free coordinates */
+    int nd;       /* degrees of freedom, the number of modes: n for a tree, n - rank with
+                     closed loops (the linearized matrices are nd x nd, phi n x nd) */
     int nc;       /* all coordinates */
     double *param;    /* nparam; 0 = Omega */
     double *q;        /* n: q_R */
@@ -78,6 +106,7 @@ struct spt_data {
     spti_modes_ws modes;
     spti_sens_ws sens;
     spti_steady_ws steady;
+    spti_kkt_ws kkt;
 
     spt_error error;  /* the last failure (spti_data_fail); the model is never written */
 };
@@ -92,6 +121,9 @@ int spti_sens_ws_alloc(spti_sens_ws *w, int n);
 void spti_sens_ws_free(spti_sens_ws *w);
 int spti_steady_ws_alloc(spti_steady_ws *w, int n);
 void spti_steady_ws_free(spti_steady_ws *w);
+
+int spti_kkt_ws_alloc(spti_kkt_ws *w, int n, int m);
+void spti_kkt_ws_free(spti_kkt_ws *w);
 
 /* Record an error in the workspace (printf-style, no location); returns status. */
 int spti_data_fail(spt_data *d, int status, const char *fmt, ...)
@@ -132,6 +164,13 @@ double spti_force_scale(const spt_data *d);
 /* Generalized symmetric eigenproblem K φ = λ M φ into d->lambda, d->phi (and omega,
  * n_unstable) from the given K, M.  SPT_EMASS or SPT_ELAPACK. */
 int spti_modes_solve(spt_data *d, const double *K, const double *M, double stability_tol);
+/* The same for k x k matrices, the eigenvectors into vec (k x k; the reduced problem of
+ * a model with closed loops). */
+int spti_modes_solve_dim(spt_data *d, int k, const double *K, const double *M,
+                         double stability_tol, double *vec);
+
+/* Revolute joints without a spring reported in [-π, π] (equilibrium.c). */
+void spti_wrap_angles(spt_data *d);
 
 /* K̂, M̂, Ĉ (if gyro) and the modes at d->q (after spti_data_prepare), with the
  * workspace's options (d->opts). */

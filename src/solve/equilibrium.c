@@ -13,7 +13,7 @@
 
 #include <lapacke.h>
 
-#include "src/solve/data.h"
+#include "src/solve/kkt.h"
 
 void spt_solve_default_options(spt_solve_options *o)
 {
@@ -31,6 +31,9 @@ void spt_solve_default_options(spt_solve_options *o)
     o->symmetry_tol = 1e-8;
     o->cluster_tol = 1e-8;
     o->singular_tol = 1e-12;
+    o->rank_tol = 1e-9;
+    o->assembly_tol = 1e-12;
+    o->assembly_iter = 50;
 }
 
 /* Safety bounds, not accuracy settings: a step rejected by the line search is still
@@ -206,7 +209,7 @@ static int line_search(spt_data *d, const spt_solve_options *o, int definite, do
 
 /* A revolute joint without a spring is periodic in its angle: report it in [-π, π]
  * (a start at 2π or a long continuation must not leave 6π in the answer). */
-static void wrap_angles(spt_data *d)
+void spti_wrap_angles(spt_data *d)
 {
     const spt_model *m = d->m;
     for (int i = 0; i < d->n; i++) {
@@ -224,7 +227,7 @@ typedef enum { NOT_YET, CONVERGED, FAILED } test_result;
 static test_result converged(spt_data *d, const spt_solve_options *o, double scale0,
                              int *status)
 {
-    wrap_angles(d);
+    spti_wrap_angles(d);
     if ((*status = spti_linearize_prepared(d, o->gyro)))
         return FAILED;
     if (o->stable_branch && d->n_unstable > 0)
@@ -253,6 +256,8 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
     int status = spti_data_prepare(d);
     if (status)
         return status;
+    if (d->kkt.m) /* closed loops: the KKT system (DESIGN Sec. 9) */
+        return spti_kkt_equilibrium(d);
     int n = d->n;
     double *q = d->q, *dq = d->newton.dq;
     d->linearized = 0;

@@ -125,7 +125,7 @@ double spti_force_scale(const spt_data *d)
     /* Torques of the order of the stiffness and of the weight and centrifugal loads:
      * |K̂|max + |M̂|max (|g| + Ω²). */
     double kmax = 0, mmax = 0;
-    for (int i = 0; i < d->n * d->n; i++) {
+    for (int i = 0; i < d->nd * d->nd; i++) {
         kmax = fmax(kmax, fabs(d->K[i]));
         mmax = fmax(mmax, fabs(d->M[i]));
     }

@@ -3,7 +3,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "src/solve/data.h"
+#include "src/solve/kkt.h"
 
 static double frobenius(const double *A, int n)
 {
@@ -16,6 +16,8 @@ static double frobenius(const double *A, int n)
 /* K̂, M̂, Ĉ and the modes at d->q; assumes spti_data_prepare was called. */
 int spti_linearize_prepared(spt_data *d, int gyro)
 {
+    if (d->kkt.m) /* closed loops: on the independent directions (DESIGN Sec. 9) */
+        return spti_kkt_linearize(d, gyro);
     int n = d->n;
     spti_eval_stiffness(d, d->q, d->F, d->K);
     spti_eval_mass(d, d->q, d->M);

@@ -33,12 +33,24 @@ void spti_modes_ws_free(spti_modes_ws *w)
 
 int spti_modes_solve(spt_data *d, const double *K, const double *M, double stability_tol)
 {
-    int n = d->n;
+    return spti_modes_solve_dim(d, d->n, K, M, stability_tol, d->phi);
+}
+
+int spti_modes_solve_dim(spt_data *d, int n, const double *K, const double *M,
+                         double stability_tol, double *vec)
+{
     size_t nn = (size_t)n * (size_t)n;
-    memcpy(d->phi, K, nn * sizeof *K);
+    memcpy(vec, K, nn * sizeof *K);
     memcpy(d->modes.B, M, nn * sizeof *M);
-    int info = LAPACKE_dsygv_work(LAPACK_COL_MAJOR, 1, 'V', 'U', n, d->phi, n, d->modes.B, n,
+    int info = LAPACKE_dsygv_work(LAPACK_COL_MAJOR, 1, 'V', 'U', n, vec, n, d->modes.B, n,
                                   d->lambda, d->modes.work, d->modes.lwork);
+    if (info > n && n < d->n)
+        /* the reduced problem of a model with closed loops */
+        return spti_data_fail(d, SPT_EMASS,
+                              "the mass matrix on the loops' independent directions is not "
+                              "positive definite (leading minor %d): does every motion the "
+                              "loops allow move some mass?",
+                              info - n);
     if (info > n) {
         const spt_model *m = d->m;
         return spti_data_fail(d, SPT_EMASS,
@@ -50,7 +62,7 @@ int spti_modes_solve(spt_data *d, const double *K, const double *M, double stabi
         return spti_data_fail(d, SPT_ELAPACK, "dsygv failed (info %d)", info);
     /* Deterministic mode shapes: the largest component of each is positive. */
     for (int j = 0; j < n; j++) {
-        double *p = &d->phi[(size_t)n * j];
+        double *p = &vec[(size_t)n * j];
         int imax = 0;
         for (int i = 1; i < n; i++)
             if (fabs(p[i]) > fabs(p[imax]) * (1 + 1e-12))

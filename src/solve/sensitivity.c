@@ -14,7 +14,7 @@
 
 #include <lapacke.h>
 
-#include "src/solve/data.h"
+#include "src/solve/kkt.h"
 
 int spti_sens_ws_alloc(spti_sens_ws *w, int n)
 {
@@ -159,7 +159,7 @@ static int ready(spt_data *d)
 static double lambda_scale(const spt_data *d)
 {
     double lscale = d->param[0] * d->param[0];
-    for (int j = 0; j < d->n; j++)
+    for (int j = 0; j < d->nd; j++)
         lscale = fmax(lscale, fabs(d->lambda[j]));
     return lscale;
 }
@@ -172,10 +172,10 @@ static int same_cluster(const spt_data *d, int a, int b)
 
 int spt_mode_repeated(const spt_data *d, int j)
 {
-    if (!d || j < 1 || j > d->n || !d->linearized)
+    if (!d || j < 1 || j > d->nd || !d->linearized)
         return 0;
     j--;
-    return (j > 0 && same_cluster(d, j - 1, j)) || (j + 1 < d->n && same_cluster(d, j, j + 1));
+    return (j > 0 && same_cluster(d, j - 1, j)) || (j + 1 < d->nd && same_cluster(d, j, j + 1));
 }
 
 int spt_mode_splits(const spt_data *d, int j)
@@ -205,20 +205,25 @@ static int cluster_moves_together(const double *D, int r, double tol)
 /* dλ/db for all modes and one parameter p, given dq* / db. */
 static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlambda)
 {
-    int n = d->n;
+    /* with closed loops φ_j are the mode shapes x_j in the tree coordinates, and the KKT
+     * residual and the moving null space enter (DESIGN Sec. 9, kkt_sens.c) */
+    int n = d->n, nd = d->nd;
     double *dKphi = d->sens.dKphi, *dMphi = d->sens.dMphi;
     spti_data_seed_hdual(d, p);
     spti_data_seed_dual(d, p);
-    for (int j = 0; j < n; j++) {
+    for (int j = 0; j < nd; j++) {
         const double *phi = &d->phi[(size_t)n * j];
-        hdual_pass(d, &d->ph_seed, phi, dq, &dKphi[(size_t)n * j], NULL);
+        if (d->kkt.m)
+            spti_kkt_mode_pass(d, j, dq, &dKphi[(size_t)n * j]);
+        else
+            hdual_pass(d, &d->ph_seed, phi, dq, &dKphi[(size_t)n * j], NULL);
         mass_pass(d, &d->pd_seed, dq, phi, &dMphi[(size_t)n * j]);
     }
     /* Clusters of (numerically) repeated eigenvalues: the derivatives are the
      * eigenvalues of Φᵀ(dK̂/db - λ dM̂/db)Φ over the cluster (DESIGN Sec. 5). */
-    for (int j0 = 0; j0 < n;) {
+    for (int j0 = 0; j0 < nd;) {
         int r = 1;
-        while (j0 + r < n && same_cluster(d, j0, j0 + r))
+        while (j0 + r < nd && same_cluster(d, j0, j0 + r))
             r++;
         double lam = 0;
         for (int k = 0; k < r; k++)
@@ -232,6 +237,8 @@ static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlamb
                 double s = 0;
                 for (int i = 0; i < n; i++)
                     s += pa[i] * (dk[i] - lam * dm[i]);
+                if (d->kkt.m)
+                    s += spti_kkt_pair(d, j0 + a, j0 + b);
                 D[a + r * b] = s;
             }
         if (r == 1) {
@@ -270,7 +277,7 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
     int status = ready(d);
     if (status)
         return status;
-    int n = d->n;
+    int n = d->n, nd = d->nd;
     double *dF = d->sens.dF, *v = d->sens.shift, *dl = d->sens.dlam;
     memset(d->sens.splits, 0, (size_t)n);
     d->sens.splits_known = 0;
@@ -278,24 +285,31 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
         int p = params[i];
         if ((status = check_param(d, p)))
             return status;
-        partial_F(d, p, dF);
-        if ((status = equilibrium_shift(d, dF, v)))
-            return status;
+        if (d->kkt.m) { /* closed loops: the KKT system (kkt_sens.c) */
+            if ((status = spti_kkt_shift(d, p, v)))
+                return status;
+        } else {
+            partial_F(d, p, dF);
+            if ((status = equilibrium_shift(d, dF, v)))
+                return status;
+        }
         /* dq* / db alone (the tangent of a branch continuation) needs no mode passes */
         if (!dlambda && !domega)
             memset(dl, 0, (size_t)n * sizeof *dl);
         else if ((status = eigen_derivatives(d, p, v, dl)))
             return status;
         for (int j = 0; j < n; j++) {
-            if (!isfinite(dl[j]) || !isfinite(v[j]))
+            if (!isfinite(v[j]) || (j < nd && !isfinite(dl[j])))
                 return spti_data_fail(d, SPT_EDOMAIN, "a sensitivity is not finite");
             if (dq)
                 dq[j + (size_t)n * i] = v[j];
+        }
+        for (int j = 0; j < nd; j++) {
             if (dlambda)
-                dlambda[j + (size_t)n * i] = dl[j];
+                dlambda[j + (size_t)nd * i] = dl[j];
             if (domega)
                 /* ω = ±√|λ| (negative when unstable): dω/db = dλ/db / (2|ω|) */
-                domega[j + (size_t)n * i] = dl[j] / (2 * fabs(d->omega[j]));
+                domega[j + (size_t)nd * i] = dl[j] / (2 * fabs(d->omega[j]));
         }
     }
     d->sens.splits_known = 1;
@@ -303,6 +317,19 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
 }
 
 /* ------------------------------------------- the derivatives, for inspection ---- */
+
+/* The matrices' partial derivatives are the tree's; on a model with closed loops the
+ * linearized matrices also move with the null space, which these calls do not include:
+ * refused there (the totals of the modes are spt_sensitivity's). */
+static int tree_only(spt_data *d)
+{
+    if (d->kkt.m)
+        return spti_data_fail(d, SPT_EINVAL, "the partial and total matrices dK^/db, dM^/db, "
+                                             "dK^/dq and dM^/dq are not available for a model "
+                                             "with closed loops (spt_sensitivity gives the "
+                                             "totals of the modes)");
+    return SPT_OK;
+}
 
 /* Public entry: a valid parameter index, then the parameter-dependent values. */
 static int begin(spt_data *d, int p)
@@ -352,6 +379,8 @@ int spt_partial_K(spt_data *d, int param, double *dK)
 {
     int status = dK ? begin(d, param) : SPT_EINVAL;
     if (!status)
+        status = tree_only(d);
+    if (!status)
         stiffness_derivative(d, param, NULL, dK);
     return status;
 }
@@ -359,6 +388,8 @@ int spt_partial_K(spt_data *d, int param, double *dK)
 int spt_partial_M(spt_data *d, int param, double *dM)
 {
     int status = dM ? begin(d, param) : SPT_EINVAL;
+    if (!status)
+        status = tree_only(d);
     if (!status)
         mass_derivative(d, param, NULL, dM);
     return status;
@@ -383,6 +414,8 @@ static int shift_for(spt_data *d, int p, const double *dq, const double **out)
 int spt_total_K(spt_data *d, int param, const double *dq, double *dK)
 {
     int status = dK ? begin(d, param) : SPT_EINVAL;
+    if (!status)
+        status = tree_only(d);
     const double *v = NULL;
     if (!status)
         status = shift_for(d, param, dq, &v);
@@ -394,6 +427,8 @@ int spt_total_K(spt_data *d, int param, const double *dq, double *dK)
 int spt_total_M(spt_data *d, int param, const double *dq, double *dM)
 {
     int status = dM ? begin(d, param) : SPT_EINVAL;
+    if (!status)
+        status = tree_only(d);
     const double *v = NULL;
     if (!status)
         status = shift_for(d, param, dq, &v);
@@ -405,6 +440,8 @@ int spt_total_M(spt_data *d, int param, const double *dq, double *dM)
 int spt_partial_K_q(spt_data *d, double *T)
 {
     int status = !d || !T ? SPT_EINVAL : spti_data_prepare(d);
+    if (!status)
+        status = tree_only(d);
     if (status)
         return status;
     int n = d->n;
@@ -433,6 +470,8 @@ int spt_partial_K_q(spt_data *d, double *T)
 int spt_partial_M_q(spt_data *d, double *T)
 {
     int status = !d || !T ? SPT_EINVAL : spti_data_prepare(d);
+    if (!status)
+        status = tree_only(d);
     if (status)
         return status;
     int n = d->n;

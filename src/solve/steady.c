@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "src/solve/data.h"
+#include "src/solve/kkt.h"
 
 /* A generic angle (not 0 or π, where a dependence even in the angle has zero
  * derivatives). */
@@ -183,5 +183,8 @@ int spt_steady_state(spt_data *d)
         qmax = fmax(qmax, fabs(d->q[i]));
     /* the scale of the start of a solve: forces grow with the configuration */
     double scale = spti_force_scale(d) * (1 + qmax);
-    return spti_steady_check(d, d->q, d->opts.steady_tol, scale, 1);
+    status = spti_steady_check(d, d->q, d->opts.steady_tol, scale, 1);
+    if (!status && d->kkt.m) /* and the loops must not open as the shaft turns */
+        status = spti_kkt_steady(d, d->q, d->opts.steady_tol, scale);
+    return status;
 }

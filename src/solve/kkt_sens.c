@@ -1,0 +1,147 @@
+/* Total sensitivities of a mechanism with closed loops (DESIGN Sec. 9), through the
+ * moving equilibrium and the moving tangent space.
+ *
+ * The implicit function theorem on the KKT system G(q, μ, b) = F + Φ_qᵀ μ = 0,
+ * Φ(q, b) = 0 gives
+ *     H dq + Φ_qᵀ dμ = -∂G/∂b,     Φ_q dq = -∂Φ/∂b,
+ * solved in two parts: dq = -Φ_q⁺ ∂Φ/∂b + N dz with K̂ dz = -Nᵀ(∂G/∂b + H dq_r), i.e. in
+ * the modes x_j = N φ_j, dq = dq_r - Σ_j x_j x_jᵀ(∂G/∂b + H dq_r) / λ_j; then dμ from
+ * the first block (minimum norm, as μ is; where the equations are dependent the part of
+ * dμ in null(Φ_qᵀ) keeps μ of minimum norm as Φ_q moves).
+ *
+ * An eigenpair x = N φ of the undamped problem moves with H, M and with N itself.  With ν
+ * from Φ_qᵀ ν = (H - λM) x (consistent: Nᵀ(H - λM)x = 0),
+ *     dλ/db = xᵀ (dH/db - λ dM/db) x - 2 νᵀ (dΦ_q/db) x,
+ * every total one directional AD pass along v = (dq, dμ, 1): a hyper-dual pass of G with
+ * q = q* + x ε₁ + dq ε₂, μ = μ + dμ ε₂, b = b₀ + ε₂ returns (dH/db) x, one of Φ
+ * returns (dΦ_q/db) x, and the mass pass of the tree (sensitivity.c) (dM/db) x. */
+#include <math.h>
+#include <string.h>
+
+#include "src/solve/kkt.h"
+
+static double dot(const double *a, const double *b, int n)
+{
+    double s = 0;
+    for (int i = 0; i < n; i++)
+        s += a[i] * b[i];
+    return s;
+}
+
+/* y = A x for the tree matrix A (n x n). */
+static void matvec(int n, const double *A, const double *x, double *y)
+{
+    for (int i = 0; i < n; i++)
+        y[i] = 0;
+    for (int k = 0; k < n; k++)
+        for (int i = 0; i < n; i++)
+            y[i] += A[i + (size_t)n * k] * x[k];
+}
+
+int spti_kkt_shift(spt_data *d, int p, double *dq)
+{
+    spti_kkt_ws *w = &d->kkt;
+    int n = d->n, nd = d->nd, mc = w->m;
+    double *dphi = w->c1, *dG = w->v1, *dqr = w->v2, *r = w->v3, *a = w->trial;
+    spti_data_seed_dual(d, p);
+    spti_kkt_phi_dual(d, &d->pd_seed, NULL, dphi);
+    spti_kkt_G_dual(d, &d->pd_seed, NULL, w->mu, dG);
+    /* the part that keeps the loops closed, dq_r = -Φ_q⁺ ∂Φ/∂b */
+    spti_kkt_pinv(d, dphi, dqr);
+    for (int i = 0; i < n; i++)
+        dqr[i] = -dqr[i];
+    matvec(n, w->H, dqr, r);
+    for (int i = 0; i < n; i++)
+        r[i] += dG[i];
+    /* and along the independent directions, mode by mode */
+    double lscale = d->param[0] * d->param[0], rnorm = sqrt(dot(r, r, n));
+    for (int j = 0; j < nd; j++)
+        lscale = fmax(lscale, fabs(d->lambda[j]));
+    memcpy(dq, dqr, (size_t)n * sizeof *dq);
+    for (int j = 0; j < nd; j++) {
+        const double *x = &d->phi[(size_t)n * j];
+        double g = dot(x, r, n), xn = sqrt(dot(x, x, n));
+        if (fabs(g) <= 1e-13 * rnorm * xn || g == 0)
+            continue;
+        if (fabs(d->lambda[j]) <= d->opts.singular_tol * lscale || d->lambda[j] == 0)
+            return spti_data_fail(d, SPT_ESINGULAR,
+                                  "the stiffness matrix on the loops' independent directions "
+                                  "is singular (mode %d, lambda = %g) where the equilibrium "
+                                  "must move: dq* / db is undefined",
+                                  j + 1, d->lambda[j]);
+        for (int i = 0; i < n; i++)
+            dq[i] -= x[i] * g / d->lambda[j];
+    }
+    /* dμ: Φ_qᵀ dμ = -(∂G/∂b + H dq), plus P Pᵀ (dΦ_q/db) a with μ = Φ_q a and P a basis
+     * of null(Φ_qᵀ) (the minimum-norm part; zero where dependent rows stay zero) */
+    matvec(n, w->H, dq, r);
+    for (int i = 0; i < n; i++)
+        r[i] += dG[i];
+    spti_kkt_pinv_t(d, r, w->dmu);
+    for (int k = 0; k < mc; k++)
+        w->dmu[k] = -w->dmu[k];
+    if (w->rank < mc) {
+        double *dJa = w->c2;
+        spti_kkt_pinv(d, w->mu, a);
+        spti_data_seed_hdual(d, p);
+        spti_kkt_phi_hdual(d, &d->ph_seed, a, dq, dJa);
+        for (int c = w->rank; c < mc; c++) {
+            const double *u = &w->U[(size_t)mc * c];
+            double s = dot(u, dJa, mc);
+            for (int k = 0; k < mc; k++)
+                w->dmu[k] += s * u[k];
+        }
+    }
+    for (int k = 0; k < mc; k++)
+        if (!isfinite(w->dmu[k]))
+            return spti_data_fail(d, SPT_EDOMAIN, "a sensitivity of the constraint forces is "
+                                                  "not finite");
+    return SPT_OK;
+}
+
+void spti_kkt_mode_pass(spt_data *d, int j, const double *dq, double *col)
+{
+    spti_kkt_ws *w = &d->kkt;
+    int n = d->n, mc = w->m;
+    const double *x = &d->phi[(size_t)n * j];
+    double *Hx = w->v1, *Mx = w->v2;
+    spti_kkt_G_hdual(d, &d->ph_seed, x, dq, w->dmu, col);
+    spti_kkt_phi_hdual(d, &d->ph_seed, x, dq, &w->w[(size_t)mc * j]);
+    matvec(n, w->H, x, Hx);
+    matvec(n, w->Mt, x, Mx);
+    for (int i = 0; i < n; i++)
+        Hx[i] -= d->lambda[j] * Mx[i];
+    spti_kkt_pinv_t(d, Hx, &w->nu[(size_t)mc * j]);
+}
+
+double spti_kkt_pair(const spt_data *d, int a, int b)
+{
+    const spti_kkt_ws *w = &d->kkt;
+    int mc = w->m;
+    return -(dot(&w->nu[(size_t)mc * a], &w->w[(size_t)mc * b], mc) +
+             dot(&w->nu[(size_t)mc * b], &w->w[(size_t)mc * a], mc));
+}
+
+int spt_constraint_force_sensitivity(spt_data *d, int nvar, const int *params, double *dmu)
+{
+    if (!d || nvar < 0 || (nvar > 0 && (!params || !dmu)))
+        return SPT_EINVAL;
+    if (!d->kkt.m)
+        return spti_data_fail(d, SPT_EINVAL, "spt_constraint_force_sensitivity: the model has "
+                                             "no closed loops");
+    if (!d->linearized || memcmp(d->q, d->q_lin, (size_t)d->n * sizeof *d->q) != 0)
+        return spti_data_fail(d, SPT_EINVAL,
+                              "no linearization for the current state: call spt_equilibrium "
+                              "first");
+    int mc = d->kkt.m;
+    for (int i = 0; i < nvar; i++) {
+        int p = params[i];
+        if (p < 0 || p >= d->m->nparam)
+            return spti_data_fail(d, SPT_EINVAL, "parameter index %d out of range", p);
+        int status = spti_kkt_shift(d, p, d->sens.shift);
+        if (status)
+            return status;
+        memcpy(&dmu[(size_t)mc * i], d->kkt.dmu, (size_t)mc * sizeof *dmu);
+    }
+    return SPT_OK;
+}
