@@ -297,6 +297,60 @@ spt_model *fx_chain(int n)
     return m;
 }
 
+/* The Porter governor (examples/porter_governor.yaml) through the C API: spindle "spin",
+ * arms "a1", "a2" (balls m at -l), sleeve "s" (M), massless links "b1", "b2" on the
+ * sleeve, loops "ball1", "ball2" (the links' ends at the balls). */
+spt_model *fx_porter(double m_ball, double M_sleeve, double l_arm)
+{
+    spt_model *m = model_new();
+    spt_expr mass = handle(m, spt_param(m, "m", m_ball), "m");
+    spt_expr M = handle(m, spt_param(m, "M", M_sleeve), "M");
+    spt_expr l = handle(m, spt_param(m, "l", l_arm), "l");
+    spt_expr minus_l = handle(m, spt_unary(m, SPT_OP_NEG, l), "-l");
+    spt_expr minus_one = handle(m, spt_const(m, -1), "-1");
+    spt_expr start = handle(m, spt_const(m, 0.9), "0.9");
+    int spindle = fx_shaft(m);
+    spt_joint j;
+    int arm[2], link[2];
+    const char *arm_names[2] = {"arm1", "arm2"}, *arm_joints[2] = {"a1", "a2"};
+    const char *link_names[2] = {"link1", "link2"}, *link_joints[2] = {"b1", "b2"};
+    for (int side = 0; side < 2; side++) {
+        fx_hinge(&j, arm_joints[side], spindle);
+        j.axis[1] = side ? SPT_ONE : minus_one;
+        j.initial = start;
+        arm[side] = handle(m, spt_body_add(m, arm_names[side], &j), arm_names[side]);
+        spt_expr at[3] = {SPT_ZERO, SPT_ZERO, minus_l};
+        REQUIRE_OK(m, spt_add_point(m, arm[side], mass, at));
+    }
+    spt_joint_init(&j);
+    j.name = "s";
+    j.type = SPT_PRISMATIC;
+    j.parent = spindle;
+    spt_joint_set_axis(&j, SPT_ZERO, SPT_ZERO, minus_one);
+    j.initial = handle(m, spt_const(m, 0.37), "0.37");
+    int sleeve = handle(m, spt_body_add(m, "sleeve", &j), "sleeve");
+    spt_expr origin[3] = {SPT_ZERO, SPT_ZERO, SPT_ZERO};
+    REQUIRE_OK(m, spt_add_point(m, sleeve, M, origin));
+    for (int side = 0; side < 2; side++) {
+        fx_hinge(&j, link_joints[side], sleeve);
+        j.axis[1] = side ? minus_one : SPT_ONE;
+        j.initial = start;
+        link[side] = handle(m, spt_body_add(m, link_names[side], &j), link_names[side]);
+    }
+    for (int side = 0; side < 2; side++) {
+        spt_loop lp;
+        spt_loop_init(&lp);
+        lp.name = side ? "ball2" : "ball1";
+        lp.body = link[side];
+        lp.at[2] = l;
+        lp.to = arm[side];
+        lp.to_at[2] = minus_l;
+        handle(m, spt_add_loop(m, &lp), lp.name);
+    }
+    fx_finalize(m);
+    return m;
+}
+
 /* ------------------------------------------------------------------ workspaces ---- */
 
 spt_data *fx_data_at(const spt_model *m, double omega)

@@ -82,6 +82,12 @@ extern const double fx_model3d_q[FX_MODEL3D_NFREE];
  * torsional spring k.  Finalized. */
 spt_model *fx_chain(int n);
 
+/* The Porter governor of examples/porter_governor.yaml, built through the C API
+ * (spt_add_loop): balls "m" on arms of length "l" ("a1", "a2"), sleeve "M" ("s"),
+ * massless links ("b1", "b2") closed on the balls by the ball loops "ball1", "ball2".
+ * 5 free joints, 6 constraint equations of rank 4: 1 degree of freedom.  Finalized. */
+spt_model *fx_porter(double m_ball, double M_sleeve, double l_arm);
+
 /* ------------------------------------------------------------------ workspaces ---- */
 
 /* A workspace of m at the speed omega, q at the joints' initial values. */

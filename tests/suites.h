@@ -22,5 +22,6 @@ Suite *threads_suite(void);     /* tests/check_threads.c: workspaces on threads,
 
 Suite *edges_suite(void);       /* tests/check_edges.c: parts that lose their equilibrium, ... */
 Suite *branch_suite(void);      /* tests/check_branch.c: branch continuation, the sweep pair */
+Suite *loops_suite(void);       /* tests/check_loops.c: closed kinematic loops */
 
 #endif

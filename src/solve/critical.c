@@ -74,7 +74,7 @@ static double critical_std(search *s, int j, double dg)
         return NAN;
     double var = 0;
     for (int i = 0; i < s->ntol; i++) {
-        double sd = -s->dlam[j + (size_t)d->n * i] / dg * spti_tolerance_sigma(&s->tol[i], d->param[s->tol[i].param]);
+        double sd = -s->dlam[j + (size_t)d->nd * i] / dg * spti_tolerance_sigma(&s->tol[i], d->param[s->tol[i].param]);
         var += sd * sd;
     }
     return sqrt(var);
@@ -185,7 +185,7 @@ static int record_tuned(search *s, int j, double K, double W, const double *q)
             spt_mode_splits(d, j + 1))
             std = NAN;
         for (int i = 0; i < s->ntol && isfinite(std); i++) {
-            double dn = s->dlam[j + (size_t)d->n * i] / (2 * sqrt(lam) * W);
+            double dn = s->dlam[j + (size_t)d->nd * i] / (2 * sqrt(lam) * W);
             double sd = dn * spti_tolerance_sigma(&s->tol[i], d->param[s->tol[i].param]);
             var += sd * sd;
         }
@@ -205,7 +205,8 @@ static int sweep(search *s, double a, double b, int norder, const double *orders
 {
     spt_data *d = s->d;
     size_t bytes = (size_t)d->n * sizeof(double);
-    int n = d->n, steps = s->opts->steps > 0 ? s->opts->steps : 1;
+    /* q has n values, the modes nm (fewer with closed loops) */
+    int n = d->n, nm = d->nd, steps = s->opts->steps > 0 ? s->opts->steps : 1;
     int nk = orders ? norder : 1, on_branch = !orders, status;
     spt_solve_options stable = s->solve;
     stable.stable_branch = 1;
@@ -231,7 +232,7 @@ static int sweep(search *s, double a, double b, int norder, const double *orders
              * is the instability the search looks for (the clutch shoe at √(k/m) on a
              * grid point), bracketed from below like any other. */
             int jmin = 0;
-            for (int j = 1; j < n; j++)
+            for (int j = 1; j < nm; j++)
                 if (s->lam_prev[j] < s->lam_prev[jmin])
                     jmin = j;
             if (on_branch && status == SPT_ENOCONV && s->lam_prev[jmin] > 0) {
@@ -260,7 +261,7 @@ static int sweep(search *s, double a, double b, int norder, const double *orders
         /* keep this point: refining overwrites the workspace */
         memcpy(s->lam_now, at->lambda, bytes);
         memcpy(s->q_now, at->q, bytes);
-        for (int j = 0; j < n; j++)
+        for (int j = 0; j < nm; j++)
             for (int ik = 0; ik < nk; ik++) {
                 double K = orders ? orders[ik] : 0;
                 double g0 = s->lam_prev[j] - K * K * W_prev * W_prev;
@@ -289,7 +290,7 @@ static int sweep(search *s, double a, double b, int norder, const double *orders
         positive += W > 0;
     }
     /* tuned over the range (at two speeds at least): once, from the last point */
-    for (int j = 0; orders && positive >= 2 && j < n; j++)
+    for (int j = 0; orders && positive >= 2 && j < nm; j++)
         for (int ik = 0; ik < nk; ik++)
             if (s->tuned[j + (size_t)n * ik] && (status = record_tuned(s, j, orders[ik], W_prev,
                                                                       s->q_prev)))

@@ -595,12 +595,14 @@ int spti_kkt_steady(spt_data *d, const double *q, double tol, double scale)
         d->pres_value[k] = TURNED;
         spti_kkt_phi(d, q, pt);
         d->pres_value[k] = 0.0;
+        /* Φ is in world axes and turns with the shaft; how far a loop is open (the
+         * distance of its points, the angle of its axes) must not change */
         for (int i = 0; i < m->nloop; i++) {
             const loop_info *li = &m->loops[i];
-            int rows = li->def.type == SPT_LOOP_HINGE ? 5 : 3;
-            double moved = 0;
-            for (int e = 0; e < rows; e++)
-                moved = fmax(moved, fabs(pt[li->row + e] - p0[li->row + e]) / (e < 3 ? L : 1));
+            int hinge = li->def.type == SPT_LOOP_HINGE;
+            double moved = fabs(norm2(&pt[li->row], 3) - norm2(&p0[li->row], 3)) / L;
+            if (hinge)
+                moved = fmax(moved, fabs(norm2(&pt[li->row + 3], 2) - norm2(&p0[li->row + 3], 2)));
             if (moved > tol)
                 return spti_error_set(&d->error, SPT_ENOSTEADY, li->def.line, li->def.col,
                                       "no steady state: loop '%s' changes (by %.3g of the "

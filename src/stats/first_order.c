@@ -56,7 +56,7 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
     int status = spti_tolerances_check(d->m, ntol, tol, R, err);
     if (status)
         return status;
-    int n = d->n;
+    int n = d->nd; /* the modes (fewer than the coordinates with closed loops) */
     for (int j = 0; j < n; j++) {
         double lam = d->lambda[j];
         /* dω/db = dλ/db / (2ω): the ω statistics are those of λ scaled by 1/(2ω) */
@@ -86,7 +86,7 @@ int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
     int status = spti_tolerances_check(d->m, ntol, tol, NULL, err);
     if (status)
         return status;
-    int n = d->n;
+    int n = d->nd; /* the modes (fewer than the coordinates with closed loops) */
     for (int j = 0; j < n; j++) {
         mean[j] = d->omega[j];
         std[j] = sqrt(quadratic(d, ntol, tol, NULL, &domega[j], (size_t)n, NULL));

@@ -37,13 +37,13 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
                       const spt_tolerance *tol, const double *F, uint64_t seed, long s,
                       double *xi, double *z, double *omega, unsigned char *crossed)
 {
-    int n = d->n;
+    int n = d->nd; /* the modes; q has d->n values */
     sampling_rng rng = spti_sampling_stream(seed, (uint64_t)s);
     for (int i = 0; i < ntol; i++)
         xi[i] = spti_sampling_normal(&rng);
     memcpy(d->param, nom->param, (size_t)d->m->nparam * sizeof *d->param);
     spti_sampling_apply(d, nom->param, ntol, tol, F, xi, z);
-    memcpy(d->q, branch_q, (size_t)n * sizeof *d->q);
+    memcpy(d->q, branch_q, (size_t)d->n * sizeof *d->q);
 
     spt_solve_options plain, stable;
     spt_solve_default_options(&stable);
@@ -60,7 +60,7 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
     /* the part's own stable equilibrium, from the nominal one unless the branch
      * solution already is it */
     if (status != SPT_OK || any || d->n_unstable > 0 || branch_q != nom->q) {
-        memcpy(d->q, nom->q, (size_t)n * sizeof *d->q);
+        memcpy(d->q, nom->q, (size_t)d->n * sizeof *d->q);
         status = spt_equilibrium(d, &stable);
     }
     if (status == SPT_OK)
@@ -86,7 +86,7 @@ static int first_failure(const int *stat, long N)
 static void sampling_loop(spt_stats *w, const spt_data *nom, int ntol,
                           const spt_tolerance *tol, const spt_mc_options *o, int threads)
 {
-    int n = nom->n;
+    int n = nom->nd;
     long N = o->samples, done_count = 0;
     const double *branch_q = o->branch_q ? o->branch_q : nom->q;
 #pragma omp parallel num_threads(threads)
@@ -137,7 +137,7 @@ int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_toler
 #else
     threads = 1;
 #endif
-    int n = nom->n;
+    int n = nom->nd;
     long N = o.samples;
     if ((status = spti_stats_reserve(w, threads, ntol, N)))
         return status;

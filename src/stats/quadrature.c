@@ -75,7 +75,7 @@ static int solve_at(quad *Q, const double *xi, const spt_solve_options *o)
  * nodes of parts with an equilibrium: the others weigh 0).  SPT_ENOCONV if none has. */
 static int moments(quad *Q, long count, double *mean, double *std)
 {
-    int n = Q->d->n;
+    int n = Q->d->nd;
     double W = spti_moments(n, count, Q->w->values, Q->w->weights, NULL, mean, std, NULL);
     if (!(W > 0))
         return spti_data_fail(Q->d, SPT_ENOCONV, "no quadrature node has an equilibrium");
@@ -104,7 +104,7 @@ static double phi_inverse(double p)
  * u there, z = Φ⁻¹((u + 1)/2). */
 static int tensor_rule(quad *Q, int K, double *mean, double *std)
 {
-    int ntol = Q->ntol, n = Q->d->n, status;
+    int ntol = Q->ntol, n = Q->d->nd, status;
     long count = 1;
     for (int i = 0; i < ntol; i++)
         count *= K;
@@ -209,7 +209,7 @@ static int critical_value(quad *Q, int j, double *zc)
  * panels no wider than 2, where the integrand is smooth but the density is not flat. */
 static int split(quad *Q, int K, double zc, double *mean, double *std)
 {
-    int n = Q->d->n, status, panels[2];
+    int n = Q->d->nd, status, panels[2];
     double near[2], far_lo[2], far_len[2];
     long count = 0;
     for (int side = 0; side < 2; side++) {
@@ -272,7 +272,7 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
                           double *std, int *converged, long *solves)
 {
     int nodes = o->nodes;
-    int n = nom->n;
+    int n = nom->nd; /* the modes */
     int independent = 1;
     for (int i = 0; R && i < ntol * ntol; i++)
         independent &= R[i] == (i % (ntol + 1) == 0);
@@ -386,7 +386,7 @@ int spt_quadrature(spt_stats *w, const spt_data *nom, int ntol, const spt_tolera
         for (int b = 0; b < na; b++)
             Ra[a + na * b] = R[keep[a] + ntol * keep[b]];
     if (!status && na == 0) {
-        for (int j = 0; j < nom->n; j++)
+        for (int j = 0; j < nom->nd; j++)
             mean[j] = nom->omega[j], std[j] = 0;
         if (converged)
             *converged = 1;
