@@ -6,7 +6,8 @@
  *                                         callgrind, bench_residual_* is what counts
  *   bench_spintol point N                 time of one warm-started point (equilibrium
  *                                         + modes) and of the sensitivities of all
- *                                         modes for one design variable
+ *                                         modes for one design variable (N = -1: the
+ *                                         Porter governor, closed loops, at 20 rad/s)
  *   bench_spintol paper MODEL P SAMPLES   the paper's sweep (0-6 rad/s, 601 speeds,
  *                                         P ±3 %): first order vs Monte Carlo on 1 and
  *                                         2 threads vs quadrature, times and errors
@@ -36,11 +37,12 @@ void fx_fail(const char *file, int line, const char *fmt, ...)
     exit(1);
 }
 
-/* N = 0: the paper's double pendulum (two bars about y, no springs); otherwise a chain
- * of N sprung links, axes alternating between y and x so that it is not planar. */
+/* N = 0: the paper's double pendulum (two bars about y, no springs); N = -1: the Porter
+ * governor (5 joints, two closed loops); otherwise a chain of N sprung links, axes
+ * alternating between y and x so that it is not planar. */
 static spt_model *chain(int N)
 {
-    return N ? fx_chain(N) : fx_paper_pendulum(2);
+    return N < 0 ? fx_porter(1, 4, 0.3) : N ? fx_chain(N) : fx_paper_pendulum(2);
 }
 
 /* The loops callgrind counts (--toggle-collect=bench_residual_*). */
@@ -229,10 +231,10 @@ int main(int argc, char **argv)
         int N = atoi(argv[2]);
         spt_model *m = chain(N);
         spt_data *d = spt_data_create(m);
-        int iL = spt_param_index(m, N ? "L" : "L1"); /* a length */
+        int iL = spt_param_index(m, N < 0 ? "l" : N ? "L" : "L1"); /* a length */
         int n = spt_nfree(m);
         double *dw = malloc((size_t)n * sizeof *dw);
-        double W = 3.0;
+        double W = N < 0 ? 20.0 : 3.0;
         spt_set_omega(d, W);
         check(spt_equilibrium(d, NULL), d);
         /* warm-started points: a small speed step from the previous solution */

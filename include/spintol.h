@@ -387,7 +387,8 @@ int spt_total_M(spt_data *d, int param, const double *dq, double *dM);
  * spt_gyro_matrix are spt_ndof(d) x spt_ndof(d), and spt_modes is n x spt_ndof(d): column
  * j the mode shape in the tree coordinates, x_j = N phi_j (x_jᵀ M x_j = 1, largest
  * component positive).  spt_sensitivity: dq is n x nvar, dlambda and domega are
- * spt_ndof(d) x nvar.  For a tree all of this is n. */
+ * spt_ndof(d) x nvar.  For a tree all of this is n.  spt_linearize closes the loops at
+ * spt_q(d) first; spt_residual is the tree's F, without Phi_qᵀ mu. */
 
 typedef enum { SPT_LOOP_BALL, SPT_LOOP_HINGE } spt_loop_type;
 
@@ -725,8 +726,9 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
 
 /* Load a model file (YAML; the format is docs/model-format.md) and finalize it.
  * Returns the model (free with spt_model_free), or NULL with the error in *err (NULL
- * allowed): status (SPT_EMODEL, SPT_ENAME, SPT_EDOMAIN, SPT_ENOMEM, SPT_EINVAL when the
- * file cannot be read), source = path, the 1-based line and column of the offending
+ * allowed): status (SPT_EMODEL, SPT_ENAME, SPT_EDOMAIN, SPT_ENOMEM, SPT_ELOOP for closed
+ * loops that cannot be closed from the initial values, SPT_EINVAL when the file cannot be
+ * read), source = path, the 1-based line and column of the offending
  * key or value (0 when there is none: the file cannot be read) and the text.  On
  * success *err is cleared (status SPT_OK) with source = path. */
 spt_model *spt_load_model(const char *path, spt_error *err);

@@ -587,6 +587,62 @@ START_TEST(bifilar_derivatives)
 }
 END_TEST
 
+/* ------------------------------------------------------------- statistics ---- */
+
+/* The statistics and the critical speeds run on loop models unchanged: the governor's
+ * first-order std of its frequency from the loops' length against Monte Carlo and the
+ * quadrature; the bifilar absorber found tuned to order 2 with the std of its order
+ * n = sqrt(R/l): sigma_n = n/2 sqrt((sR/R)^2 + (sl/l)^2). */
+START_TEST(statistics_on_loops)
+{
+    spt_model *m = fx_load_file(PORTER);
+    spt_data *d = spt_data_create(m);
+    solve(d, 25);
+    spt_tolerance t = fx_tolerance(m, "l", 0.03);
+    int p = t.param;
+    double dl, mean, std, mc_mean, mc_std, se, q_mean, q_std;
+    ck_assert_int_eq(spt_sensitivity(d, 1, &p, NULL, &dl, NULL), SPT_OK);
+    ck_assert_int_eq(spt_first_order_stats(d, 1, &t, NULL, &dl, &mean, &std, NULL, NULL, NULL,
+                                           NULL),
+                     SPT_OK);
+    ck_assert_double_eq(mean, spt_omega_n(d)[0]);
+    spt_stats *w = spt_stats_create(m);
+    spt_mc_options o;
+    spt_mc_default_options(&o);
+    o.samples = 400;
+    long lost = 0, failed = 0;
+    ck_assert_int_eq(spt_monte_carlo(w, d, 1, &t, NULL, &o, &mc_mean, &mc_std, &se, NULL, &lost,
+                                     &failed),
+                     SPT_OK);
+    ck_assert_int_eq(lost + failed, 0);
+    ck_assert_double_rel(mc_std, std, 4 * se / std);
+    int conv = 0;
+    ck_assert_int_eq(spt_quadrature(w, d, 1, &t, NULL, NULL, &q_mean, &q_std, &conv, NULL), SPT_OK);
+    ck_assert_int_eq(conv, 1);
+    ck_assert_double_rel(q_std, std, 0.02); /* first order, nearly linear here */
+    ck_assert_double_rel(q_mean, mean, 1e-3);
+    spt_stats_free(w);
+    spt_data_free(d);
+    spt_model_free(m);
+
+    m = fx_load_file(BIFILAR);
+    d = spt_data_create(m);
+    spt_tolerance tt[2] = {*spt_tolerance_at(m, 0), *spt_tolerance_at(m, 1)};
+    double order = 2;
+    spt_critical out[4];
+    int nout = 0;
+    ck_assert_int_eq(spt_critical_speeds(d, 50, 300, 1, &order, 2, tt, NULL, out, 4, &nout),
+                     SPT_OK);
+    ck_assert_int_eq(nout, 1);
+    ck_assert_int_eq(out[0].kind, SPT_CRIT_TUNED);
+    ck_assert_double_eq(out[0].order, 2);
+    double s = 0.005 / 3;
+    ck_assert_double_rel(out[0].std, 2 / 2.0 * sqrt(2 * s * s), 1e-8);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
 /* ----------------------------------------------------------------- errors ---- */
 
 START_TEST(loop_errors)
@@ -768,6 +824,10 @@ Suite *loops_suite(void)
     tcase_add_test(fd, turning_plane_vs_fd);
     tcase_add_test(fd, bifilar_derivatives);
     suite_add_tcase(s, fd);
+    TCase *st = tcase_create("statistics");
+    tcase_set_timeout(st, 60);
+    tcase_add_test(st, statistics_on_loops);
+    suite_add_tcase(s, st);
     TCase *er = tcase_create("errors");
     tcase_add_test(er, loop_errors);
     tcase_add_test(er, cannot_close);
