@@ -296,8 +296,9 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts);
 /* The steady-state test alone, at d's parameters and spt_q(d), without solving:
  * SPT_OK, or SPT_ENOSTEADY when F, M̂, K̂ or Ĉ change as a prescribed joint turns (a spin
  * axis not parallel to gravity with a mass off the axis; an asymmetric disk spinning in
- * a gimbal, whose linearized system is periodic), with what changes, by how much and in
- * which units in spt_data_error(d).  spintol check runs it at Omega = 1 rad/s.
+ * a gimbal, whose linearized system is periodic) or a closed loop opens (one between a
+ * spinning body and the ground), with what changes, by how much and in which units in
+ * spt_data_error(d).  spintol check runs it at Omega = 1 rad/s.
  * Overwrites M̂ and K̂ (the linearization is no longer valid). */
 int spt_steady_state(spt_data *d);
 

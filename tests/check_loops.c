@@ -265,6 +265,7 @@ END_TEST
  * 2. */
 typedef struct {
     int hinge;
+    int to_ground;        /* the loop closes to the ground instead of the shaft */
     double P[3], axis[3]; /* the loop's point and axis on the shaft (from probe) */
 } spatial_opts;
 
@@ -328,7 +329,7 @@ static spt_model *spatial(const spatial_opts *o, int probe)
     spt_loop_init(&l);
     l.name = "close";
     l.body = body[6];
-    l.to = shaft;
+    l.to = o->to_ground ? SPT_GROUND : shaft;
     l.at[0] = ea, l.at[1] = fx_expr(m, "0.05"), l.at[2] = fx_expr(m, "-0.1");
     l.to_at[0] = Px, l.to_at[1] = Py, l.to_at[2] = Pz;
     if (probe) {
@@ -362,9 +363,9 @@ static spt_model *spatial(const spatial_opts *o, int probe)
 }
 
 /* The spatial model, its loop placed where F's point (and axis) start, moved a little. */
-static spt_model *spatial_model(int hinge)
+static spt_model *spatial_model(int hinge, int to_ground)
 {
-    spatial_opts o = {0};
+    spatial_opts o = {.to_ground = to_ground};
     spt_model *probe = spatial(&o, 1);
     spt_data *d = spt_data_create(probe);
     double phi[6];
@@ -469,7 +470,7 @@ START_TEST(spatial_loops_vs_fd)
 {
     static const char *const vars[] = {"kA", "LB", "mG", "Px", "Py", "Pz", "ea", "Omega"};
     for (int hinge = 0; hinge < 2; hinge++) {
-        spt_model *m = spatial_model(hinge);
+        spt_model *m = spatial_model(hinge, 0);
         spt_data *d = spt_data_create(m);
         /* a spatial loop has independent equations: 3 (ball) or 5 (hinge) of full rank */
         ck_assert_int_eq(spt_constraint_rank(d), hinge ? 5 : 3);
@@ -486,6 +487,24 @@ START_TEST(spatial_loops_vs_fd)
         }
         spt_model_free(m);
     }
+}
+END_TEST
+
+/* The same chain closed to the ground instead of the spinning shaft: the loop opens as
+ * the shaft turns, so there is no steady spin (the test at the start of a solve, and
+ * spt_steady_state, name the loop). */
+START_TEST(loop_to_ground_has_no_steady_state)
+{
+    spt_model *m = spatial_model(0, 1);
+    spt_data *d = spt_data_create(m);
+    ck_assert_int_eq(spt_ndof(d), 4);
+    ck_assert_int_eq(spt_set_omega(d, 1), SPT_OK);
+    ck_assert_int_eq(spt_steady_state(d), SPT_ENOSTEADY);
+    ck_assert_message(spt_data_error(d), "loop 'close'");
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_ENOSTEADY);
+    ck_assert_message(spt_data_error(d), "prescribed joint 'spin'");
+    spt_data_free(d);
+    spt_model_free(m);
 }
 END_TEST
 
@@ -831,6 +850,7 @@ Suite *loops_suite(void)
     TCase *er = tcase_create("errors");
     tcase_add_test(er, loop_errors);
     tcase_add_test(er, cannot_close);
+    tcase_add_test(er, loop_to_ground_has_no_steady_state);
     suite_add_tcase(s, er);
     TCase *cli = tcase_create("command");
     tcase_set_timeout(cli, 60);
