@@ -515,28 +515,28 @@ static void reduce_vector(const spt_data *d, const double *v, double *out)
     }
 }
 
-int spti_kkt_linearize(spt_data *d, int gyro)
+/* The rank at d->q (Φ_q factored) must be the one the degrees of freedom were counted
+ * with: otherwise a singular configuration. */
+static int same_rank(spt_data *d, int r)
+{
+    const spti_kkt_ws *w = &d->kkt;
+    if (r == w->rank)
+        return SPT_OK;
+    return spti_data_fail(d, SPT_ERANK,
+                          "singular configuration: the loop constraints have rank %d here, not "
+                          "%d as at the initial configuration (the mechanism is folded or at a "
+                          "toggle position, where its degrees of freedom change; smallest "
+                          "singular values %.3g and %.3g of %.3g)",
+                          r, w->rank, w->sv[w->rank > 0 ? w->rank - 1 : 0],
+                          w->rank < min_mn(d) ? w->sv[w->rank] : 0.0, w->sv[0]);
+}
+
+/* The tree's H (with the μ term), M and C at d->q, reduced to M̂, K̂, Ĉ; K̂ checked for
+ * symmetry (as a tree's, linearize.c) and symmetrised. */
+static int reduced_matrices(spt_data *d, int gyro)
 {
     spti_kkt_ws *w = &d->kkt;
     int n = d->n, nd = d->nd;
-    if (nd <= 0)
-        return spti_data_fail(d, SPT_EMODEL, "the loops leave the mechanism no degree of "
-                                             "freedom: nothing to solve for");
-    int status = spti_kkt_assemble(d, d->q);
-    if (status)
-        return status;
-    int r = 0;
-    /* the assembly left Φ and Φ_q at d->q */
-    if ((status = spti_kkt_factor(d, &r)))
-        return status;
-    if (r != w->rank)
-        return spti_data_fail(d, SPT_ERANK,
-                              "singular configuration: the loop constraints have rank %d "
-                              "here, not %d as at the initial configuration (the mechanism "
-                              "is folded or at a toggle position, where its degrees of "
-                              "freedom change; smallest singular values %.3g and %.3g of %.3g)",
-                              r, w->rank, w->sv[w->rank > 0 ? w->rank - 1 : 0],
-                              w->rank < min_mn(d) ? w->sv[w->rank] : 0.0, w->sv[0]);
     spti_eval_residual(d, d->q, d->F);
     spti_kkt_multipliers(d, d->F);
     spti_kkt_hessian(d, d->q, w->mu, NULL, w->H);
@@ -567,14 +567,27 @@ int spti_kkt_linearize(spt_data *d, int gyro)
             double s = 0.5 * (d->K[i + nd * j] + d->K[j + nd * i]);
             d->K[i + nd * j] = d->K[j + nd * i] = s;
         }
-    if ((status = spti_modes_solve_dim(d, nd, d->K, d->M, d->opts.stability_tol, w->phir)))
+    return SPT_OK;
+}
+
+int spti_kkt_linearize(spt_data *d, int gyro)
+{
+    spti_kkt_ws *w = &d->kkt;
+    int nd = d->nd, r = 0, status;
+    if (nd <= 0)
+        return spti_data_fail(d, SPT_EMODEL, "the loops leave the mechanism no degree of "
+                                             "freedom: nothing to solve for");
+    /* closed first; the assembly leaves Φ and Φ_q at d->q */
+    if ((status = spti_kkt_assemble(d, d->q)) || (status = spti_kkt_factor(d, &r)) ||
+        (status = same_rank(d, r)) || (status = reduced_matrices(d, gyro)) ||
+        (status = spti_modes_solve_dim(d, nd, d->K, d->M, d->opts.stability_tol, w->phir)))
         return status;
     mode_shapes(d);
     reduce_vector(d, d->F, w->g);
     d->gyro_norm = frobenius(d->C, nd);
     double km = frobenius(d->K, nd) * frobenius(d->M, nd);
     d->gyro_ratio = km > 0 ? d->gyro_norm / sqrt(km) : 0;
-    memcpy(d->q_lin, d->q, (size_t)n * sizeof *d->q);
+    memcpy(d->q_lin, d->q, (size_t)d->n * sizeof *d->q);
     d->linearized = 1;
     d->sens.splits_known = 0;
     return SPT_OK;

@@ -79,13 +79,51 @@ static double reduced_residual(spt_data *d, const double *q)
 
 /* ------------------------------------------------------------ direction ---- */
 
-/* The reduced step dz (nd) at q: Newton by Cholesky where K̂ is positive definite;
- * else, on the stable branch, in the reduced mode basis with |λ| and at least
- * escape_step along each unstable mode; else plain Newton by LU.  Then dq = N dz. */
-static int direction(spt_data *d, const spt_solve_options *o, int *definite, double *dq)
+/* The modified step in the reduced mode basis of (K̂, M̂) where K̂ is not positive
+ * definite: dz = -Σ φ_j (φ_jᵀg)/|λ_j|, and along each unstable mode at least escape_step
+ * in the largest joint coordinate of x_j = N φ_j, downhill (as newton_step_modal in
+ * equilibrium.c, in the reduced coordinates). */
+static int modal_step(spt_data *d, const spt_solve_options *o, double *dz)
 {
     spti_kkt_ws *w = &d->kkt;
     int n = d->n, nd = d->nd;
+    spti_eval_mass(d, d->q, w->Mt);
+    spti_kkt_reduce(d, w->Mt, d->M);
+    int status = spti_modes_solve_dim(d, nd, d->K, d->M, 0.0, w->phir);
+    if (status)
+        return status;
+    double lmax = 0;
+    for (int j = 0; j < nd; j++)
+        lmax = fmax(lmax, fabs(d->lambda[j]));
+    memset(dz, 0, (size_t)nd * sizeof *dz);
+    for (int j = 0; j < nd; j++) {
+        const double *p = &w->phir[(size_t)nd * j];
+        double g = dot(p, w->g, nd), l = d->lambda[j];
+        double c = fabs(l) > 1e-14 * lmax ? -g / fabs(l) : 0;
+        if (l < 0) {
+            double xmax = 0;
+            for (int i = 0; i < n; i++) {
+                double xi = 0;
+                for (int k = 0; k < nd; k++)
+                    xi += w->N[i + (size_t)n * k] * p[k];
+                xmax = fmax(xmax, fabs(xi));
+            }
+            double big = o->escape_step / (xmax > 0 ? xmax : 1);
+            if (fabs(c) < big)
+                c = g > 0 ? -big : big;
+        }
+        for (int i = 0; i < nd; i++)
+            dz[i] += c * p[i];
+    }
+    return SPT_OK;
+}
+
+/* The reduced step dz (nd) at q: Newton by Cholesky where K̂ is positive definite;
+ * else the modal step on the stable branch, or plain Newton by LU.  Then dq = N dz. */
+static int direction(spt_data *d, const spt_solve_options *o, int *definite, double *dq)
+{
+    spti_kkt_ws *w = &d->kkt;
+    int n = d->n, nd = d->nd, status = SPT_OK;
     double *A = d->newton.factor, *dz = w->dz;
     for (int j = 0; j < nd; j++)
         for (int i = 0; i < j; i++)
@@ -96,55 +134,28 @@ static int direction(spt_data *d, const spt_solve_options *o, int *definite, dou
     *definite = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', nd, A, nd) == 0 &&
                 LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, 'U', nd, 1, A, nd, dz, nd) == 0;
     if (!*definite && o->stable_branch) {
-        spti_eval_mass(d, d->q, w->Mt);
-        spti_kkt_reduce(d, w->Mt, d->M);
-        int status = spti_modes_solve_dim(d, nd, d->K, d->M, 0.0, w->phir);
-        if (status)
-            return status;
-        double lmax = 0;
-        for (int j = 0; j < nd; j++)
-            lmax = fmax(lmax, fabs(d->lambda[j]));
-        memset(dz, 0, (size_t)nd * sizeof *dz);
-        for (int j = 0; j < nd; j++) {
-            const double *p = &w->phir[(size_t)nd * j];
-            double g = dot(p, w->g, nd), l = d->lambda[j];
-            double c = fabs(l) > 1e-14 * lmax ? -g / fabs(l) : 0;
-            if (l < 0) {
-                /* at least escape_step in the largest joint coordinate of x = N φ */
-                double xmax = 0;
-                for (int i = 0; i < n; i++) {
-                    double xi = 0;
-                    for (int k = 0; k < nd; k++)
-                        xi += w->N[i + (size_t)n * k] * p[k];
-                    xmax = fmax(xmax, fabs(xi));
-                }
-                double big = o->escape_step / (xmax > 0 ? xmax : 1);
-                if (fabs(c) < big)
-                    c = g > 0 ? -big : big;
-            }
-            for (int i = 0; i < nd; i++)
-                dz[i] += c * p[i];
-        }
+        status = modal_step(d, o, dz);
     } else if (!*definite) {
         memcpy(A, d->K, (size_t)nd * nd * sizeof *A);
         for (int c = 0; c < nd; c++)
             dz[c] = -w->g[c];
         if (LAPACKE_dgesv_work(LAPACK_COL_MAJOR, nd, 1, A, nd, d->newton.ipiv, dz, nd) != 0) {
+            /* singular K̂ at an equilibrium (no restoring force): no step */
             if (max_abs(w->g, nd) <= o->residual_tol * spti_force_scale(d))
                 memset(dz, 0, (size_t)nd * sizeof *dz);
             else
-                return spti_data_fail(d, SPT_ENOCONV, "Newton: the stiffness matrix on the "
-                                                      "loops' independent directions is "
-                                                      "singular");
+                status = spti_data_fail(d, SPT_ENOCONV, "Newton: the stiffness matrix on the "
+                                                        "loops' independent directions is "
+                                                        "singular");
         }
     }
-    for (int i = 0; i < n; i++) {
+    for (int i = 0; i < n && !status; i++) {
         double s = 0;
         for (int c = 0; c < nd; c++)
             s += w->N[i + (size_t)n * c] * dz[c];
         dq[i] = s;
     }
-    return SPT_OK;
+    return status;
 }
 
 /* ---------------------------------------------------------- line search ---- */
