@@ -9,9 +9,11 @@ static const char help[] =
     "\n"
     "Parse and validate a model file; print the body tree with its joints, the free and\n"
     "prescribed joints, the parameters, the tolerances, their correlations and the\n"
-    "memory a solve needs.  A malformed model gets FILE:LINE:COL: message on stderr and\n"
-    "exit status 2, as does a model too large for the dense solvers (more than 4 GiB\n"
-    "of workspace: about 8700 free joints), a file beyond the limits of\n"
+    "memory a solve needs; with closed loops, the loops, their constraint equations, the\n"
+    "equations' rank at the initial configuration (closed from the joints' initial\n"
+    "values) and the degrees of freedom left.  A malformed model gets FILE:LINE:COL:\n"
+    "message on stderr and exit status 2, as does a model too large for the dense solvers\n"
+    "(more than 4 GiB of workspace: about 8700 free joints), a file beyond the limits of\n"
     "docs/model-format.md (16 MiB, 64 levels of nesting, ...) and a model with no\n"
     "steady state (F, M^, K^ or C^ depending on the angle of a prescribed joint, tested\n"
     "at Omega = 1 rad/s, the nominal parameters and the initial values).\n"
@@ -114,6 +116,27 @@ static void print_correlations(const spt_model *m)
     }
 }
 
+/* The closed loops: each with its ends, then equations, rank and degrees of freedom. */
+static void print_loops(const spt_model *m, const spt_data *d)
+{
+    int nl = spt_nloop(m);
+    if (nl == 0)
+        return;
+    printf("loops (%d):\n", nl);
+    for (int i = 0; i < nl; i++) {
+        const spt_loop *l = spt_loop_at(m, i);
+        int hinge = l->type == SPT_LOOP_HINGE;
+        printf("  %s: %s, body %s to %s (%d equations)\n", l->name, hinge ? "hinge" : "ball",
+               spt_body_name(m, l->body), spt_body_name(m, l->to), hinge ? 5 : 3);
+    }
+    int eq = spt_nconstraint(m), rank = spt_constraint_rank(d);
+    printf("constraint equations: %d, rank %d at the initial configuration%s\n", eq, rank,
+           rank < eq ? " (dependent equations: a planar loop written in 3-D, or a redundant one)"
+                     : "");
+    printf("degrees of freedom: %d (%d free joints - rank %d): %d mode%s\n", spt_ndof(d),
+           spt_nfree(m), rank, spt_ndof(d), spt_ndof(d) == 1 ? "" : "s");
+}
+
 int cmd_check(int argc, char **argv)
 {
     cli_opts o;
@@ -163,6 +186,7 @@ int cmd_check(int argc, char **argv)
         printf("\n");
     }
     print_correlations(m);
+    print_loops(m, d);
     printf("workspace per solve: ");
     cli_bytes(stdout, spt_workspace_bytes(m));
     printf(" (the limit: 4 GiB)\n");

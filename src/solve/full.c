@@ -369,6 +369,12 @@ int spt_full_modes(spt_data *d)
     int n = d->n;
     spti_full_ws *w = &d->full;
     w->solved = 0;
+    /* with closed loops M̂, K̂, Ĉ live on the loops' independent directions (nd x nd):
+     * the full problem there is later work */
+    if (d->nd != d->n)
+        return spti_data_fail(d, SPT_EINVAL,
+                              "the full (gyroscopic, damped) problem of a model with closed "
+                              "loops is not available yet: use the undamped problem");
     if (!d->linearized || memcmp(d->q, d->q_lin, (size_t)n * sizeof *d->q) != 0)
         return spti_data_fail(d, SPT_EINVAL,
                               "no linearization for the current state: call spt_equilibrium "

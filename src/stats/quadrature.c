@@ -80,7 +80,7 @@ static int solve_at(quad *Q, const double *xi, const spt_solve_options *o)
  * nodes of parts with an equilibrium: the others weigh 0).  SPT_ENOCONV if none has. */
 static int moments(quad *Q, long count, double *mean, double *std)
 {
-    int n = Q->d->n;
+    int n = Q->d->nd;
     double W = spti_moments(n, count, Q->w->values, Q->w->weights, NULL, mean, std, NULL);
     if (!(W > 0))
         return spti_data_fail(Q->d, SPT_ENOCONV, "no quadrature node has an equilibrium");
@@ -109,7 +109,7 @@ static double phi_inverse(double p)
  * u there, z = Φ⁻¹((u + 1)/2). */
 static int tensor_rule(quad *Q, int K, double *mean, double *std)
 {
-    int ntol = Q->ntol, n = Q->d->n, status;
+    int ntol = Q->ntol, n = Q->d->nd, status;
     long count = 1;
     for (int i = 0; i < ntol; i++)
         count *= K;
@@ -177,7 +177,7 @@ static double db_dz(const quad *Q, int i, double z)
 static int branch_at(quad *Q, int j, double u, double *g, double *dg)
 {
     int status = solve_at(Q, line_point(Q, u), &Q->plain);
-    int n = Q->d->n, ntol = Q->ntol;
+    int n = Q->d->nd, ntol = Q->ntol;
     if (!status)
         status = spt_sensitivity(Q->d, ntol, Q->params, NULL, Q->dl_line, NULL);
     if (status)
@@ -240,7 +240,7 @@ static int critical_value(quad *Q, int j, double *zc, double *dg_root)
 static int split_line(quad *Q, int K, double uc, int far_side, double factor,
                       const double *x, long *c)
 {
-    int n = Q->d->n, status = SPT_OK, panels[2];
+    int n = Q->d->nd, status = SPT_OK, panels[2];
     double near[2], far_lo[2], far_len[2];
     for (int side = 0; side < 2; side++) {
         double span = side ? Q->o->z_max - uc : uc + Q->o->z_max;
@@ -377,10 +377,10 @@ static int rotated_split(quad *Q, int j, const double *grad, int Ko, int K, doub
             for (int k = 0; k < K && !status; k++, c++) {
                 wt[c] = factor * x[3 * K + k];
                 if (!(status = solve_at(Q, line_point(Q, x[2 * K + k]), &Q->stable))) {
-                    memcpy(&val[(size_t)Q->d->n * c], Q->d->omega,
-                           (size_t)Q->d->n * sizeof *val);
+                    memcpy(&val[(size_t)Q->d->nd * c], Q->d->omega,
+                           (size_t)Q->d->nd * sizeof *val);
                 } else if (status == SPT_ENOCONV) {
-                    memset(&val[(size_t)Q->d->n * c], 0, (size_t)Q->d->n * sizeof *val);
+                    memset(&val[(size_t)Q->d->nd * c], 0, (size_t)Q->d->nd * sizeof *val);
                     wt[c] = 0;
                     Q->lost++;
                     Q->partial = 1; /* lost nodes without a split: not exact */
@@ -407,7 +407,7 @@ static int agree(const quad *Q, const double *m1, const double *s1, const double
 {
     int ok = 1;
     *worst = 0, *worst_j = 0;
-    for (int j = 0; j < Q->d->n; j++) {
+    for (int j = 0; j < Q->d->nd; j++) {
         double ds = fabs(s2[j] - s1[j]) / fmax(fabs(s2[j]), 1e-300);
         double dm = fabs(m2[j] - m1[j]) / fmax(fabs(m2[j]), 1e-300);
         if (ds > Q->o->agreement_tol || dm > Q->o->agreement_tol)
@@ -432,7 +432,7 @@ static int likely_cusp(quad *Q, const double *R, double *dlam, double *lstd, dou
         status = spt_first_order_stats(Q->d, Q->ntol, Q->tol, R, dlam, NULL, NULL, lstd, pc,
                                        NULL, &Q->d->error);
     *cusp = -1;
-    for (int j = 0; !status && j < Q->d->n; j++)
+    for (int j = 0; !status && j < Q->d->nd; j++)
         if (pc[j] > 1e-15 && (*cusp < 0 || pc[j] > pc[*cusp]))
             *cusp = j;
     return status;
@@ -445,7 +445,7 @@ static int several_split(quad *Q, int j, const double *dlam, double *grad, doubl
                          double *std, double *m2, double *s2, int *ok)
 {
     int ntol = Q->ntol, nodes = Q->o->nodes;
-    size_t nt = (size_t)ntol, nn = (size_t)Q->d->n;
+    size_t nt = (size_t)ntol, nn = (size_t)Q->d->nd;
     for (int k = 0; k < ntol; k++) {
         grad[k] = 0;
         for (int i = 0; i < ntol; i++)
@@ -494,7 +494,7 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
                           int ntol, const spt_tolerance *tol, const double *R, double *mean,
                           double *std, int *converged, long *solves)
 {
-    int n = nom->n;
+    int n = nom->nd; /* the modes */
     int independent = 1;
     for (int i = 0; R && i < ntol * ntol; i++)
         independent &= R[i] == (i % (ntol + 1) == 0);
@@ -596,7 +596,7 @@ int spt_quadrature(spt_stats *w, const spt_data *nom, int ntol, const spt_tolera
         for (int b = 0; b < na; b++)
             Ra[a + na * b] = R[keep[a] + ntol * keep[b]];
     if (!status && na == 0) {
-        for (int j = 0; j < nom->n; j++)
+        for (int j = 0; j < nom->nd; j++)
             mean[j] = nom->omega[j], std[j] = 0;
         if (converged)
             *converged = 1;
