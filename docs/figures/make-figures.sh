@@ -138,6 +138,7 @@ spawn "$OUT/simple_trust.csv"    sweep "$SIMPLE" --omega 3.6:4.1:0.0005 --tol L=
 spawn "$OUT/simple_trust_mc.csv" sweep "$SIMPLE" --omega 3.6:4.1:0.01 --tol L=3% --quadrature "$QUAD_NODES" "${MC[@]}" --threads 1
 spawn "$OUT/simple_critical.csv" critical "$SIMPLE" --omega 0:6 --order 1 --tol L=3% --csv
 spawn "$OUT/double_critical.csv" critical "$DOUBLE" --omega 0:6 --order 1 --csv
+spawn "$OUT/governor.csv"        sweep examples/porter_governor.yaml --omega 13:60:0.1
 rc=0; for p in "${pids[@]}"; do wait "$p" || rc=1; done
 cat "$LOG".* >> "$LOG" 2>/dev/null || true; rm -f "$LOG".*
 [ $rc = 0 ] || die "an untimed run failed (see above and $LOG)"
@@ -192,7 +193,7 @@ crit_gp "$OUT/double_critical.csv" > "$OUT/double_critical.gp"
 echo "make-figures: gnuplot"
 FIGS=(fig02_simple_equilibrium fig03_simple_frequency fig04_simple_mean fig05_simple_std
       fig06_simple_std_tolerances fig08_double_equilibrium fig09_double_campbell
-      fig10_double_mean fig11_double_std1 fig12_double_std2 first_order_trust)
+      fig10_double_mean fig11_double_std1 fig12_double_std2 first_order_trust governor)
 plot() { # FIG: one gnuplot script, its messages to the log
     gnuplot -e "OUT='$OUT'; FIGDIR='$HERE'; MC_N=$MC_SAMPLES" "$HERE/$1.gp" 2>> "$LOG.$1" ||
         { cat "$LOG.$1" >&2; die "gnuplot failed on $HERE/$1.gp"; }
