@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "src/solve/kkt.h"
+#include "src/base/vector.h"
 
 enum { PAIR_NEW, PAIR_SAME, PAIR_PARTED };
 
@@ -107,14 +108,6 @@ static spt_solve_options corrector(const spt_branch *b, int last, int max_iter)
     if (!last)
         s.gyro = s.check_steady = 0;
     return s;
-}
-
-static double max_abs(const double *v, int n)
-{
-    double m = 0;
-    for (int i = 0; i < n; i++)
-        m = fmax(m, fabs(v[i]));
-    return m;
 }
 
 /* Coordinate i is an angle the solver reports in [-π, π] (a revolute joint without a
@@ -219,7 +212,7 @@ static int trial(spt_branch *b, double W, int last, int *iters)
     double moved = 0;
     for (int i = 0; i < n; i++)
         moved = fmax(moved, fabs(coord_diff(w, i, w->q[i], b->pred[i])));
-    if (moved > b->o.max_correction * (1 + max_abs(b->pred, n)) && *iters > b->o.fast_iter)
+    if (moved > b->o.max_correction * (1 + spti_max_abs(b->pred, n)) && *iters > b->o.fast_iter)
         return spti_data_fail(w, SPT_ENOCONV, "the correction (%g) went far from the "
                                               "prediction: maybe another branch", moved);
     return SPT_OK;

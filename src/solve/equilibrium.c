@@ -14,6 +14,7 @@
 #include <lapacke.h>
 
 #include "src/solve/kkt.h"
+#include "src/base/vector.h"
 
 void spt_solve_default_options(spt_solve_options *o)
 {
@@ -63,22 +64,6 @@ void spti_newton_ws_free(spti_newton_ws *w)
     memset(w, 0, sizeof *w);
 }
 
-static double max_abs(const double *v, int n)
-{
-    double m = 0;
-    for (int i = 0; i < n; i++)
-        m = fmax(m, fabs(v[i]));
-    return m;
-}
-
-static double dot(const double *a, const double *b, int n)
-{
-    double s = 0;
-    for (int i = 0; i < n; i++)
-        s += a[i] * b[i];
-    return s;
-}
-
 /* ------------------------------------------------------------ direction ---- */
 
 /* Newton step dq = -K⁻¹F by Cholesky; 0 if K is positive definite, else nonzero. */
@@ -120,10 +105,10 @@ static int newton_step_modal(spt_data *d, const double *F, double escape, double
     memset(dq, 0, (size_t)n * sizeof *dq);
     for (int j = 0; j < n; j++) {
         const double *p = &d->phi[(size_t)n * j];
-        double g = dot(p, F, n), l = d->lambda[j];
+        double g = spti_dot(p, F, n), l = d->lambda[j];
         double c = fabs(l) > 1e-14 * lmax ? -g / fabs(l) : 0;
         if (l < 0) {
-            double big = escape / max_abs(p, n);
+            double big = escape / spti_max_abs(p, n);
             if (fabs(c) < big)
                 c = g > 0 ? -big : big; /* on the saddle itself (g = 0): +φ_j */
         }
@@ -153,7 +138,7 @@ static int direction(spt_data *d, const spt_solve_options *o, int *definite)
     if (newton_step_lu(d, d->K, d->F, dq) != 0) {
         /* singular K̂ at a point that already is an equilibrium (an absorber at rest has no
          * restoring force: K̂ = 0, F = 0): no step, the test accepts it */
-        if (max_abs(d->F, n) <= o->residual_tol * spti_force_scale(d)) {
+        if (spti_max_abs(d->F, n) <= o->residual_tol * spti_force_scale(d)) {
             memset(dq, 0, (size_t)n * sizeof *dq);
             return SPT_OK;
         }
@@ -174,7 +159,7 @@ static int line_search(spt_data *d, const spt_solve_options *o, int definite, do
     const double *q = d->q, *F = d->F, *dq = d->newton.dq;
     double *qt = d->newton.trial, *Ft = d->newton.F_trial;
     double V = o->stable_branch ? spti_eval_potential(d, q) : 0;
-    double slope = dot(F, dq, n), fnorm = sqrt(dot(F, F, n));
+    double slope = spti_dot(F, dq, n), fnorm = sqrt(spti_dot(F, F, n));
     double t = 1;
     int accepted = 0;
     for (int ls = 0; ls < o->max_halvings && !accepted; ls++, t *= 0.5) {
@@ -190,16 +175,16 @@ static int line_search(spt_data *d, const spt_solve_options *o, int definite, do
                 continue;
         }
         spti_eval_residual(d, qt, Ft);
-        if (sqrt(dot(Ft, Ft, n)) <= (1 - o->armijo * t) * fnorm) {
+        if (sqrt(spti_dot(Ft, Ft, n)) <= (1 - o->armijo * t) * fnorm) {
             accepted = 1;
             break;
         }
     }
     if (!accepted) {
-        if (max_abs(dq, n) > ROUNDOFF_STEPS * o->step_tol * (1 + max_abs(q, n)) && fnorm != 0)
+        if (spti_max_abs(dq, n) > ROUNDOFF_STEPS * o->step_tol * (1 + spti_max_abs(q, n)) && fnorm != 0)
             return spti_data_fail(d, SPT_ENOCONV,
                                   "Newton: the line search found no descent (max |F| = %g)",
-                                  max_abs(F, n));
+                                  spti_max_abs(F, n));
         t = 1;
     }
     *t_out = t;
@@ -234,7 +219,7 @@ static test_result converged(spt_data *d, const spt_solve_options *o, double sca
     if (o->stable_branch && d->n_unstable > 0)
         return NOT_YET; /* a saddle: the next step leaves it along the unstable modes */
     double scale = fmin(spti_force_scale(d), RUNAWAY_SCALE * scale0);
-    if (max_abs(d->F, d->n) > o->residual_tol * scale)
+    if (spti_max_abs(d->F, d->n) > o->residual_tol * scale)
         return NOT_YET;
     if (o->check_steady && (*status = spti_steady_check(d, d->q, o->steady_tol, scale, 1)))
         return FAILED;
@@ -266,10 +251,10 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
 
     spti_eval_stiffness(d, q, d->F, d->K);
     spti_eval_mass(d, q, d->M);
-    if (!isfinite(max_abs(d->F, n)) || !isfinite(max_abs(d->K, n * n)))
+    if (!isfinite(spti_max_abs(d->F, n)) || !isfinite(spti_max_abs(d->K, n * n)))
         return spti_data_fail(d, SPT_EDOMAIN, "the residual is not finite at the starting point");
     /* forces grow with the configuration (F ~ K̂ q): far out, round-off does too */
-    double scale0 = spti_force_scale(d), scale = scale0 * (1 + max_abs(q, n));
+    double scale0 = spti_force_scale(d), scale = scale0 * (1 + spti_max_abs(q, n));
     if (o->check_steady && (status = spti_steady_check(d, q, o->steady_tol, scale, 0)))
         return status;
 
@@ -283,9 +268,9 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
             return status;
         for (int i = 0; i < n; i++)
             q[i] += t * dq[i];
-        if (!isfinite(max_abs(q, n)))
+        if (!isfinite(spti_max_abs(q, n)))
             return spti_data_fail(d, SPT_ENOCONV, "Newton diverged");
-        if (t * max_abs(dq, n) > o->step_tol * (1 + max_abs(q, n)))
+        if (t * spti_max_abs(dq, n) > o->step_tol * (1 + spti_max_abs(q, n)))
             continue;
         test_result r = converged(d, o, scale0, &status);
         if (r == CONVERGED)
@@ -301,5 +286,5 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
                               o->max_iter);
     return spti_data_fail(d, SPT_ENOCONV,
                           "Newton did not converge in %d iterations (max |F| = %g)",
-                          o->max_iter, max_abs(d->F, n));
+                          o->max_iter, spti_max_abs(d->F, n));
 }

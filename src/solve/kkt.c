@@ -18,6 +18,7 @@
 #include <lapacke.h>
 
 #include "src/solve/kkt.h"
+#include "src/base/vector.h"
 
 /* The generic angle at which a prescribed joint is turned for the steady-state test (the
  * value steady.c uses). */
@@ -329,14 +330,6 @@ static double norm2(const double *v, int n)
     return sqrt(s);
 }
 
-static double max_abs(const double *v, int n)
-{
-    double s = 0;
-    for (int i = 0; i < n; i++)
-        s = fmax(s, fabs(v[i]));
-    return s;
-}
-
 double spti_kkt_length_scale(spt_data *d, const double *q)
 {
     const spt_model *m = d->m;
@@ -373,7 +366,7 @@ static int gauss_newton(spt_data *d, double *q, double tol)
     double *dq = w->dz, *qt = w->trial, *pt = w->c2;
     for (int it = 0; it <= d->opts.assembly_iter; it++) {
         spti_kkt_jacobian(d, q, w->phi, w->J);
-        double res = max_abs(w->phi, mc);
+        double res = spti_max_abs(w->phi, mc);
         if (!isfinite(res))
             return 1;
         if (res <= tol)

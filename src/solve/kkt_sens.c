@@ -19,14 +19,7 @@
 #include <string.h>
 
 #include "src/solve/kkt.h"
-
-static double dot(const double *a, const double *b, int n)
-{
-    double s = 0;
-    for (int i = 0; i < n; i++)
-        s += a[i] * b[i];
-    return s;
-}
+#include "src/base/vector.h"
 
 /* y = A x for the tree matrix A (n x n). */
 static void matvec(int n, const double *A, const double *x, double *y)
@@ -54,13 +47,13 @@ int spti_kkt_shift(spt_data *d, int p, double *dq)
     for (int i = 0; i < n; i++)
         r[i] += dG[i];
     /* and along the independent directions, mode by mode */
-    double lscale = d->param[0] * d->param[0], rnorm = sqrt(dot(r, r, n));
+    double lscale = d->param[0] * d->param[0], rnorm = sqrt(spti_dot(r, r, n));
     for (int j = 0; j < nd; j++)
         lscale = fmax(lscale, fabs(d->lambda[j]));
     memcpy(dq, dqr, (size_t)n * sizeof *dq);
     for (int j = 0; j < nd; j++) {
         const double *x = &d->phi[(size_t)n * j];
-        double g = dot(x, r, n), xn = sqrt(dot(x, x, n));
+        double g = spti_dot(x, r, n), xn = sqrt(spti_dot(x, x, n));
         if (fabs(g) <= 1e-13 * rnorm * xn || g == 0)
             continue;
         if (fabs(d->lambda[j]) <= d->opts.singular_tol * lscale || d->lambda[j] == 0)
@@ -87,7 +80,7 @@ int spti_kkt_shift(spt_data *d, int p, double *dq)
         spti_kkt_phi_hdual(d, &d->ph_seed, a, dq, dJa);
         for (int c = w->rank; c < mc; c++) {
             const double *u = &w->U[(size_t)mc * c];
-            double s = dot(u, dJa, mc);
+            double s = spti_dot(u, dJa, mc);
             for (int k = 0; k < mc; k++)
                 w->dmu[k] += s * u[k];
         }
@@ -118,8 +111,8 @@ double spti_kkt_pair(const spt_data *d, int a, int b)
 {
     const spti_kkt_ws *w = &d->kkt;
     int mc = w->m;
-    return -(dot(&w->nu[(size_t)mc * a], &w->w[(size_t)mc * b], mc) +
-             dot(&w->nu[(size_t)mc * b], &w->w[(size_t)mc * a], mc));
+    return -(spti_dot(&w->nu[(size_t)mc * a], &w->w[(size_t)mc * b], mc) +
+             spti_dot(&w->nu[(size_t)mc * b], &w->w[(size_t)mc * a], mc));
 }
 
 int spt_constraint_force_sensitivity(spt_data *d, int nvar, const int *params, double *dmu)

@@ -15,28 +15,13 @@
 #include <lapacke.h>
 
 #include "src/solve/kkt.h"
+#include "src/base/vector.h"
 
 /* As in equilibrium.c: a step the line search rejects is still taken within
  * ROUNDOFF_STEPS step tolerances, and the force scale may grow at most RUNAWAY_SCALE
  * times over the solve. */
 #define ROUNDOFF_STEPS 1e3
 #define RUNAWAY_SCALE 1e3
-
-static double max_abs(const double *v, int n)
-{
-    double m = 0;
-    for (int i = 0; i < n; i++)
-        m = fmax(m, fabs(v[i]));
-    return m;
-}
-
-static double dot(const double *a, const double *b, int n)
-{
-    double s = 0;
-    for (int i = 0; i < n; i++)
-        s += a[i] * b[i];
-    return s;
-}
 
 /* The reduced state at q (closed): Φ_q and N, F, μ, H, K̂ = NᵀHN into d->K and the
  * reduced gradient g = NᵀF. */
@@ -53,9 +38,9 @@ static int reduced_state(spt_data *d, const double *q)
     spti_kkt_hessian(d, q, w->mu, NULL, w->H);
     spti_kkt_reduce(d, w->H, d->K);
     for (int c = 0; c < nd; c++)
-        w->g[c] = dot(&w->N[(size_t)n * c], d->F, n);
-    if (!isfinite(max_abs(d->K, nd * nd)) || !isfinite(max_abs(w->g, nd)) ||
-        !isfinite(max_abs(w->mu, w->m)))
+        w->g[c] = spti_dot(&w->N[(size_t)n * c], d->F, n);
+    if (!isfinite(spti_max_abs(d->K, nd * nd)) || !isfinite(spti_max_abs(w->g, nd)) ||
+        !isfinite(spti_max_abs(w->mu, w->m)))
         return spti_data_fail(d, SPT_EDOMAIN, "the residual is not finite at this point");
     return SPT_OK;
 }
@@ -71,7 +56,7 @@ static double reduced_residual(spt_data *d, const double *q)
     double *F = w->v2, s = 0;
     spti_eval_residual(d, q, F);
     for (int c = 0; c < d->nd; c++) {
-        double g = dot(&w->N[(size_t)n * c], F, n);
+        double g = spti_dot(&w->N[(size_t)n * c], F, n);
         s += g * g;
     }
     return sqrt(s);
@@ -98,7 +83,7 @@ static int modal_step(spt_data *d, const spt_solve_options *o, double *dz)
     memset(dz, 0, (size_t)nd * sizeof *dz);
     for (int j = 0; j < nd; j++) {
         const double *p = &w->phir[(size_t)nd * j];
-        double g = dot(p, w->g, nd), l = d->lambda[j];
+        double g = spti_dot(p, w->g, nd), l = d->lambda[j];
         double c = fabs(l) > 1e-14 * lmax ? -g / fabs(l) : 0;
         if (l < 0) {
             double xmax = 0;
@@ -141,7 +126,7 @@ static int direction(spt_data *d, const spt_solve_options *o, int *definite, dou
             dz[c] = -w->g[c];
         if (LAPACKE_dgesv_work(LAPACK_COL_MAJOR, nd, 1, A, nd, d->newton.ipiv, dz, nd) != 0) {
             /* singular K̂ at an equilibrium (no restoring force): no step */
-            if (max_abs(w->g, nd) <= o->residual_tol * spti_force_scale(d))
+            if (spti_max_abs(w->g, nd) <= o->residual_tol * spti_force_scale(d))
                 memset(dz, 0, (size_t)nd * sizeof *dz);
             else
                 status = spti_data_fail(d, SPT_ENOCONV, "Newton: the stiffness matrix on the "
@@ -169,7 +154,7 @@ static int line_search(spt_data *d, const spt_solve_options *o, int definite, co
     int n = d->n, nd = d->nd;
     const double *q = d->q;
     double V = o->stable_branch ? spti_eval_potential(d, q) : 0;
-    double slope = dot(d->F, dq, n), gnorm = sqrt(dot(d->kkt.g, d->kkt.g, nd));
+    double slope = spti_dot(d->F, dq, n), gnorm = sqrt(spti_dot(d->kkt.g, d->kkt.g, nd));
     double t = 1;
     int accepted = 0;
     for (int ls = 0; ls < o->max_halvings && !accepted; ls++, t *= 0.5) {
@@ -192,11 +177,11 @@ static int line_search(spt_data *d, const spt_solve_options *o, int definite, co
         }
     }
     if (!accepted) {
-        if (max_abs(dq, n) > ROUNDOFF_STEPS * o->step_tol * (1 + max_abs(q, n)) && gnorm != 0)
+        if (spti_max_abs(dq, n) > ROUNDOFF_STEPS * o->step_tol * (1 + spti_max_abs(q, n)) && gnorm != 0)
             return spti_data_fail(d, SPT_ENOCONV,
                                   "Newton on the loops' constraint manifold: the line search "
                                   "found no descent (max |N'F| = %g)",
-                                  max_abs(d->kkt.g, nd));
+                                  spti_max_abs(d->kkt.g, nd));
         t = 1;
         memcpy(qt, q, (size_t)n * sizeof *qt);
         for (int i = 0; i < n; i++)
@@ -221,7 +206,7 @@ static test_result converged(spt_data *d, const spt_solve_options *o, double sca
     if (o->stable_branch && d->n_unstable > 0)
         return NOT_YET;
     double scale = fmin(spti_force_scale(d), RUNAWAY_SCALE * scale0);
-    if (max_abs(d->kkt.g, d->nd) > o->residual_tol * scale)
+    if (spti_max_abs(d->kkt.g, d->nd) > o->residual_tol * scale)
         return NOT_YET;
     if (o->check_steady && (*status = spti_kkt_steady(d, d->q, o->steady_tol, scale)))
         return FAILED;
@@ -246,7 +231,7 @@ int spti_kkt_equilibrium(spt_data *d)
         return status;
     spti_eval_mass(d, q, d->kkt.Mt);
     spti_kkt_reduce(d, d->kkt.Mt, d->M);
-    double scale0 = spti_force_scale(d), scale = scale0 * (1 + max_abs(q, n));
+    double scale0 = spti_force_scale(d), scale = scale0 * (1 + spti_max_abs(q, n));
     if (o->check_steady && (status = spti_kkt_steady(d, q, o->steady_tol, scale)))
         return status;
 
@@ -263,9 +248,9 @@ int spti_kkt_equilibrium(spt_data *d)
         for (int i = 0; i < n; i++)
             moved = fmax(moved, fabs(qt[i] - q[i]));
         memcpy(q, qt, (size_t)n * sizeof *q);
-        if (!isfinite(max_abs(q, n)))
+        if (!isfinite(spti_max_abs(q, n)))
             return spti_data_fail(d, SPT_ENOCONV, "Newton diverged");
-        if (moved > o->step_tol * (1 + max_abs(q, n)))
+        if (moved > o->step_tol * (1 + spti_max_abs(q, n)))
             continue;
         test_result r = converged(d, o, scale0, &status);
         if (r == CONVERGED)
@@ -282,5 +267,5 @@ int spti_kkt_equilibrium(spt_data *d)
     return spti_data_fail(d, SPT_ENOCONV,
                           "Newton on the loops' constraint manifold did not converge in %d "
                           "iterations (max |N'F| = %g)",
-                          o->max_iter, max_abs(d->kkt.g, nd));
+                          o->max_iter, spti_max_abs(d->kkt.g, nd));
 }
