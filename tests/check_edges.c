@@ -20,11 +20,7 @@ static spt_model *clutch(double m_, double k_, double r0_)
     ck_assert_ptr_nonnull(m);
     spt_expr mass = spt_param(m, "m", m_), k = spt_param(m, "k", k_), r0 = spt_param(m, "r0", r0_);
     spt_joint j;
-    spt_joint_init(&j);
-    j.name = "spin";
-    j.prescribed = 1;
-    j.speed = spt_omega(m);
-    int hub = spt_body_add(m, "hub", &j);
+    int hub = fx_shaft(m);
     spt_joint_init(&j);
     j.name = "r";
     j.type = SPT_PRISMATIC;
@@ -125,11 +121,8 @@ static spt_model *gimbal_disk(double ixx, double iyy)
     j.axis[1] = SPT_ONE, j.axis[2] = SPT_ZERO;
     j.stiffness = spt_const(m, 500);
     int housing = spt_body_add(m, "housing", &j);
-    spt_joint_init(&j);
-    j.name = "spin";
+    fx_spin_joint(m, &j);
     j.parent = housing;
-    j.prescribed = 1;
-    j.speed = spt_omega(m);
     int disk = spt_body_add(m, "disk", &j);
     spt_expr com[3] = {0}, I[6] = {spt_const(m, ixx), spt_const(m, iyy), spt_const(m, 0.08)};
     ck_assert_int_eq(spt_add_inertia(m, disk, spt_const(m, 3), com, I), SPT_OK);
@@ -218,11 +211,7 @@ static spt_model *two_arms(int shared)
     spt_expr La = spt_param(m, shared ? "L" : "La", 1.0);
     spt_expr Lb = shared ? La : spt_param(m, "Lb", 1.0);
     spt_joint j;
-    spt_joint_init(&j);
-    j.name = "spin";
-    j.prescribed = 1;
-    j.speed = spt_omega(m);
-    int shaft = spt_body_add(m, "shaft", &j);
+    int shaft = fx_shaft(m);
     spt_expr down[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -1)}, at[3] = {0};
     const char *names[2][2] = {{"arm1", "a1"}, {"arm2", "a2"}};
     for (int k = 0; k < 2; k++) {
@@ -366,11 +355,7 @@ static spt_model *absorber(double R_, double r_)
     spt_expr g[3] = {SPT_ZERO, SPT_ZERO, spt_const(m, -9.80665)};
     ck_assert_int_eq(spt_set_gravity(m, g), SPT_OK);
     spt_joint j;
-    spt_joint_init(&j);
-    j.name = "spin";
-    j.prescribed = 1;
-    j.speed = spt_omega(m);
-    int hub = spt_body_add(m, "hub", &j);
+    int hub = fx_shaft(m);
     spt_joint_init(&j);
     j.name = "phi";
     j.parent = hub;
