@@ -536,9 +536,25 @@ static double chain_time(int n)
     return best;
 }
 
+/* Built with a sanitizer, whose allocator touches (and shadows) every byte calloc gives. */
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define UNDER_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define UNDER_SANITIZER 1
+#endif
+#endif
+
 START_TEST(test_linear_workspace)
 {
-    /* the workspace is n² bytes, but calloc'ed and not touched here: linear time */
+    /* the workspace is n² bytes, but calloc'ed and not touched here: linear time, where
+     * the allocator hands out untouched zero pages (not under a sanitizer, whose
+     * allocator writes every byte: quadratic there by design) */
+#ifdef UNDER_SANITIZER
+    fprintf(stderr, "test_linear_workspace: skipped (a sanitizer build touches calloc'ed "
+            "memory)\n");
+    return;
+#endif
     assert_ratio("free joints", 128, chain_time(128), chain_time(GROWTH * 128));
 }
 END_TEST
