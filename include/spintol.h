@@ -413,6 +413,14 @@ int spt_full_mode_defective(const spt_data *d, int j);
  * cluster_tol · max(|s|, |Ω|) of each other: its derivatives are the cluster's
  * (directional ones, ascending by dfreq), not those of a smooth function. */
 int spt_full_mode_repeated(const spt_data *d, int j);
+/* 1 if mode j (1-based) is repeated and its cluster splits to first order for some
+ * variable of the last spt_full_sensitivity at this solve (the cluster's derivative
+ * matrix -(YᴴQ_sX)⁻¹(YᴴQ'X) is not a multiple of the identity: the sorted roots have a
+ * kink, first-order statistics of them are not defined); 0 for a simple root and for a
+ * cluster that moves together (identical arms with one shared tolerance, a symmetric
+ * rotor at rest with a tolerance on its springs).  Before any spt_full_sensitivity at
+ * this solve, spt_full_mode_repeated(d, j).  (Added for the command's first order.) */
+int spt_full_mode_splits(const spt_data *d, int j);
 
 /* Total sensitivities of the full problem's roots (DESIGN Sec. 8), after spt_full_modes
  * at this linearization, with respect to nvar parameters (indices; 0 = Omega):
@@ -637,6 +645,28 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
                           double *std, double *lambda_std, double *p_crossed,
                           double *share, spt_error *err);
 
+/* The same first-order std for any n quantities y_j given their derivatives dy (n x ntol,
+ * column i = dy_j/db_i for tolerance i: e.g. dfreq of spt_full_sensitivity, the full
+ * problem's damped frequencies): std_j = √(sᵀ R s) with s_i = (dy_j/db_i) σ_i, the
+ * quadratic form of spt_first_order_stats (R NULL: independent).  share (n x ntol, or
+ * NULL): the part of Var y_j due to tolerance i, as there.  A mode whose row of dy is not
+ * finite (a defective root's NaN) gets NaN in std and share.  d is only read (the σ of
+ * relative tolerances come from its parameter values); SPT_EINVAL for bad tolerances
+ * with the text in err (the caller's record, or NULL). */
+int spt_first_order_std(const spt_data *d, int ntol, const spt_tolerance *tol, const double *R,
+                        const double *dy, double *std, double *share, spt_error *err);
+
+/* Which eigenproblem a statistic samples (DESIGN Sec. 8): the undamped K̂ φ = λ M̂ φ, whose
+ * ω_j = √λ_j (spt_omega_n, the paper's Eq. 16) ignore Ĉ, or the full one
+ * (s² M̂ + s Ĉ + K̂) x = 0, whose damped frequencies Im s_j (spt_full_freq) need Ĉ and
+ * spt_full_modes in every sample.  The library's options default to the undamped
+ * problem, so existing callers keep their results bit for bit; the command's default is
+ * the full one (--problem). */
+typedef enum {
+    SPT_PROBLEM_UNDAMPED = 0, /* ω_j = √λ_j: the paper's Eq. 16 */
+    SPT_PROBLEM_FULL          /* freq_j = Im s_j of the full problem */
+} spt_problem;
+
 /* A statistics workspace for one model: a solver workspace per thread and the scratch of
  * Monte Carlo and the quadrature, kept across calls and speeds (create one for a sweep,
  * not one per speed), and the error record of its last failing call.  One caller at a
@@ -666,6 +696,10 @@ typedef struct {
     /* called now and then from the calling thread with the samples done (NULL: none) */
     void (*progress)(void *ctx, long done, long total);
     void *progress_ctx;
+    /* the frequency sampled: SPT_PROBLEM_UNDAMPED (ω_j, Ĉ not formed: the default) or
+     * SPT_PROBLEM_FULL (Im s_j: each sample forms Ĉ and solves spt_full_modes); the
+     * crossing count stays the stiffness eigenvalues' (λ_j < 0) either way */
+    spt_problem problem;
 } spt_mc_options;
 
 void spt_mc_default_options(spt_mc_options *o);
@@ -698,6 +732,9 @@ typedef struct {
                              2·nodes - 1 nodes must agree to this relative difference in
                              every mean and std (1e-6), or *converged = 0 */
     double max_solves;    /* refuse a tensor product of more solves (1e6) */
+    spt_problem problem;  /* the frequency integrated: SPT_PROBLEM_UNDAMPED (ω_j, the
+                             default) or SPT_PROBLEM_FULL (Im s_j, each node with Ĉ and
+                             spt_full_modes); the split points stay those of λ_j */
 } spt_quad_options;
 
 void spt_quad_default_options(spt_quad_options *o);
@@ -728,14 +765,17 @@ typedef enum {
     SPT_CRIT_INSTABILITY, /* λ_j = 0 on the branch continued from the lowest speed (or
                              the branch ends there: no equilibrium beyond) */
     SPT_CRIT_RESONANCE,   /* ω_j = order · Ω on the stable equilibrium */
-    SPT_CRIT_TUNED        /* ω_j = order · Ω at every speed of the range (a centrifugal
+    SPT_CRIT_TUNED,       /* ω_j = order · Ω at every speed of the range (a centrifugal
                              pendulum absorber tuned to that order): no single speed */
+    SPT_CRIT_FLUTTER      /* full problem only: the growth rate Re s_j of a vibrating
+                             mode (Im s_j > 0) crosses 0 on the stable equilibrium */
 } spt_critical_kind;
 
 typedef struct {
     spt_critical_kind kind;
     int mode;      /* 1-based, ascending frequency */
-    double order;  /* engine order K (resonances, tuned modes), 0 for instabilities */
+    double order;  /* engine order K (resonances, tuned modes), 0 for instabilities and
+                      flutter */
     double omega;  /* the critical speed, rad/s; NaN for a tuned mode */
     double std;    /* its first-order std from the tolerances, rad/s; for a tuned mode
                       the std of its order ω_j/Ω (dimensionless) */
@@ -746,6 +786,11 @@ typedef struct {
     double speed_tol; /* Newton on the speed stops at |ΔΩ| <= speed_tol (1e-12 rad/s) */
     int max_iter;     /* Newton iterations per event (50) */
     double tuned_tol; /* ω_j² and K²Ω² equal within tuned_tol at every speed: tuned (1e-9) */
+    /* SPT_PROBLEM_UNDAMPED (the default): resonances and tuned modes on ω_j = √λ_j;
+     * SPT_PROBLEM_FULL: on the full problem's damped frequencies Im s_j, and flutter
+     * onsets (Re s_j crosses 0) too.  Instabilities (λ_j = 0, det K̂ = 0: divergence)
+     * are found on λ either way. */
+    spt_problem problem;
 } spt_critical_options;
 
 void spt_critical_default_options(spt_critical_options *o);
@@ -758,8 +803,14 @@ void spt_critical_default_options(spt_critical_options *o);
  * once, as SPT_CRIT_TUNED, instead of as resonances at every speed.  Each is
  * bracketed on a sweep, then found by Newton on Ω with dλ/dΩ from the AD sensitivity,
  * and gets std from dΩ_c/db = -(∂g/∂b)/(∂g/∂Ω) (implicit function theorem).
+ * With opts->problem = SPT_PROBLEM_FULL the resonances and tuned modes are those of the
+ * full problem's damped frequencies (freq_j = K Ω, Newton with dfreq/dΩ from
+ * spt_full_sensitivity), and every speed where a vibrating mode's growth rate Re s_j
+ * crosses 0 on the stable equilibrium is an SPT_CRIT_FLUTTER event (bracketed on the
+ * same grid, Newton with dgrowth/dΩ, std from dgrowth/db; order 0).
  * Results sorted by speed into out (at most max_out, *nout the number found, which may
- * exceed max_out); std is NaN where it is not defined (a repeated eigenvalue).  Uses
+ * exceed max_out); std is NaN where it is not defined (a repeated eigenvalue that the
+ * tolerances split, a defective root).  Uses
  * and overwrites d's parameters (Omega) and q.  Returns SPT_OK, or the failure that
  * ended a branch's search early (message in d): the events below it are still in out. */
 int spt_critical_speeds(spt_data *d, double a, double b, int norder, const double *orders,

@@ -329,6 +329,9 @@ static void copy_solution(spt_data *dst, const spt_data *src)
     /* the parameter-dependent values the sensitivities evaluate with (defined: src's) */
     spti_data_prepare(dst);
     dst->linearized = src->linearized;
+    /* a new linearization: dst's full modes and cluster splits are no longer its own */
+    dst->full.solved = 0;
+    dst->sens.splits_known = 0;
 }
 
 /* The two coincide (the test of a sweep's first point). */

@@ -57,6 +57,10 @@ typedef struct {
     double _Complex *den;     /* n: y_jᴴ (2 s_j M̂ + Ĉ) x_j */
     int *cluster;             /* n: first mode of j's cluster of repeated roots */
     unsigned char *defective; /* n: the root's derivative does not exist */
+    /* n: from the last spt_full_sensitivity at this solve (valid when splits_known):
+     * the root's cluster splits for some variable */
+    unsigned char *splits;
+    int splits_known;
     int n_unstable;
     double sscale;            /* max(|s_j|, |Ω|): the scale of the roots */
     int solved;               /* 1 after spt_full_modes, 0 after a new linearization */

@@ -38,11 +38,12 @@ int spti_full_ws_alloc(spti_full_ws *w, int n)
     w->kind = calloc(n1, sizeof *w->kind);
     w->cluster = calloc(n1, sizeof *w->cluster);
     w->ipiv = calloc(n1, sizeof *w->ipiv);
-    w->defective = calloc(n1, 1);
+    w->defective = calloc(2 * n1, 1);
     w->rwork = calloc(2 * n1, sizeof *w->rwork);
     if (!w->A || !w->s || !w->pick || !w->kind || !w->cluster || !w->ipiv || !w->defective ||
         !w->rwork)
         return -1;
+    w->splits = w->defective + n1;
     w->VL = w->A + N * N, w->VR = w->VL + N * N, w->G = w->VR + N * N;
     w->wr = w->G + nn, w->wi = w->wr + N;
     double *v = w->wi + N;
@@ -369,6 +370,7 @@ int spt_full_modes(spt_data *d)
     int n = d->n;
     spti_full_ws *w = &d->full;
     w->solved = 0;
+    w->splits_known = 0;
     if (!d->linearized || memcmp(d->q, d->q_lin, (size_t)n * sizeof *d->q) != 0)
         return spti_data_fail(d, SPT_EINVAL,
                               "no linearization for the current state: call spt_equilibrium "
@@ -444,4 +446,12 @@ int spt_full_mode_repeated(const spt_data *d, int j)
     const spti_full_ws *w = &d->full;
     j--;
     return w->cluster[j] != j || (j + 1 < d->n && w->cluster[j + 1] == w->cluster[j]);
+}
+
+int spt_full_mode_splits(const spt_data *d, int j)
+{
+    if (!spt_full_mode_repeated(d, j))
+        return 0;
+    /* before any sensitivity at this solve nothing says the cluster moves together */
+    return !d->full.splits_known || d->full.splits[j - 1];
 }

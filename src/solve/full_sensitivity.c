@@ -102,8 +102,25 @@ static void sort_derivatives(double complex *mu, int r)
     }
 }
 
+/* The cluster's derivative matrix D (r x r) is c I: the roots move together, with no
+ * first-order splitting (entries relative to the largest), as the undamped rule. */
+static int cluster_moves_together(const double complex *D, int r, double tol)
+{
+    double complex mean = 0;
+    double big = 0, off = 0;
+    for (int k = 0; k < r; k++)
+        mean += D[k + r * k] / r;
+    for (int b = 0; b < r; b++)
+        for (int a = 0; a < r; a++) {
+            big = fmax(big, cabs(D[a + r * b]));
+            off = fmax(off, cabs(D[a + r * b] - (a == b ? mean : 0)));
+        }
+    return off <= tol * big;
+}
+
 /* The r derivatives of a semi-simple cluster j0 .. j0 + r - 1: the eigenvalues of
- * -R⁻¹ P with R = Yᴴ Q_s X and P = Yᴴ Q' X (zgetrf, zgetrs, zgeev). */
+ * -R⁻¹ P with R = Yᴴ Q_s X and P = Yᴴ Q' X (zgetrf, zgetrs, zgeev); a cluster whose
+ * -R⁻¹ P is not a multiple of the identity splits (w->splits). */
 static int cluster_derivatives(spt_data *d, int j0, int r, double complex *mu)
 {
     int n = d->n;
@@ -117,6 +134,9 @@ static int cluster_derivatives(spt_data *d, int j0, int r, double complex *mu)
     if (info == 0)
         info = LAPACKE_zgetrs_work(LAPACK_COL_MAJOR, 'N', r, r, R, r, w->ipiv, P, r);
     double complex none = 0;
+    if (info == 0 && !cluster_moves_together(P, r, d->opts.cluster_tol))
+        for (int k = 0; k < r; k++)
+            w->splits[j0 + k] = 1;
     if (info == 0)
         info = LAPACKE_zgeev_work(LAPACK_COL_MAJOR, 'N', 'N', r, P, r, mu, &none, 1, &none, 1,
                                   w->zwork, w->lzwork, w->rwork);
@@ -179,6 +199,8 @@ int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
     int defective = 0;
     for (int j = 0; j < n; j++)
         defective |= w->defective[j];
+    memset(w->splits, 0, (size_t)n);
+    w->splits_known = 0;
     for (int i = 0; i < nvar; i++) {
         int p = params[i], status;
         if (p < 0 || p >= d->m->nparam)
@@ -204,6 +226,7 @@ int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
                 dzeta[at] = zeta_derivative(w->s[j], ds) + 0.0;
         }
     }
+    w->splits_known = 1;
     if (defective && nvar > 0)
         return spti_data_fail(d, SPT_EDEFECTIVE,
                               "a root of the full problem is defective (two roots meet): its "

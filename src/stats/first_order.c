@@ -87,6 +87,32 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
     return SPT_OK;
 }
 
+int spt_first_order_std(const spt_data *d, int ntol, const spt_tolerance *tol, const double *R,
+                        const double *dy, double *std, double *share, spt_error *err)
+{
+    if (!d || (ntol > 0 && !dy))
+        return SPT_EINVAL;
+    int status = spti_tolerances_check(d->m, ntol, tol, R, err);
+    if (status)
+        return status;
+    int n = d->n;
+    for (int j = 0; j < n; j++) {
+        /* a derivative that does not exist (a defective root's NaN) has no std: the
+         * quadratic form would drop it (fmax ignores NaN, and NaN > 0 is false) */
+        int defined = 1;
+        for (int i = 0; i < ntol; i++)
+            defined &= isfinite(dy[j + (size_t)n * i]);
+        double sd = defined ? quadratic(d, ntol, tol, R, &dy[j], (size_t)n,
+                                        share ? &share[j] : NULL)
+                            : NAN;
+        if (std)
+            std[j] = sd;
+        for (int i = 0; share && !defined && i < ntol; i++)
+            share[j + (size_t)n * i] = NAN;
+    }
+    return SPT_OK;
+}
+
 int spt_first_order(const spt_data *d, int ntol, const spt_tolerance *tol,
                     const double *domega, double *mean, double *std, spt_error *err)
 {

@@ -22,6 +22,7 @@ void spt_mc_default_options(spt_mc_options *o)
     o->branch_q = NULL;
     o->progress = NULL;
     o->progress_ctx = NULL;
+    o->problem = SPT_PROBLEM_UNDAMPED;
 }
 
 /* A sample's status when the part has no equilibrium at all (beside the spt_status
@@ -29,14 +30,15 @@ void spt_mc_default_options(spt_mc_options *o)
 #define SAMPLE_LOST (-1)
 
 /* One sample: the branch continued from branch_q tells whether mode j is past its own
- * critical speed (λ_j < 0 there); the stable equilibrium gives ω_j.  When neither
+ * critical speed (λ_j < 0 there); the stable equilibrium gives ω_j, or on the full
+ * problem (full) Im s_j of spt_full_modes at it.  When neither
  * converges the part has no equilibrium: a branch of equilibria ends only where K̂ is
  * singular or at infinity, so its lowest stiffness eigenvalue has passed through 0
  * (the clutch shoe past √(k/m), whose spring no longer holds it): SAMPLE_LOST, crossed
  * for mode 1. */
 static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, int ntol,
                       const spt_tolerance *tol, const double *F, uint64_t seed, long s,
-                      double *xi, double *z, double *omega, unsigned char *crossed)
+                      int full, double *xi, double *z, double *omega, unsigned char *crossed)
 {
     int n = d->n;
     sampling_rng rng = spti_sampling_stream(seed, (uint64_t)s);
@@ -48,8 +50,10 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
 
     spt_solve_options plain, stable;
     spt_solve_default_options(&stable);
-    /* the nominal model was checked for a steady state; Ĉ is not in the statistics */
-    stable.check_steady = stable.gyro = 0;
+    /* the nominal model was checked for a steady state; Ĉ is in the statistics only on
+     * the full problem (the branch's solution may be the part's stable one, kept below) */
+    stable.check_steady = 0;
+    stable.gyro = full;
     plain = stable;
     plain.stable_branch = 0;
     int status = spt_equilibrium(d, &plain), plain_status = status;
@@ -64,8 +68,10 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
         memcpy(d->q, nom->q, (size_t)n * sizeof *d->q);
         status = spt_equilibrium(d, &stable);
     }
+    if (status == SPT_OK && full)
+        status = spt_full_modes(d);
     if (status == SPT_OK)
-        memcpy(omega, d->omega, (size_t)n * sizeof *omega);
+        memcpy(omega, full ? d->full.freq : d->omega, (size_t)n * sizeof *omega);
     if (status == SPT_ENOCONV && (plain_status == SPT_ENOCONV || any)) {
         memset(crossed, 0, (size_t)n);
         crossed[0] = 1;
@@ -100,8 +106,9 @@ static void sampling_loop(spt_stats *w, const spt_data *nom, int ntol,
         double *xi = w->xi[t];
 #pragma omp for schedule(dynamic, 8)
         for (long s = 0; s < N; s++) {
-            w->status[s] = run_sample(d, nom, branch_q, ntol, tol, w->factor, o->seed, s, xi,
-                                      xi + ntol + 1, &w->values[(size_t)n * s],
+            w->status[s] = run_sample(d, nom, branch_q, ntol, tol, w->factor, o->seed, s,
+                                      o->problem == SPT_PROBLEM_FULL, xi, xi + ntol + 1,
+                                      &w->values[(size_t)n * s],
                                       &w->crossed[(size_t)n * s]);
             long now;
 #pragma omp atomic capture
@@ -128,9 +135,11 @@ int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_toler
         o = *opts;
     else
         spt_mc_default_options(&o);
-    if (o.samples < 2 || o.threads < 0 || o.threads > SPT_MAX_THREADS)
+    if (o.samples < 2 || o.threads < 0 || o.threads > SPT_MAX_THREADS ||
+        (o.problem != SPT_PROBLEM_UNDAMPED && o.problem != SPT_PROBLEM_FULL))
         return spti_stats_fail(w, SPT_EINVAL,
-                               "Monte Carlo: need at least 2 samples and 0 <= threads <= %d",
+                               "Monte Carlo: need at least 2 samples, 0 <= threads <= %d and "
+                               "a known problem (undamped or full)",
                                SPT_MAX_THREADS);
     /* the results of every sample are kept (samples x n doubles): a count whose bytes
      * wrap around size_t would be a heap overflow */

@@ -21,6 +21,7 @@ void spt_quad_default_options(spt_quad_options *o)
     o->root_tol = 1e-6;
     o->agreement_tol = 1e-6;
     o->max_solves = 1e6; /* per call: beyond, Monte Carlo is the cheaper reference */
+    o->problem = SPT_PROBLEM_UNDAMPED;
 }
 
 /* Gauss rule of K nodes by Golub-Welsch: hermite for the standard normal density
@@ -62,6 +63,7 @@ typedef struct {
     double *dl_line;         /* n x ntol: dλ/db along the line */
     int *params;             /* ntol: the tolerances' parameters */
     int partial;       /* a side of the split rule lost only some of its nodes */
+    int full;          /* integrate the full problem's Im s_j, not ω_j */
     spt_solve_options stable, plain;
 } quad;
 
@@ -74,6 +76,22 @@ static int solve_at(quad *Q, const double *xi, const spt_solve_options *o)
     memcpy(d->q, Q->nom->q, (size_t)d->n * sizeof *d->q);
     Q->solves++;
     return spt_equilibrium(d, o);
+}
+
+/* A node's part: its stable equilibrium and, on the full problem, its full modes (Ĉ is
+ * formed by the solve: Q->stable.gyro). */
+static int solve_node(quad *Q, const double *xi)
+{
+    int status = solve_at(Q, xi, &Q->stable);
+    if (!status && Q->full)
+        status = spt_full_modes(Q->d);
+    return status;
+}
+
+/* The frequencies integrated, at the node just solved. */
+static const double *node_values(const quad *Q)
+{
+    return Q->full ? spt_full_freq(Q->d) : Q->d->omega;
 }
 
 /* Mean and std of ω over the count nodes in the workspace's values and weights (the
@@ -132,8 +150,8 @@ static int tensor_rule(quad *Q, int K, double *mean, double *std)
             xi[i] = x[(legendre ? 2 * K : 0) + idx[i]];
             weight *= x[(legendre ? 3 * K : K) + idx[i]];
         }
-        if (!(status = solve_at(Q, xi, &Q->stable))) {
-            memcpy(&val[(size_t)n * c], Q->d->omega, (size_t)n * sizeof *val);
+        if (!(status = solve_node(Q, xi))) {
+            memcpy(&val[(size_t)n * c], node_values(Q), (size_t)n * sizeof *val);
             wt[c] = weight;
         } else if (status == SPT_ENOCONV) {
             /* no equilibrium for this part: outside the region integrated over (the
@@ -267,8 +285,8 @@ static int split_line(quad *Q, int K, double uc, int far_side, double factor,
                 }
                 double phi = exp(-0.5 * u * u) / sqrt(2 * 3.14159265358979323846);
                 wt[*c] = factor * x[K + k] * jac * phi;
-                if (!(status = solve_at(Q, line_point(Q, u), &Q->stable))) {
-                    memcpy(&val[(size_t)n * *c], Q->d->omega, (size_t)n * sizeof *val);
+                if (!(status = solve_node(Q, line_point(Q, u)))) {
+                    memcpy(&val[(size_t)n * *c], node_values(Q), (size_t)n * sizeof *val);
                     kept++;
                 } else if (status == SPT_ENOCONV) {
                     /* no equilibrium: expected beyond the cusp; on the near side (an
@@ -376,8 +394,8 @@ static int rotated_split(quad *Q, int j, const double *grad, int Ko, int K, doub
             double *val = Q->w->values, *wt = Q->w->weights;
             for (int k = 0; k < K && !status; k++, c++) {
                 wt[c] = factor * x[3 * K + k];
-                if (!(status = solve_at(Q, line_point(Q, x[2 * K + k]), &Q->stable))) {
-                    memcpy(&val[(size_t)Q->d->n * c], Q->d->omega,
+                if (!(status = solve_node(Q, line_point(Q, x[2 * K + k])))) {
+                    memcpy(&val[(size_t)Q->d->n * c], node_values(Q),
                            (size_t)Q->d->n * sizeof *val);
                 } else if (status == SPT_ENOCONV) {
                     memset(&val[(size_t)Q->d->n * c], 0, (size_t)Q->d->n * sizeof *val);
@@ -410,10 +428,14 @@ static int quadrature_run(spt_stats *w, const spt_quad_options *o, const spt_dat
     for (int i = 0; R && i < ntol * ntol; i++)
         independent &= R[i] == (i % (ntol + 1) == 0);
     quad Q = {.w = w, .o = o, .nom = nom, .ntol = ntol, .tol = tol,
-              .independent = independent};
+              .independent = independent, .full = o->problem == SPT_PROBLEM_FULL};
     spt_solve_default_options(&Q.stable);
-    Q.stable.check_steady = Q.stable.gyro = 0;
+    /* Ĉ only for the full problem's nodes; the critical values (the plain branch) are
+     * those of λ, which Ĉ does not change */
+    Q.stable.check_steady = 0;
+    Q.stable.gyro = Q.full;
     Q.plain = Q.stable;
+    Q.plain.gyro = 0;
     Q.plain.stable_branch = 0;
     int status = spti_stats_reserve(w, 1, ntol, 0);
     if (status)
@@ -530,6 +552,19 @@ done:
     return status;
 }
 
+/* The nominal part's full modes in w's first workspace (nom is only read, and need not
+ * have solved them): its state, linearized with Ĉ, then spt_full_modes. */
+static int nominal_full(spt_stats *w, const spt_data *nom)
+{
+    int status = spti_stats_reserve(w, 1, 0, 0);
+    spt_data *d = status ? NULL : w->data[0];
+    if (!status && !(status = spt_data_copy_state(d, nom)) && !(status = spt_linearize(d)))
+        status = spt_full_modes(d);
+    if (status && d)
+        spti_stats_fail(w, status, "quadrature: %s", spt_data_error(d));
+    return status;
+}
+
 int spt_quadrature(spt_stats *w, const spt_data *nom, int ntol, const spt_tolerance *tol,
                    const double *R, const spt_quad_options *opts, double *mean, double *std,
                    int *converged, long *solves)
@@ -545,9 +580,11 @@ int spt_quadrature(spt_stats *w, const spt_data *nom, int ntol, const spt_tolera
         return spti_stats_fail(w, SPT_EINVAL, "quadrature: bad arguments (a nominal workspace "
                                               "of the model, at least one tolerance, outputs)");
     if (o.nodes < 1 || o.nodes > 200 || !(o.z_max > 0) || !(o.root_tol > 0) ||
-        !(o.agreement_tol > 0) || !(o.max_solves >= 1))
+        !(o.agreement_tol > 0) || !(o.max_solves >= 1) ||
+        (o.problem != SPT_PROBLEM_UNDAMPED && o.problem != SPT_PROBLEM_FULL))
         return spti_stats_fail(w, SPT_EINVAL, "quadrature: options out of range (nodes 1..200, "
-                                              "positive tolerances, z_max and max_solves)");
+                                              "positive tolerances, z_max and max_solves, a "
+                                              "known problem)");
     int nodes = o.nodes;
     int status = spti_stats_check(w, ntol, tol, R);
     if (status)
@@ -564,9 +601,13 @@ int spt_quadrature(spt_stats *w, const spt_data *nom, int ntol, const spt_tolera
     for (int a = 0; a < na && R; a++)
         for (int b = 0; b < na; b++)
             Ra[a + na * b] = R[keep[a] + ntol * keep[b]];
+    if (!status && na == 0 && o.problem == SPT_PROBLEM_FULL)
+        status = nominal_full(w, nom);
     if (!status && na == 0) {
+        /* no variable: the nominal part's frequencies, exactly */
+        const double *f = o.problem == SPT_PROBLEM_FULL ? spt_full_freq(w->data[0]) : nom->omega;
         for (int j = 0; j < nom->n; j++)
-            mean[j] = nom->omega[j], std[j] = 0;
+            mean[j] = f[j], std[j] = 0;
         if (converged)
             *converged = 1;
         if (solves)
