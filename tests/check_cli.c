@@ -172,13 +172,15 @@ static csv run_csv(const char *args, int want_rc)
 
 /* modes --csv of the double pendulum below its critical speed: straight down, and
  * omega_j^2 = (gravity eigenvalue)_j - Omega^2 with (42 -+ sqrt 1008)/14 g for two
- * uniform 1 m bars. */
+ * uniform 1 m bars (the full problem, the default; --problem undamped's columns are in
+ * check_problem.c). */
 START_TEST(test_modes_csv)
 {
     csv c = run_csv("modes examples/double_pendulum.yaml --omega 1.25 --csv", 0);
-    const char *header[] = {"Omega", "mode",       "lambda",     "freq",
-                            "status", "q:theta1",  "q:theta2",   "phi:theta1",
-                            "phi:theta2", "gyro_norm", "gyro"};
+    const char *header[] = {"Omega",      "mode",       "lambda",       "freq",
+                            "zeta",       "growth",     "kind",         "status",
+                            "q:theta1",   "q:theta2",   "mag:theta1",   "mag:theta2",
+                            "phase:theta1", "phase:theta2", "gyro_norm", "gyro"};
     ck_assert_int_eq(c.ncol, (int)(sizeof header / sizeof *header));
     for (int k = 0; k < c.ncol; k++)
         ck_assert_str_eq(c.cell[k], header[k]);
@@ -215,9 +217,9 @@ END_TEST
 START_TEST(test_sens)
 {
     csv c = run_csv("sens examples/simple_pendulum.yaml --omega 2 --wrt L --wrt m --csv", 0);
-    const char *header[] = {"param", "dq:theta", "dlambda1", "dfreq1"};
-    ck_assert_int_eq(c.ncol, 4);
-    for (int k = 0; k < 4; k++)
+    const char *header[] = {"param", "dq:theta", "dlambda1", "dfreq1", "dgrowth1", "dzeta1"};
+    ck_assert_int_eq(c.ncol, 6);
+    for (int k = 0; k < 6; k++)
         ck_assert_str_eq(c.cell[k], header[k]);
     ck_assert_int_eq(c.nrow, 2);
     ck_assert_str_eq(csv_at(&c, 0, 0), "L");
@@ -227,12 +229,13 @@ START_TEST(test_sens)
     ck_assert_str_eq(csv_at(&c, 1, 0), "m");
     ck_assert(fabs(csv_num(&c, 1, "dfreq1")) < 1e-12); /* the mass cancels */
     csv_free(&c);
-    /* default: the tolerances' parameters; --matrices adds the four matrices */
+    /* default: the tolerances' parameters; --matrices adds the six matrices (the full
+     * problem: K^, M^ and C^) */
     c = run_csv("sens examples/double_pendulum.yaml --omega 3 --matrices --csv", 0);
     ck_assert_int_eq(c.nrow, 2);
     ck_assert_str_eq(csv_at(&c, 0, 0), "L1");
     ck_assert_str_eq(csv_at(&c, 1, 0), "L2");
-    ck_assert_int_eq(c.ncol, 1 + 3 * 2 + 4 * 4);
+    ck_assert_int_eq(c.ncol, 1 + 5 * 2 + 6 * 4);
     csv_num(&c, 1, "totalM_2_1");
     csv_free(&c);
     char *out;
@@ -243,13 +246,16 @@ START_TEST(test_sens)
 }
 END_TEST
 
-/* The sweep's columns, exactly, and 601 rows for 0:6:0.01 without float drift. */
+/* The sweep's columns (the full problem, the default; --problem undamped's are in
+ * check_problem.c), exactly, and 601 rows for 0:6:0.01 without float drift. */
 START_TEST(test_sweep_columns)
 {
     csv c = run_csv("sweep examples/double_pendulum.yaml --omega 0:6:0.01", 0);
     const char *header[] = {"Omega",       "q:theta1",    "q:theta2",    "lambda1",
                             "lambda2",     "freq1",       "freq2",       "dfreq1/dL1",
-                            "dfreq1/dL2",  "dfreq2/dL1",  "dfreq2/dL2",  "mean1",
+                            "dfreq1/dL2",  "dfreq2/dL1",  "dfreq2/dL2",  "zeta1",
+                            "zeta2",       "growth1",     "growth2",     "dzeta1/dL1",
+                            "dzeta1/dL2",  "dzeta2/dL1",  "dzeta2/dL2",  "mean1",
                             "mean2",       "std1",        "std2",        "lambda_std1",
                             "lambda_std2", "p_crossed1",  "p_crossed2",  "share1/L1",
                             "share1/L2",   "share2/L1",   "share2/L2",   "gyro",
@@ -350,7 +356,8 @@ START_TEST(test_sweep_switch_tolerance)
     ck_assert_int_eq(a.nrow, b.nrow);
     for (int k = 0; k < a.ncol; k++) {
         const char *na = a.cell[k], *nb = b.cell[k];
-        if (strncmp(na, "dfreq", 5) == 0 || strncmp(na, "share", 5) == 0) {
+        if (strncmp(na, "dfreq", 5) == 0 || strncmp(na, "dzeta", 5) == 0 ||
+            strncmp(na, "share", 5) == 0) {
             ck_assert_ptr_nonnull(strstr(na, "/dL1") ? strstr(na, "/dL1") : strstr(na, "/L1"));
             ck_assert_ptr_nonnull(strstr(nb, "/dm") ? strstr(nb, "/dm") : strstr(nb, "/m"));
             ck_assert_int_eq(strcspn(na, "/"), strcspn(nb, "/"));

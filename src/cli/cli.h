@@ -30,6 +30,7 @@ typedef struct {
     const char **orders;             /* --order K */
     int norders;
     const char *steps;               /* --steps N */
+    spt_problem problem;             /* --problem full|undamped (default full) */
 } cli_opts;
 
 /* The options a subcommand accepts (cli_parse). */
@@ -46,8 +47,17 @@ enum {
     OPT_ORDER = 1 << 9,    /* --order K, --steps N */
     OPT_SEED = 1 << 10,    /* (the values of --seed, --threads, --steps in getopt) */
     OPT_THREADS = 1 << 11,
-    OPT_STEPS = 1 << 12
+    OPT_STEPS = 1 << 12,
+    OPT_PROBLEM = 1 << 13  /* --problem full|undamped */
 };
+
+/* The help text of --problem, the same in every command that takes it. */
+#define CLI_PROBLEM_HELP                                                                   \
+    "  --problem P       full (default): the full linearized problem\n"                    \
+    "                    (s^2 M^ + s C^ + K^) x = 0, with the gyroscopic and damping\n"      \
+    "                    matrix C^; undamped: K^ phi = lambda M^ phi (the paper's Eq. 16,\n"  \
+    "                    C^ ignored: the output of earlier versions)\n"
+
 #define CLI_HELP_DONE (-1) /* cli_parse printed --help: exit 0 */
 
 /* Parse argv (argv[0] = the subcommand) with getopt_long: the options in `allowed`,

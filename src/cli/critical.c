@@ -9,21 +9,31 @@
 
 static const char help[] =
     "usage: spintol critical MODEL --omega A:B [--order K]... [--tol P=T[%][:dist]]...\n"
-    "                        [--set P=V]... [--steps N] [--csv]\n"
+    "                        [--set P=V]... [--steps N] [--problem full|undamped] [--csv]\n"
     "\n"
     "Every speed in [A, B] (rad/s) where\n"
-    "  instability  a mode's eigenvalue crosses 0 on the branch continued from A (the\n"
-    "               mechanism leaves its low-speed equilibrium: a pitchfork or a flutter\n"
-    "               of the undamped model), and\n"
-    "  resonance    a natural frequency equals K times the speed, for each --order K\n"
-    "               (K = 1: the Campbell diagram's line omega = Omega).\n"
+    "  instability  a stiffness eigenvalue of K^ phi = lambda M^ phi crosses 0 on the\n"
+    "               branch continued from A (det K^ = 0: divergence; the mechanism leaves\n"
+    "               its low-speed equilibrium at a pitchfork),\n"
+    "  flutter      (full problem only) the growth rate Re s_j of a vibrating mode of\n"
+    "               (s^2 M^ + s C^ + K^) x = 0 crosses 0 on the stable equilibrium, and\n"
+    "  resonance    a frequency equals K times the speed, for each --order K (K = 1: the\n"
+    "               Campbell diagram's line freq = Omega): with --problem full (the\n"
+    "               default) the damped frequency Im s_j, with --problem undamped\n"
+    "               sqrt(lambda_j);\n"
+    "  tuned        a mode whose frequency is K times the speed at every speed (a tuned\n"
+    "               absorber): its std is that of the order freq/Omega.\n"
     "Each is bracketed on a sweep of N steps (default 200), then found by Newton on the\n"
     "speed with exact AD derivatives.  std is the first-order standard deviation of the\n"
     "critical speed from the tolerances (the model's and --tol), by the implicit\n"
-    "function theorem.\n"
+    "function theorem (dOmega_c/db = -(dg/db)/(dg/dOmega) with g = lambda_j, freq_j - K\n"
+    "Omega or Re s_j); undefined where the derivative is not (repeated frequencies that\n"
+    "the tolerances split, a defective root).  Modes are numbered in ascending order\n"
+    "of frequency at the critical speed.\n"
     "\n"
     "options:\n"
     "  --omega A:B       speed range, rad/s\n"
+    CLI_PROBLEM_HELP
     "  --order K         engine order for resonances (repeatable; any positive number)\n"
     "  --tol P=T         tolerance, as for sweep\n"
     "  --set P=V         override a parameter\n"
@@ -68,6 +78,7 @@ static void print(const spt_critical *c, int count, int csv, int stopped)
     for (int i = 0; i < count; i++) {
         const char *kind = c[i].kind == SPT_CRIT_INSTABILITY ? "instability"
                            : c[i].kind == SPT_CRIT_TUNED     ? "tuned"
+                           : c[i].kind == SPT_CRIT_FLUTTER   ? "flutter"
                                                              : "resonance";
         if (csv) {
             printf("%s,%d,", kind, c[i].mode);
@@ -79,7 +90,7 @@ static void print(const spt_critical *c, int count, int csv, int stopped)
             putchar('\n');
         } else {
             printf("%-12s %4d ", kind, c[i].mode);
-            if (c[i].kind != SPT_CRIT_INSTABILITY)
+            if (c[i].kind != SPT_CRIT_INSTABILITY && c[i].kind != SPT_CRIT_FLUTTER)
                 printf("%6g ", c[i].order);
             else
                 printf("%6s ", "-");
@@ -107,12 +118,13 @@ int cmd_critical(int argc, char **argv)
     double *orders = NULL, a = 0, b = 0;
     spt_critical *found = NULL;
     int ntol = 0;
-    int rc = cli_parse(argc, argv, OPT_OMEGA | OPT_SET | OPT_TOL | OPT_ORDER | OPT_CSV, help,
-                       &o);
+    int rc = cli_parse(argc, argv, OPT_OMEGA | OPT_SET | OPT_TOL | OPT_ORDER | OPT_CSV | OPT_PROBLEM,
+                       help, &o);
     if (!rc)
         rc = parse_interval(o.omega, &a, &b);
     spt_critical_options co;
     spt_critical_default_options(&co);
+    co.problem = o.problem;
     if (!rc && o.steps) {
         long steps = 0;
         rc = cli_count_in(o.steps, "--steps", 1, MAX_STEPS, &steps);

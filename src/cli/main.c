@@ -21,13 +21,18 @@ static const char usage_text[] =
     "commands:\n"
     "  check MODEL                      parse and validate; print the tree, joints,\n"
     "                                   parameters and tolerances\n"
-    "  modes MODEL --omega W            equilibrium, eigenvalues, frequencies, mode shapes\n"
+    "  modes MODEL --omega W            equilibrium, eigenvalues, frequencies, damping\n"
+    "                                   ratios, mode shapes\n"
     "  sens  MODEL --omega W [--wrt P]  total derivatives of q*, lambda_j, freq_j\n"
     "  sweep MODEL --omega A:B:STEP     CSV of frequencies, derivatives and their\n"
     "                                   statistics over a speed range (first order,\n"
     "                                   Monte Carlo, quadrature)\n"
     "  critical MODEL --omega A:B       speeds where a mode goes unstable or resonates\n"
     "                                   with an engine order, with their scatter\n"
+    "\n"
+    "modes, sens, sweep and critical solve the full problem (s^2 M^ + s C^ + K^) x = 0\n"
+    "with its gyroscopic and damping terms C^ (--problem full, the default), or the\n"
+    "undamped K^ phi = lambda M^ phi (--problem undamped).\n"
     "\n"
     "'spintol COMMAND --help' describes each command.  Output (data) goes to stdout,\n"
     "messages to stderr.  Exit status: 0 ok, 1 usage, 2 model error, 3 numerical failure,\n"
@@ -98,6 +103,7 @@ int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opt
         {"quadrature", required_argument, NULL, OPT_QUAD},
         {"order", required_argument, NULL, OPT_ORDER},
         {"steps", required_argument, NULL, OPT_STEPS},
+        {"problem", required_argument, NULL, OPT_PROBLEM},
     };
     struct option longopts[sizeof all / sizeof *all + 2];
     int n = 0;
@@ -113,6 +119,7 @@ int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opt
     longopts[n] = (struct option){NULL, 0, NULL, 0};
     const char *shortopts = allowed & OPT_OUTPUT ? "ho:" : "h";
     memset(o, 0, sizeof *o);
+    o->problem = SPT_PROBLEM_FULL;
     optind = 1;
     int c;
     while ((c = getopt_long(argc, argv, shortopts, longopts, NULL)) != -1) {
@@ -159,6 +166,15 @@ int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opt
             break;
         case OPT_STEPS:
             o->steps = optarg;
+            break;
+        case OPT_PROBLEM:
+            if (!strcmp(optarg, "full"))
+                o->problem = SPT_PROBLEM_FULL;
+            else if (!strcmp(optarg, "undamped"))
+                o->problem = SPT_PROBLEM_UNDAMPED;
+            else
+                return cli_error(EXIT_USAGE, "%s: --problem '%s': expected full or undamped "
+                                 "(see 'spintol %s --help')", argv[0], optarg, argv[0]);
             break;
         default: /* getopt_long has said what is wrong */
             fprintf(stderr, "see 'spintol %s --help'\n", argv[0]);

@@ -14,30 +14,46 @@
 #include "src/cli/cli.h"
 #include "src/cli/output.h"
 
-static const char help[] =
+static const char help_columns[] =
     "usage: spintol sweep MODEL --omega A:B:STEP [--tol P=T[%][:dist]]... [--set P=V]...\n"
-    "                    [--mc N [--seed S] [--threads K]] [--quadrature K] [-o FILE]\n"
+    "                    [--mc N [--seed S] [--threads K]] [--quadrature K]\n"
+    "                    [--problem full|undamped] [-o FILE]\n"
     "\n"
     "Speeds Omega = A + i*STEP, i = 0..round((B-A)/STEP) (A:A:1 is one speed), each solved\n"
     "from the previous equilibrium.  CSV on stdout (or FILE), one row per speed:\n"
-    "  Omega, q:<joint> (each free joint), lambda<j>, freq<j> (rad/s),\n"
-    "  dfreq<j>/d<P> (each design variable P, the tolerances), mean<j>, std<j> (first\n"
-    "  order, all tolerances together), lambda_std<j> (first-order std of lambda_j,\n"
-    "  finite where dfreq/dP is not), p_crossed<j> (first-order fraction of parts past\n"
-    "  their own critical speed for mode j), share<j>/<P> (part of the variance of\n"
+    "  Omega, q:<joint> (each free joint), lambda<j> (the stiffness eigenvalues of\n"
+    "  K^ phi = lambda M^ phi), freq<j> (rad/s), dfreq<j>/d<P> (each design variable P,\n"
+    "  the tolerances), [full problem: zeta<j> (damping ratio -Re s/|s|), growth<j>\n"
+    "  (Re s, 1/s: > 0 grows), dzeta<j>/d<P>], mean<j>, std<j> (first order, all\n"
+    "  tolerances together), lambda_std<j> (first-order std of lambda_j, finite where\n"
+    "  dfreq/dP is not), p_crossed<j> (first-order fraction of parts past their own\n"
+    "  critical speed for mode j: lambda_j < 0), share<j>/<P> (part of the variance of\n"
     "  freq_j due to P), [Monte Carlo: mc_mean<j>, mc_std<j>, mc_se_std<j> (standard\n"
     "  error of mc_std), mc_crossed<j> (fraction of parts past their own critical\n"
     "  speed, counting for mode 1 the parts with no equilibrium at all)],\n"
     "  [quadrature: quad_mean<j>, quad_std<j>]; mc_ and quad_ moments are over the\n"
     "  parts that have an equilibrium,\n"
     "  gyro (|C^|/sqrt(|K^||M^|)), status\n"
-    "with modes j = 1..n in ascending order of frequency.  status is ok, unstable (a\n"
-    "mode with lambda < 0; its freq is minus its growth rate), neutral (a mode with no\n"
-    "restoring force, frequency 0: its derivatives are empty), or the failure; the\n"
-    "columns a failure leaves undefined are empty, and the sweep goes on.\n"
+    "With --problem full (the default) freq<j> is the damped frequency Im s_j of the\n"
+    "full problem (s^2 M^ + s C^ + K^) x = 0, 0 for a real root, and dfreq, mean, std,\n"
+    "share, mc_ and quad_ are its derivatives and statistics; lambda<j>, lambda_std<j>\n"
+    "and p_crossed<j> stay those of the stiffness eigenvalues (divergence).  With\n"
+    "--problem undamped freq<j> = sqrt(lambda_j) and the zeta, growth and dzeta columns\n"
+    "are left out: the output of earlier versions.  Modes j = 1..n ascend by frequency\n"
+    "(not tracked: where two frequencies cross, the columns swap).\n"
+    "status is ok, unstable (a mode that grows: full, growth > 0, its freq still Im s;\n"
+    "undamped, lambda < 0, its freq minus its growth rate), neutral (a mode with no\n"
+    "restoring force, frequency 0: its derivatives are empty), defective (full: two\n"
+    "roots meet, as at critical damping or the onset of flutter: that mode's\n"
+    "derivatives, std and share are empty), or the failure; the columns a failure\n"
+    "leaves undefined are empty, and the sweep goes on.\n";
+
+/* (two strings: C11 compilers need not take a literal longer than 4095 characters) */
+static const char help_options[] =
     "\n"
     "options:\n"
     "  --omega A:B:STEP  speed range, rad/s (each part a number or a formula)\n"
+    CLI_PROBLEM_HELP
     "  --tol P=T         tolerance +-T on parameter P, absolute; P=T% relative to its\n"
     "                    value; append :uniform (sigma = T/sqrt 3) or :normal (default,\n"
     "                    sigma = T/3).  Adds to or overrides the model's tolerances\n"
@@ -128,6 +144,11 @@ typedef struct {
     double *R;     /* ntol x ntol correlation */
     double *dl, *dw, *share; /* n x ntol */
     double *mean, *std, *lstd, *pcross; /* n each */
+    /* the full problem (--problem full): its first order, and the first mode (0-based)
+     * whose root is defective at this speed (-1: none) */
+    int full;
+    double *dfr, *dgr, *dze; /* n x ntol: dfreq, dgrowth, dzeta */
+    int defective;
     /* Monte Carlo and quadrature */
     spt_stats *stats;       /* Monte Carlo's and the quadrature's workspace, for every speed */
     long mc;
@@ -145,6 +166,7 @@ typedef struct {
     int said_lost;
     spt_error fo_error;     /* a first-order failure (only reads the workspace) */
     int said_neutral;
+    int said_defective;
 } sweep;
 
 static void progress(void *ctx, long done, long total)
@@ -174,6 +196,13 @@ static void header(FILE *f, const sweep *s)
     for (int j = 1; j <= s->n; j++)
         for (int v = 0; v < s->ntol; v++)
             fprintf(f, ",dfreq%d/d%s", j, spt_param_name(s->m, s->params[v]));
+    for (int j = 1; s->full && j <= s->n; j++)
+        fprintf(f, ",zeta%d", j);
+    for (int j = 1; s->full && j <= s->n; j++)
+        fprintf(f, ",growth%d", j);
+    for (int j = 1; s->full && j <= s->n; j++)
+        for (int v = 0; v < s->ntol; v++)
+            fprintf(f, ",dzeta%d/d%s", j, spt_param_name(s->m, s->params[v]));
     for (int j = 1; j <= s->n; j++)
         fprintf(f, ",mean%d", j);
     for (int j = 1; j <= s->n; j++)
@@ -202,15 +231,38 @@ static int on_branch(const sweep *s)
     return spt_branch_parted(s->branch) && spt_branch_status(s->branch) == SPT_OK;
 }
 
-/* First-order statistics; p_crossed on the branch continued from rest when it parted. */
+/* The full problem's first order: dfreq, dgrowth, dzeta (a defective root's entries NaN,
+ * s->defective its mode), mean = freq and std, share from dfreq. */
+static int full_first_order(sweep *s)
+{
+    int n = s->n, nv = s->ntol;
+    int status = spt_full_sensitivity(s->d, nv, s->params, NULL, s->dgr, s->dfr, s->dze);
+    if (status == SPT_EDEFECTIVE)
+        status = SPT_OK;
+    if (status)
+        return status;
+    for (int j = n - 1; j >= 0; j--)
+        if (spt_full_mode_defective(s->d, j + 1))
+            s->defective = j;
+    for (int j = 0; j < n; j++)
+        s->mean[j] = spt_full_freq(s->d)[j];
+    return spt_first_order_std(s->d, nv, s->tol, s->R, s->dfr, s->std, s->share, &s->fo_error);
+}
+
+/* First-order statistics; p_crossed on the branch continued from rest when it parted.
+ * On the full problem lambda_std and p_crossed stay the stiffness eigenvalues', the rest
+ * is the full problem's. */
 static int first_order(sweep *s)
 {
-    int nv = s->ntol;
+    int nv = s->ntol, full = s->full;
     s->fo_error.status = SPT_OK;
-    int status = spt_sensitivity(s->d, nv, s->params, NULL, s->dl, s->dw);
+    int status = spt_sensitivity(s->d, nv, s->params, NULL, s->dl, full ? NULL : s->dw);
     if (!status)
-        status = spt_first_order_stats(s->d, nv, s->tol, s->R, s->dl, s->mean, s->std,
-                                       s->lstd, s->pcross, s->share, &s->fo_error);
+        status = spt_first_order_stats(s->d, nv, s->tol, s->R, s->dl, full ? NULL : s->mean,
+                                       full ? NULL : s->std, s->lstd, s->pcross,
+                                       full ? NULL : s->share, &s->fo_error);
+    if (!status && full)
+        status = full_first_order(s);
     if (status || !on_branch(s))
         return status;
     /* the branch's dλ/db: the room after share in the block */
@@ -221,11 +273,13 @@ static int first_order(sweep *s)
     return SPT_OK;
 }
 
-/* Mode j (0-based) is one of repeated eigenvalues that the tolerances split (a cluster
- * that moves together keeps its first order); says so on stderr once a sweep. */
-static int repeated(sweep *s, int j)
+/* Mode j (0-based) is one of repeated eigenvalues (stiffness: lambda, else the sweep's
+ * frequencies: the full problem's roots on --problem full) that the tolerances split (a
+ * cluster that moves together keeps its first order); says so on stderr once a sweep. */
+static int repeated_of(sweep *s, int j, int stiffness)
 {
-    if (!spt_mode_splits(s->d, j + 1))
+    if (!(s->full && !stiffness ? spt_full_mode_splits(s->d, j + 1)
+                                : spt_mode_splits(s->d, j + 1)))
         return 0;
     if (!s->said_repeated) {
         s->said_repeated = 1;
@@ -235,6 +289,18 @@ static int repeated(sweep *s, int j)
                 s->tty ? "\n" : "", spt_get_param(s->d, 0), j + 1);
     }
     return 1;
+}
+
+static int repeated(sweep *s, int j)
+{
+    return repeated_of(s, j, 0);
+}
+
+/* Mode j's derivatives in the sweep's frequency do not exist (a defective root of the
+ * full problem). */
+static int no_derivative(const sweep *s, int j)
+{
+    return s->full && spt_full_mode_defective(s->d, j + 1);
 }
 
 /* The first mode (0-based) with a zero frequency to round-off (λ_j = 0 against the
@@ -257,6 +323,9 @@ static int row(FILE *f, sweep *s, double omega)
 {
     int n = s->n, nv = s->ntol, finite = 1;
     int solved = spt_branch_sweep_point(s->branch, s->d, omega);
+    s->defective = -1;
+    if (!solved && s->full)
+        solved = spt_full_modes(s->d);
     int sens = solved ? solved : first_order(s);
     int mc = s->mc ? sens : 1, quad = s->quad ? sens : 1, quad_conv = 1;
     if (!sens && s->mc) {
@@ -294,19 +363,34 @@ static int row(FILE *f, sweep *s, double omega)
         cell(f, !solved, spt_q(s->d)[i], &finite);
     for (int j = 0; j < n; j++)
         cell(f, !solved, spt_lambda(s->d)[j], &finite);
+    /* the sweep's frequency: ω_j = √λ_j, or on the full problem Im s_j */
+    const double *freq = s->full ? spt_full_freq(s->d) : spt_omega_n(s->d);
+    const double *dfreq = s->full ? s->dfr : s->dw;
     for (int j = 0; j < n; j++)
-        cell(f, !solved, spt_omega_n(s->d)[j], &finite);
+        cell(f, !solved, freq[j], &finite);
+    /* a defective root has no derivative (its cells empty, the status says so) */
     for (int j = 0; j < n; j++)
         for (int v = 0; v < nv; v++)
-            cell(f, !sens, s->dw[j + (size_t)n * v], &finite);
-    /* a repeated eigenvalue has a kink in the parameters: no first-order statistics */
+            cell(f, !sens && !no_derivative(s, j), dfreq[j + (size_t)n * v], &finite);
+    for (int j = 0; s->full && j < n; j++)
+        cell(f, !solved, spt_full_zeta(s->d)[j], &finite);
+    for (int j = 0; s->full && j < n; j++)
+        cell(f, !solved, spt_full_growth(s->d)[j], &finite);
+    for (int j = 0; s->full && j < n; j++)
+        for (int v = 0; v < nv; v++)
+            cell(f, !sens && !no_derivative(s, j), s->dze[j + (size_t)n * v], &finite);
+    /* a repeated eigenvalue has a kink in the parameters: no first-order statistics
+     * (lambda_std and p_crossed: of the stiffness eigenvalues) */
     const double *fo[] = {s->mean, s->std, s->lstd, s->pcross};
     for (int c = 0; c < 4; c++)
         for (int j = 0; j < n; j++)
-            cell(f, !sens && (c == 0 || !repeated(s, j)), fo[c][j], &finite);
+            cell(f, !sens && (c == 0 || (!repeated_of(s, j, c >= 2) &&
+                                         (c >= 2 || !no_derivative(s, j)))),
+                 fo[c][j], &finite);
     for (int j = 0; j < n; j++)
         for (int v = 0; v < nv; v++)
-            cell(f, !sens && !repeated(s, j), s->share[j + (size_t)n * v], &finite);
+            cell(f, !sens && !repeated(s, j) && !no_derivative(s, j),
+                 s->share[j + (size_t)n * v], &finite);
     const double *mcv[] = {s->mc_mean, s->mc_std, s->mc_se, s->mc_cross};
     for (int c = 0; s->mc && c < 4; c++)
         for (int j = 0; j < n; j++)
@@ -333,19 +417,33 @@ static int row(FILE *f, sweep *s, double omega)
     } else if (!finite) {
         /* dfreq/db at a zero frequency (exactly at a critical speed), or an overflow */
         int zero = 0;
-        for (int j = 0; j < n; j++)
+        for (int j = 0; !s->full && j < n; j++)
             zero |= spt_omega_n(s->d)[j] == 0;
         why = zero ? "not finite (a zero frequency: dfreq/dP is infinite there)"
                    : "not finite (an overflow: a tolerance or a value too large?)";
         fputs(why, f);
         fprintf(stderr, "%sspintol: at Omega = %.17g: a result is %s: empty in the row\n",
                 s->tty ? "\n" : "", omega, why);
+    } else if (s->defective >= 0) {
+        /* full: two roots meet (a zero root at λ = 0 is neutral, as undamped); the row
+         * is what the model is, not a failure */
+        int neutral = neutral_mode(s) >= 0;
+        fputs(neutral ? "neutral" : "defective", f);
+        if (!s->said_defective) {
+            s->said_defective = 1;
+            fprintf(stderr, "%sspintol: at Omega = %.17g: the root of mode %d is defective "
+                    "(%s): its derivatives, std and share are not defined there (left empty; "
+                    "said once)\n", s->tty ? "\n" : "", omega, s->defective + 1,
+                    neutral ? "a zero root: no restoring force, status neutral"
+                            : "two roots meet, as at critical damping or the onset of flutter");
+        }
     } else if (!quad_conv) {
         fputs("quadrature not converged", f);
         fprintf(stderr, "%sspintol: at Omega = %.17g: %s: quad_ cells left empty; use --mc\n",
                 s->tty ? "\n" : "", omega, spt_stats_error(s->stats)->text);
     } else {
-        fputs(spt_n_unstable(s->d) > 0 ? "unstable" : "ok", f);
+        int unstable = s->full ? spt_full_n_unstable(s->d) : spt_n_unstable(s->d);
+        fputs(unstable > 0 ? "unstable" : "ok", f);
     }
     fputc('\n', f);
     return why ? (failure ? failure : SPT_EDOMAIN) : 0;
@@ -442,6 +540,7 @@ static int options(sweep *s, const cli_opts *o)
         return cli_error(EXIT_USAGE, "--quadrature %d with %d tolerances: up to %.3g solves "
                          "per speed; use fewer nodes, fewer tolerances or --mc",
                          s->quad, s->ntol, pow(2.0 * s->quad - 1, s->ntol));
+    s->mco.problem = s->qo.problem = o->problem;
     if ((s->mc || s->quad) && s->ntol == 0)
         return cli_error(EXIT_USAGE, "--mc and --quadrature need tolerances (--tol P=T or "
                          "the model's tolerances:)");
@@ -455,7 +554,10 @@ int cmd_sweep(int argc, char **argv)
     spt_model *m = NULL;
     double a = 0, step = 0;
     long count = 0;
-    int rc = cli_parse(argc, argv, OPT_OMEGA | OPT_SET | OPT_TOL | OPT_OUTPUT | OPT_MC | OPT_QUAD,
+    char help[sizeof help_columns + sizeof help_options];
+    snprintf(help, sizeof help, "%s%s", help_columns, help_options);
+    int rc = cli_parse(argc, argv,
+                       OPT_OMEGA | OPT_SET | OPT_TOL | OPT_OUTPUT | OPT_MC | OPT_QUAD | OPT_PROBLEM,
                        help, &o);
     if (!rc)
         rc = parse_range(o.omega, &a, &step, &count);
@@ -469,6 +571,7 @@ int cmd_sweep(int argc, char **argv)
         goto done;
     s.m = m;
     s.n = spt_nfree(m);
+    s.full = o.problem == SPT_PROBLEM_FULL;
     if ((rc = options(&s, &o)) || (rc = cli_correlation(m, o.model, s.ntol, s.tol, &s.R)))
         goto done;
     if (!(s.branch = spt_branch_create(m))) {
@@ -481,14 +584,16 @@ int cmd_sweep(int argc, char **argv)
     }
     size_t n = (size_t)s.n, nv = (size_t)s.ntol;
     s.params = malloc((nv + 1) * sizeof *s.params);
-    s.block = malloc((4 * n * nv + 10 * n + 1) * sizeof *s.block);
+    s.block = malloc((7 * n * nv + 10 * n + 1) * sizeof *s.block);
     if (!s.params || !s.block) {
         rc = cli_error(EXIT_NOMEM, "out of memory");
         goto done;
     }
-    /* one block: dl, dw, share (+ room for the branch's dl), then n-vectors */
+    /* one block: dl, dw, share (+ room for the branch's dl), dfreq, dgrowth, dzeta, then
+     * n-vectors */
     s.dl = s.block, s.dw = s.dl + n * nv, s.share = s.dw + n * nv;
-    double *v = s.share + 2 * n * nv;
+    s.dfr = s.share + 2 * n * nv, s.dgr = s.dfr + n * nv, s.dze = s.dgr + n * nv;
+    double *v = s.dze + n * nv;
     double **vecs[] = {&s.mean, &s.std, &s.lstd, &s.pcross, &s.mc_mean,
                        &s.mc_std, &s.mc_se, &s.mc_cross, &s.q_mean, &s.q_std};
     for (size_t k = 0; k < sizeof vecs / sizeof *vecs; k++, v += n)

@@ -54,6 +54,7 @@ typedef struct {
     int max_out, count;
     int stop_status;      /* the first solver failure, which ended a branch */
     double lost_at;       /* where the continued branch lost its equilibrium (HUGE_VAL) */
+    double unstable_at;   /* the lowest instability found on the branch (HUGE_VAL) */
     unsigned char *tuned; /* n x norder: mode j has ω_j = K Ω at every speed so far */
     double stop_omega;
     char stop_msg[SPT_MSG_LEN];
@@ -212,6 +213,8 @@ static int refine(search *s, spt_critical_kind kind, int j, double K, double lo,
         if (event_value(s, ev, j, K, Wb, s->q_lo, &g, &dg) == SPT_OK)
             std = critical_std(s, ev, j, dg);
     }
+    if (kind == SPT_CRIT_INSTABILITY)
+        s->unstable_at = fmin(s->unstable_at, W_event);
     if (s->count < s->max_out)
         s->out[s->count] = (spt_critical){.kind = kind, .mode = j + 1, .order = K,
                                           .omega = W_event, .std = std};
@@ -353,6 +356,12 @@ static int sweep(search *s, double a, double b, int on_branch, int norder, const
              * lost its equilibrium, the stable one has none beyond either */
             if (W >= s->lost_at)
                 break;
+            /* a search for flutter alone (no orders): flutter is a property of the stable
+             * equilibrium, and past a divergence where the stable solver finds none (a
+             * slider the spin throws out) there is none to find: the divergence is the
+             * event, and the search of this sweep ends there */
+            if (!on_branch && nk == 0 && status == SPT_ENOCONV && W > s->unstable_at)
+                break;
             if (!s->stop_status || W < s->stop_omega) {
                 s->stop_status = status, s->stop_omega = W;
                 snprintf(s->stop_msg, sizeof s->stop_msg, "%s",
@@ -446,7 +455,8 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
     spt_critical_options defaults;
     spt_critical_default_options(&defaults);
     search s = {.d = d, .opts = opts ? opts : &defaults, .ntol = ntol, .tol = tol,
-                .out = out, .max_out = max_out, .lost_at = HUGE_VAL};
+                .out = out, .max_out = max_out, .lost_at = HUGE_VAL,
+                .unstable_at = HUGE_VAL};
     s.full = s.opts->problem == SPT_PROBLEM_FULL;
     spt_solve_default_options(&s.solve);
     int n = d->n;
