@@ -36,6 +36,7 @@ int main(void)
     srunner_add_suite(sr, loader_suite());
     srunner_add_suite(sr, cli_suite());
     srunner_add_suite(sr, full_suite());
+    srunner_add_suite(sr, problem_suite());
     srunner_add_suite(sr, edges_suite());
     srunner_add_suite(sr, threads_suite());
     srunner_add_suite(sr, branch_suite());

@@ -20,6 +20,7 @@ Suite *loader_suite(void);      /* tests/check_loader.c: model files and their e
 Suite *cli_suite(void);         /* tests/check_cli.c: the spintol command */
 Suite *threads_suite(void);     /* tests/check_threads.c: workspaces on threads, one model */
 Suite *full_suite(void);        /* tests/check_full.c: gyroscopic and damped modes, ds/db */
+Suite *problem_suite(void);     /* tests/check_problem.c: --problem, the full problem's statistics */
 
 Suite *edges_suite(void);       /* tests/check_edges.c: parts that lose their equilibrium, ... */
 Suite *branch_suite(void);      /* tests/check_branch.c: branch continuation, the sweep pair */

@@ -44,8 +44,8 @@ typedef struct {
     double *dlam;      /* n x max(1, ntol): sensitivities */
     double *q_lo;      /* n: the state at the low end of the bracket (owns the block) */
     double *q_prev, *lam_prev, *q_now, *lam_now; /* n each */
-    /* the full problem at the last two grid points: freq_j, Re s_j, 1 if fluttering */
-    double *f_prev, *f_now, *gr_prev, *gr_now, *fl_prev, *fl_now; /* n each */
+    /* the full problem at the last two grid points: freq_j and Re s_j (growth_value) */
+    double *f_prev, *f_now, *gr_prev, *gr_now; /* n each */
     double *dfreq, *dgrowth; /* n x max(1, ntol): the full problem's sensitivities */
     int *params;       /* ntol */
     int ntol;
@@ -60,16 +60,15 @@ typedef struct {
     char stop_msg[SPT_MSG_LEN];
 } search;
 
-/* The growth rate of mode j as a root function: Re s_j where the mode flutters (the
- * classification's Re s > stability_tol · |s|), below zero elsewhere (-DBL_MIN where
- * round-off makes an undamped root's Re s +1e-16): the bracket of a flutter onset is
- * then told by its sign. */
+/* The growth rate of mode j as a root function: Re s_j, except that round-off (an
+ * undamped gyroscopic root's Re s of ±1e-16 |s|: within a thousandth of the
+ * classification's stability_tol · max(|s|, |Ω|)) counts as not growing (-DBL_MIN), so
+ * that the sign tells a flutter onset and Newton finds Re s = 0 itself. */
 static double growth_value(const spt_data *d, int j)
 {
-    double gr = spt_full_growth(d)[j];
-    if (spt_full_mode_kind(d, j + 1) == SPT_FULL_FLUTTER)
-        return gr;
-    return gr < 0 ? gr : -DBL_MIN;
+    double gr = spt_full_growth(d)[j], W = fabs(d->param[0]);
+    double scale = fmax(hypot(gr, spt_full_freq(d)[j]), W);
+    return fabs(gr) > 1e-3 * d->opts.stability_tol * scale ? gr : -DBL_MIN;
 }
 
 /* g and dg/dΩ of mode j for order K at speed W of quantity ev, solving from qstart.  dg
@@ -200,6 +199,13 @@ static int refine(search *s, spt_critical_kind kind, int j, double K, double lo,
      * just below it): the root was approached from the solved side only, and the last
      * Newton step from there, which no solve could take, is the root. */
     double W_event = W;
+    /* a flutter onset: Newton stops where round-off could hide the sign of Re s
+     * (growth_value's band, 1e-12 |s| wide); one step on the raw Re s lands on 0 */
+    if (ev == EV_GROWTH && isfinite(dg) && dg != 0) {
+        double step = -spt_full_growth(d)[j] / dg;
+        if (fabs(step) <= 1e-6 * (1 + fabs(W)))
+            W_event = W + step;
+    }
     if (hi_failed && (g > 0) == (g_first > 0)) {
         double newton = W - g / dg;
         if (isfinite(newton) && newton >= W && newton <= hi_first)
@@ -282,9 +288,9 @@ static int record_tuned(search *s, int j, double K, double W, const double *q)
     return SPT_OK;
 }
 
-/* The full problem at the stable equilibrium just solved in s->d: freq_j, the growth
- * rate as a root function (growth_value) and whether mode j flutters. */
-static int full_snapshot(search *s, double *f, double *gr, double *fl)
+/* The full problem at the stable equilibrium just solved in s->d: freq_j and the growth
+ * rate as a root function (growth_value). */
+static int full_snapshot(search *s, double *f, double *gr)
 {
     spt_data *d = s->d;
     int status = spt_full_modes(d);
@@ -293,7 +299,6 @@ static int full_snapshot(search *s, double *f, double *gr, double *fl)
     for (int j = 0; j < d->n; j++) {
         f[j] = spt_full_freq(d)[j];
         gr[j] = growth_value(d, j);
-        fl[j] = spt_full_mode_kind(d, j + 1) == SPT_FULL_FLUTTER;
     }
     return SPT_OK;
 }
@@ -312,7 +317,7 @@ static int sweep(search *s, double a, double b, int on_branch, int norder, const
     spt_set_omega(d, a);
     /* each branch starts on the stable equilibrium at the lowest speed */
     if ((status = spt_equilibrium(d, &stable)) ||
-        (full && (status = full_snapshot(s, s->f_prev, s->gr_prev, s->fl_prev)))) {
+        (full && (status = full_snapshot(s, s->f_prev, s->gr_prev)))) {
         char why[SPT_ERROR_TEXT];
         snprintf(why, sizeof why, "%s", spt_data_error(d));
         return spti_data_fail(d, status, "the search could not start: no equilibrium at the "
@@ -330,7 +335,7 @@ static int sweep(search *s, double a, double b, int on_branch, int norder, const
     for (int k = 1; k <= steps; k++) {
         double W = a + (b - a) * k / steps;
         if ((status = step(s, on_branch, W, &at)) ||
-            (full && (status = full_snapshot(s, s->f_now, s->gr_now, s->fl_now)))) {
+            (full && (status = full_snapshot(s, s->f_now, s->gr_now)))) {
             /* The continued branch ends between the last grid point and this one.  A
              * branch of equilibria ends only where K̂ is singular (or at infinity), so
              * its lowest stiffness eigenvalue reaches 0 there: the loss of equilibrium
@@ -400,7 +405,7 @@ static int sweep(search *s, double a, double b, int on_branch, int norder, const
             }
         /* flutter: a vibrating mode that did not grow at the last point grows here */
         for (int j = 0; full && j < n; j++) {
-            if (s->fl_prev[j] || !s->fl_now[j])
+            if (!(s->gr_prev[j] < 0 && s->gr_now[j] > 0 && s->f_now[j] > 0))
                 continue;
             memcpy(s->q_lo, s->q_prev, bytes);
             if ((status = refine(s, SPT_CRIT_FLUTTER, j, 0, W_prev, s->gr_prev[j], W,
@@ -412,7 +417,6 @@ static int sweep(search *s, double a, double b, int on_branch, int norder, const
         if (full) {
             memcpy(s->f_prev, s->f_now, bytes);
             memcpy(s->gr_prev, s->gr_now, bytes);
-            memcpy(s->fl_prev, s->fl_now, bytes);
         }
         memcpy(d->q, s->q_now, bytes);
         W_prev = W;
@@ -462,7 +466,7 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
     int n = d->n;
     size_t cols = (size_t)(ntol > 1 ? ntol : 1);
     s.dlam = malloc(3 * (size_t)n * cols * sizeof *s.dlam);
-    s.q_lo = malloc(11 * (size_t)n * sizeof *s.q_lo);
+    s.q_lo = malloc(9 * (size_t)n * sizeof *s.q_lo);
     s.params = malloc(cols * sizeof *s.params);
     s.tuned = malloc((size_t)n * (size_t)(norder > 0 ? norder : 1));
     s.branch = spt_branch_create(d->m);
@@ -473,7 +477,7 @@ int spt_critical_speeds(spt_data *d, double a, double b, int norder, const doubl
     s.q_prev = s.q_lo + n, s.lam_prev = s.q_lo + 2 * n;
     s.q_now = s.q_lo + 3 * n, s.lam_now = s.q_lo + 4 * n;
     s.f_prev = s.q_lo + 5 * n, s.f_now = s.q_lo + 6 * n, s.gr_prev = s.q_lo + 7 * n;
-    s.gr_now = s.q_lo + 8 * n, s.fl_prev = s.q_lo + 9 * n, s.fl_now = s.q_lo + 10 * n;
+    s.gr_now = s.q_lo + 8 * n;
     s.dfreq = s.dlam + (size_t)n * cols, s.dgrowth = s.dfreq + (size_t)n * cols;
     for (int i = 0; i < ntol; i++)
         s.params[i] = tol[i].param;
