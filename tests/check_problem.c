@@ -291,7 +291,7 @@ START_TEST(pendulums_both_problems)
             ck_assert_str_eq(cell_of(&full, r, "kind"), "stable");
             const char *joints[] = {"theta1", "theta2"};
             for (int i = 0; i < 2; i++) {
-                char mag[32], ph[32], phi[32];
+                char mag[48], ph[48], phi[48];
                 snprintf(mag, sizeof mag, "mag:%s", joints[i]);
                 snprintf(ph, sizeof ph, "phase:%s", joints[i]);
                 snprintf(phi, sizeof phi, "phi:%s", joints[i]);
@@ -337,7 +337,7 @@ START_TEST(gyroscopic_rotor_sweep)
     for (int r = 0; r < c.nrow; r++) {
         double W = csv_num(&c, r, "Omega");
         for (int j = 0; j < 2; j++) {
-            char name[32];
+            char name[48];
             double dk, dI, w = whirl(j, W, ROTOR_K, ROTOR_IP, &dk, &dI);
             snprintf(name, sizeof name, "freq%d", j + 1);
             ck_assert_rel_at(csv_num(&c, r, name), w, 1e-12, name, W);
@@ -350,7 +350,7 @@ START_TEST(gyroscopic_rotor_sweep)
                           dI);
             snprintf(name, sizeof name, "std%d", j + 1);
             ck_assert_rel_at(csv_num(&c, r, name), hypot(dk * sk, dI * sI), 1e-10, name, W);
-            char fname[16];
+            char fname[48];
             snprintf(name, sizeof name, "mean%d", j + 1);
             snprintf(fname, sizeof fname, "freq%d", j + 1);
             ck_assert_double_eq(csv_num(&c, r, name), csv_num(&c, r, fname));
@@ -430,7 +430,7 @@ START_TEST(gyroscopic_rotor_modes)
     c = run_csv("sens " ROTOR " --omega 50 --wrt Ip --wrt Omega --csv", 0);
     double dI, dW;
     for (int j = 0; j < 2; j++) {
-        char name[16];
+        char name[48];
         whirl(j, 50, ROTOR_K, ROTOR_IP, NULL, &dI);
         snprintf(name, sizeof name, "dfreq%d", j + 1);
         ck_assert_double_rel(csv_num(&c, 0, name), dI, 1e-10);
@@ -461,7 +461,7 @@ START_TEST(gyroscopic_rotor_statistics_cli)
     for (int j = 0; j < 2; j++) {
         double mean, std;
         whirl_moments(j, 50, 0.03 * ROTOR_K / 3, 0.02 * ROTOR_IP / 3, &mean, &std);
-        char name[32];
+        char name[48];
         snprintf(name, sizeof name, "quad_mean%d", j + 1);
         ck_assert_double_rel(csv_num(&c, 0, name), mean, 1e-10);
         snprintf(name, sizeof name, "quad_std%d", j + 1);
@@ -790,7 +790,7 @@ START_TEST(damped_blade)
     csv dn = run_csv(args, 0);
     for (int r = 0; r < 2; r++)
         for (int j = 1; j <= 2; j++) {
-            char q[16], dq[32];
+            char q[48], dq[32];
             const char *what[] = {"zeta", "freq"};
             for (int w = 0; w < 2; w++) {
                 snprintf(q, sizeof q, "%s%d", what[w], j);
