@@ -821,6 +821,23 @@ START_TEST(command)
     ck_assert_double_rel(csv_num(&c, 0, "freq"), 200, 1e-10);
     csv_free(&c);
     free(err);
+    /* the full problem is not assembled on loops: the default falls back to undamped (same
+       row as --problem undamped), an explicit --problem full is refused */
+    char *undamped = NULL;
+    ck_assert_int_eq(fx_run(dir, "modes " BIFILAR " --omega 100 --csv --problem undamped",
+                            &undamped, &err), 0);
+    free(err);
+    ck_assert_int_eq(fx_run(dir, "modes " BIFILAR " --omega 100 --csv", &out, &err), 0);
+    ck_assert_str_eq(out, undamped);
+    free(out);
+    free(undamped);
+    free(err);
+    ck_assert_int_eq(fx_run(dir, "sweep " BIFILAR " --omega 100:100:1 --problem full", &out, &err),
+                     1);
+    ck_assert_message(err, "--problem full: the gyroscopic and damped problem is not available "
+                           "for models with loops");
+    free(out);
+    free(err);
     fx_scratch_remove(dir);
 }
 END_TEST

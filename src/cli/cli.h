@@ -30,6 +30,8 @@ typedef struct {
     const char **orders;             /* --order K */
     int norders;
     const char *steps;               /* --steps N */
+    spt_problem problem;             /* --problem full|undamped (default full) */
+    int problem_given;               /* --problem was on the command line */
 } cli_opts;
 
 /* The options a subcommand accepts (cli_parse). */
@@ -46,8 +48,17 @@ enum {
     OPT_ORDER = 1 << 9,    /* --order K, --steps N */
     OPT_SEED = 1 << 10,    /* (the values of --seed, --threads, --steps in getopt) */
     OPT_THREADS = 1 << 11,
-    OPT_STEPS = 1 << 12
+    OPT_STEPS = 1 << 12,
+    OPT_PROBLEM = 1 << 13  /* --problem full|undamped */
 };
+
+/* The help text of --problem, the same in every command that takes it. */
+#define CLI_PROBLEM_HELP                                                                   \
+    "  --problem P       full (default): the full linearized problem\n"                    \
+    "                    (s^2 M^ + s C^ + K^) x = 0, with the gyroscopic and damping\n"      \
+    "                    matrix C^; undamped: K^ phi = lambda M^ phi (the paper's Eq. 16,\n"  \
+    "                    C^ ignored: the output of earlier versions)\n"
+
 #define CLI_HELP_DONE (-1) /* cli_parse printed --help: exit 0 */
 
 /* Parse argv (argv[0] = the subcommand) with getopt_long: the options in `allowed`,
@@ -82,7 +93,7 @@ void cli_push(const char ***list, int *count, const char *arg);
 
 /* Load the model (errors: FILE:LINE:COL: text on stderr); NULL and *exit_status on
  * failure. */
-spt_model *cli_load(const cli_opts *o, int *exit_status);
+spt_model *cli_load(cli_opts *o, int *exit_status);
 
 /* A workspace with the --set values applied; NULL and *exit_status on failure. */
 spt_data *cli_data(const spt_model *m, const cli_opts *o, int *exit_status);
