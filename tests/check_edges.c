@@ -315,7 +315,7 @@ START_TEST(symmetric_design_cli)
     for (int r = 0; r < 3; r++) {
         double W = 1 + r, om = sqrt(1.5 * 9.80665 - W * W), dwdL = -3 * 9.80665 / (4 * om);
         for (int j = 1; j <= 2; j++) {
-            char name[16];
+            char name[32];
             snprintf(name, sizeof name, "std%d", j);
             ck_assert_double_rel(csv_num(&c, r, name), fabs(dwdL) * 0.01, 1e-9);
             snprintf(name, sizeof name, "share%d/L", j);
