@@ -567,6 +567,127 @@ int spt_branch_sweep_point(spt_branch *b, spt_data *stable, double omega);
  * (spt_branch_set, spt_branch_set_rest) compares them again at the next point. */
 int spt_branch_parted(const spt_branch *b);
 
+/* ---------------------------------------------------------- mode tracking ---- */
+
+/* Each mode's identity along a sweep (DESIGN Sec. 8, docs/method.md "Mode tracking").
+ * The modes of a point are sorted by frequency, so where two frequencies cross the
+ * sorted order swaps; a tracker follows each mode by its shape instead.  At each new
+ * point it matches the previous point's tracked modes to this point's sorted ones as an
+ * assignment (each mode once: exhaustive search for small n, the Hungarian algorithm
+ * beyond; never greedy) on the cost
+ *     (1 - MAC) + predictor_weight · ρ,
+ * MAC(a, b) = |x_aᴴ M̂ x_b|² / ((x_aᴴ M̂ x_a)(x_bᴴ M̂ x_b)) between the previous shape and
+ * this one (M̂ of this point), and ρ = |s - s_pred| / (|s - s_pred| + |s - s_prev|) how
+ * far this root is from the prediction s_pred = s_prev + h ds/dΩ against how far it has
+ * moved (0: on the prediction; 1/2: no better than standing still).  A repeated root (a
+ * cluster: a symmetric rotor at rest, a crossing met exactly) is matched by its
+ * subspace: MAC becomes the mean cos² of the principal angles between the cluster's
+ * span and the previous shape's (or cluster's), and the tracked shapes carried on are
+ * the previous shapes projected into the cluster, so the next point can tell them apart
+ * again; within a cluster, modes take the sorted places in the order of their slopes.
+ *
+ * Refinement: a match is ambiguous when swapping the targets of two modes costs less
+ * than `margin`, or a matched MAC is below min_mac; then the tracker solves the midpoint of the step itself (in its own
+ * workspace, from the previous point's q advanced along dq* / dΩ) and matches the two
+ * halves, down to min_step.  A swap of two modes' sorted order (a crossing) is
+ * confirmed the same way until the step holding it is at most crossing_step: a
+ * crossing is a crossing at any sweep step, and a veering (two coupled modes whose
+ * frequencies approach and turn away while their shapes exchange) is resolved at the
+ * scale of its width.  Convention at a veering: a tracked mode follows its shape
+ * continuously, step by refined step, so through a veering it stays on its own smooth
+ * frequency curve (the curves of a veering never cross) and leaves with the shape the
+ * other mode came in with; only modes whose frequencies truly cross (their shapes stay
+ * apart: MAC ≈ 1 across) exchange sorted places.  A veering narrower than crossing_step
+ * counts as a crossing.
+ *
+ * Use: one tracker per sweep; at each speed, after the caller has solved the point (the
+ * equilibrium, and spt_full_modes unless the tracker follows the undamped modes),
+ * spt_tracker_step; then spt_tracker_perm (or spt_tracker_apply) says where each
+ * tracked mode is among the sorted ones.  A speed that failed is simply not stepped:
+ * the next step bridges the gap.  Tracked modes are numbered by the sorted order at the
+ * first point. */
+typedef struct spt_tracker spt_tracker;
+
+typedef struct {
+    int undamped;            /* 0: track the full modes (spt_full_modes, s, x_j); 1: the
+                                undamped ones (λ_j, φ_j; s = i ω_j of spt_omega_n) (0) */
+    double margin;           /* a match is clear when exchanging the targets of any two
+                                modes (not within one cluster) raises the cost by at
+                                least this (0.5) ... */
+    double min_mac;          /* ... and every matched MAC is at least this (0.8): the
+                                shapes moved little over the step */
+    double predictor_weight; /* weight of ρ against 1 - MAC (0.5) */
+    double min_step;         /* no refinement below this step, rad/s: an ambiguous match
+                                is then accepted and flagged (1e-6) */
+    double crossing_step;    /* a crossing is confirmed on a step at most this long, rad/s
+                                (1e-4) */
+    int max_refine;          /* midpoints solved in one spt_tracker_step, at most (200) */
+    int exhaustive_max;      /* exhaustive assignment up to this many modes (at most 10),
+                                the Hungarian algorithm beyond (6); the two agree */
+    spt_solve_options solve; /* the midpoints' equilibrium (spt_solve_default_options;
+                                the steady-state check is skipped: the caller's points
+                                have it) */
+} spt_track_options;
+
+void spt_track_default_options(spt_track_options *o);
+
+/* A tracker for a finalized model, with default options and no point yet; it owns a
+ * workspace for the midpoints.  NULL if out of memory or the model is not finalized. */
+spt_tracker *spt_tracker_create(const spt_model *m);
+/* Free a tracker.  NULL is allowed. */
+void spt_tracker_free(spt_tracker *t);
+/* Options (copied).  SPT_EINVAL for a negative margin or weight, min_mac outside [0, 1],
+ * non-positive steps, crossing_step < min_step, negative counts, exhaustive_max > 10. */
+int spt_tracker_set_options(spt_tracker *t, const spt_track_options *o);
+/* Forget the points: the next step starts a new sweep. */
+void spt_tracker_reset(spt_tracker *t);
+
+/* Track into the point held by d, a workspace of the tracker's model: its equilibrium
+ * (spt_equilibrium or spt_branch_sweep_point) at the speed spt_get_param(d, 0), and
+ * (unless o.undamped) its full modes (spt_full_modes) at that linearization.  The other
+ * parameters are those of the sweep (the midpoints use d's).  The first step after
+ * create or reset numbers the modes in sorted order; each later one matches the
+ * previous point to this one, solving midpoints where needed.  Calls spt_full_sensitivity
+ * (or spt_sensitivity) on d with respect to Omega for the slopes ds/dΩ: d's modes stay
+ * valid, its sensitivity scratch is overwritten, and so (undamped) is what
+ * spt_mode_splits says, so call this before the sensitivities it is read from.
+ * Returns SPT_OK (also when a match stayed ambiguous or a midpoint could not be solved:
+ * see the flags and spt_tracker_error), or SPT_EINVAL (NULL, a workspace of another
+ * model, no modes at d's state) with the message in d; then the tracker is as it was.
+ * Does not allocate. */
+int spt_tracker_step(spt_tracker *t, spt_data *d);
+
+/* The permutation at the last point: perm[j] = the 0-based sorted index (into
+ * spt_full_freq, spt_full_s, spt_full_vectors' columns, ...; with undamped, spt_lambda,
+ * spt_omega_n, spt_modes) of tracked mode j (n values).  Identity before the first
+ * step.  Owned by the tracker.  NULL for NULL. */
+const int *spt_tracker_perm(const spt_tracker *t);
+/* tracked (n x ncol, column-major) = sorted with its rows permuted: row j of tracked is
+ * row perm[j] of sorted, for per-mode columns such as frequencies (ncol = 1) or
+ * derivatives (ncol = nvar).  sorted and tracked must not overlap.  SPT_EINVAL for NULL
+ * or ncol < 0. */
+int spt_tracker_apply(const spt_tracker *t, int ncol, const double *sorted, double *tracked);
+
+/* What happened to tracked mode j (0-based) at the last step: a mask of */
+#define SPT_TRACK_CROSSED 1   /* its frequency crossed another tracked mode's: their
+                                 sorted places changed over the step */
+#define SPT_TRACK_AMBIGUOUS 2 /* the match stayed ambiguous (min_step or max_refine
+                                 reached, or a midpoint could not be solved): from here
+                                 its identity may be another mode's */
+#define SPT_TRACK_REPEATED 4  /* one of a cluster of repeated roots at this point: its
+                                 place within the cluster is by slope */
+int spt_tracker_flags(const spt_tracker *t, int j);
+/* The MAC (subspace MAC in a cluster) of tracked mode j's match at the last step, the
+ * lowest over its refined sub-steps (1 at the first point); NaN for a bad j. */
+double spt_tracker_mac(const spt_tracker *t, int j);
+/* Midpoints solved by the last step. */
+int spt_tracker_refinements(const spt_tracker *t);
+/* Points tracked since create or reset (the caller's, not the midpoints). */
+int spt_tracker_points(const spt_tracker *t);
+/* What the last step noted: why a match stayed ambiguous, a midpoint that could not be
+ * solved ("" if nothing); owned by the tracker. */
+const char *spt_tracker_error(const spt_tracker *t);
+
 /* ------------------------------------------------------------- statistics ---- */
 
 typedef enum { SPT_DIST_NORMAL, SPT_DIST_UNIFORM } spt_dist;

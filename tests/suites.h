@@ -24,5 +24,6 @@ Suite *full_suite(void);        /* tests/check_full.c: gyroscopic and damped mod
 Suite *edges_suite(void);       /* tests/check_edges.c: parts that lose their equilibrium, ... */
 Suite *branch_suite(void);      /* tests/check_branch.c: branch continuation, the sweep pair */
 Suite *hostile_suite(void);     /* tests/check_hostile.c: limits, big models, careless input */
+Suite *track_suite(void);       /* tests/check_track.c: mode tracking along a sweep */
 
 #endif
