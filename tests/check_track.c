@@ -6,7 +6,9 @@
  * either way, through it, across it between grid points; undamped, damped, and the
  * undamped problem's persistent pair), the rotor blade's veering (the convention: a
  * column stays on its curve and the shapes exchange, at every step), ambiguity and
- * failed midpoints, and bad input.  The models are built here, from text. */
+ * failed midpoints, and bad input; and the campbell command (its tracked CSV against
+ * the closed forms, its resonances, PNG and SVG pictures, its errors).  The models are
+ * built here, from text. */
 #include <complex.h>
 #include <math.h>
 #include <stdio.h>
@@ -17,7 +19,11 @@
 #define CMPLX(x, y) __builtin_complex((double)(x), (double)(y))
 #endif
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "spintol.h"
+#include "csv.h"
 #include "fixtures.h"
 #include "suites.h"
 #include "testutil.h"
@@ -734,6 +740,285 @@ START_TEST(tracker_errors)
 END_TEST
 
 
+/* ------------------------------------------------------ spintol campbell ---- */
+
+/* A scratch directory per test (Check forks each test, so a static is per test). */
+static char scratch[64];
+
+static void setup(void)
+{
+    fx_scratch(scratch);
+}
+
+static void teardown(void)
+{
+    fx_scratch_remove(scratch);
+}
+
+/* The fixed-frame disk with a tolerance on k (10 %: σ_k = 50/3 N m/rad) as a file in the
+ * scratch directory; its path into path. */
+static void disk_file(char *path, size_t len)
+{
+    char text[1024];
+    snprintf(text, sizeof text, "%stolerances:\n  k: 10%%\n", DISK_FIXED);
+    fx_write_file(scratch, "disk.yaml", text, path, len);
+}
+
+/* The first bytes of a file (0 if it cannot be read), and its size in *size. */
+static size_t head_of(const char *path, unsigned char *buf, size_t len, long *size)
+{
+    struct stat st;
+    *size = stat(path, &st) == 0 ? (long)st.st_size : -1;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    size_t got = fread(buf, 1, len, f);
+    fclose(f);
+    return got;
+}
+
+/* The tracked CSV of the disk against its closed form: mode 1 is the backward whirl,
+ * mode 2 the forward one, from the degenerate pair at rest on; their slopes; the first-
+ * order std σ_k/r (dw/dk = 1/r); the sorted places; and the resonances on stdout:
+ * Id K² Ω² ± Ip K Ω² = k, with std Ω_c σ_k / 2k. */
+START_TEST(campbell_csv)
+{
+    char model[256], args[1024], *out, *err;
+    disk_file(model, sizeof model);
+    snprintf(args, sizeof args, "campbell %s --omega 0:150:1 --orders 1,2 -o %s/c.csv", model,
+             scratch);
+    ck_assert_msg(fx_run(scratch, args, &out, &err) == 0, "%s", err);
+    char path[128];
+    snprintf(path, sizeof path, "%s/c.csv", scratch);
+    csv c = csv_parse(fx_read_file(path));
+    ck_assert_int_eq(c.nrow, 151);
+    const double sk = K_DISK * 0.1 / 3;
+    for (int r = 0; r < c.nrow; r++) {
+        double W = csv_num(&c, r, "Omega");
+        ck_assert_double_rel(W, r, 1e-15);
+        double rr = sqrt(IP_DISK * IP_DISK * W * W + 4 * ID_DISK * K_DISK);
+        for (int j = 1; j <= 2; j++) {
+            int sigma = j == 1 ? -1 : 1;
+            char name[32];
+            snprintf(name, sizeof name, "freq%d", j);
+            ck_assert_rel_at(csv_num(&c, r, name), cimag(branch(0, sigma, W)), 1e-10, name, W);
+            snprintf(name, sizeof name, "dfreq%d/dOmega", j);
+            double slope = (IP_DISK * IP_DISK * W / rr + sigma * IP_DISK) / (2 * ID_DISK);
+            ck_assert_msg(fabs(csv_num(&c, r, name) - slope) <= 1e-9, "%s at %g", name, W);
+            snprintf(name, sizeof name, "std%d", j);
+            ck_assert_rel_at(csv_num(&c, r, name), sk / rr, 1e-9, name, W);
+            snprintf(name, sizeof name, "sorted%d", j);
+            ck_assert_double_eq(csv_num(&c, r, name), j);
+            snprintf(name, sizeof name, "kind%d", j);
+            ck_assert_str_eq(csv_at(&c, r, csv_col(&c, name)), "stable");
+            snprintf(name, sizeof name, "growth%d", j);
+            ck_assert_double_lt(fabs(csv_num(&c, r, name)), 1e-9);
+        }
+        ck_assert_str_eq(csv_at(&c, r, csv_col(&c, "status")), "ok");
+    }
+    csv_free(&c);
+    /* the resonances in the range: backward with orders 1 and 2, forward with 2 */
+    struct {
+        int mode;
+        double K, Ic;
+    } want[] = {{1, 2, ID_DISK * 4 + IP_DISK * 2}, {1, 1, ID_DISK + IP_DISK},
+                {2, 2, ID_DISK * 4 - IP_DISK * 2}};
+    char *line = strchr(out, '\n');
+    ck_assert_ptr_nonnull(line);
+    for (int i = 0; i < 3; i++) {
+        int mode;
+        double K, W, rpm, freq, std;
+        ck_assert_msg(sscanf(line + 1, "%d %lf %lf %lf %lf %lf", &mode, &K, &W, &rpm, &freq,
+                             &std) == 6, "resonance line %d: %s", i, line + 1);
+        double Wc = sqrt(K_DISK / want[i].Ic);
+        ck_assert_int_eq(mode, want[i].mode);
+        ck_assert_double_eq(K, want[i].K);
+        ck_assert_double_rel(W, Wc, 1e-8);
+        ck_assert_double_rel(rpm, Wc * 30 / 3.14159265358979323846, 1e-3);
+        ck_assert_double_rel(freq, K * Wc, 1e-8);
+        ck_assert_double_rel(std, Wc / (2 * K_DISK) * sk, 1e-3);
+        line = strchr(line + 1, '\n');
+        ck_assert_ptr_nonnull(line);
+    }
+    ck_assert_str_eq(line + 1, "");
+    free(out);
+    free(err);
+}
+END_TEST
+
+/* Without -o the tracked data go to stdout; the two pendulums at a coarse step cross
+ * at 2.8993 rad/s, and the columns follow their pendulums (sorted places swap). */
+START_TEST(campbell_crossing_stdout)
+{
+    char text[4096], path[256], args[512], *out, *err;
+    int used = snprintf(text, sizeof text, "bodies:\n" FX_YAML_SHAFT);
+    used += snprintf(text + used, sizeof text - used,
+                     "  - name: flap0\n"
+                     "    joint: {name: q0, parent: shaft, axis: [0, 1, 0], stiffness: 2}\n"
+                     "    rod: {mass: 1, length: 1, direction: [0, 0, -1]}\n"
+                     "  - name: lag1\n"
+                     "    joint: {name: q1, parent: shaft, at: [0.25, 0, 0], axis: [0, 0, 1], "
+                     "stiffness: 0.5}\n"
+                     "    rod: {mass: 1, length: 0.5, direction: [1, 0, 0]}\n");
+    fx_write_file(scratch, "two.yaml", text, path, sizeof path);
+    snprintf(args, sizeof args, "campbell %s --omega 0:3.9:0.3", path);
+    ck_assert_msg(fx_run(scratch, args, &out, &err) == 0, "%s", err);
+    csv c = csv_parse(out);
+    ck_assert_int_eq(c.nrow, 14);
+    ck_assert_int_eq(c.ncol, 1 + 6 * 2 + 1); /* no std columns without tolerances */
+    for (int r = 0; r < c.nrow; r++) {
+        double W = csv_num(&c, r, "Omega");
+        /* mode 1 is the lag (lower at rest), mode 2 the flap */
+        ck_assert_rel_at(csv_num(&c, r, "freq1"), pendulum_freq(&PENDULUMS[1], W), 1e-10,
+                         "lag", W);
+        ck_assert_rel_at(csv_num(&c, r, "freq2"), pendulum_freq(&PENDULUMS[0], W), 1e-10,
+                         "flap", W);
+        ck_assert_double_eq(csv_num(&c, r, "sorted1"), W < 2.8993 ? 1 : 2);
+        ck_assert_double_eq(csv_num(&c, r, "sorted2"), W < 2.8993 ? 2 : 1);
+    }
+    csv_free(&c);
+    free(err);
+}
+END_TEST
+
+/* PNG and SVG pictures through gnuplot: created, the right magic bytes, not tiny. */
+START_TEST(campbell_pictures)
+{
+    char model[256], args[1024], path[128], *err;
+    disk_file(model, sizeof model);
+    const char *ext[] = {"png", "svg", "PNG"};
+    for (int i = 0; i < 3; i++) {
+        snprintf(args, sizeof args, "campbell %s --omega 0:150:2 --orders 1,2,3 -o %s/c.%s",
+                 model, scratch, ext[i]);
+        ck_assert_msg(fx_run(scratch, args, NULL, &err) == 0, "%s: %s", args, err);
+        free(err);
+        snprintf(path, sizeof path, "%s/c.%s", scratch, ext[i]);
+        unsigned char head[64] = {0};
+        long size;
+        size_t got = head_of(path, head, sizeof head - 1, &size);
+        ck_assert_msg(got > 8 && size > 10000, "%s: %ld bytes", path, size);
+        if (i != 1)
+            ck_assert_msg(!memcmp(head, "\x89PNG\r\n\x1a\n", 8), "%s is no PNG", path);
+        else
+            ck_assert_msg(strstr((char *)head, "<?xml") || strstr((char *)head, "<svg"),
+                          "%s is no SVG: %s", path, head);
+    }
+    /* no temporary folder is left behind */
+    snprintf(args, sizeof args, "campbell %s --omega 0:10:5 -o %s/d.png", model, scratch);
+    char env[128];
+    snprintf(env, sizeof env, "%s/tmp", scratch);
+    ck_assert_int_eq(mkdir(env, 0700), 0);
+    setenv("TMPDIR", env, 1);
+    ck_assert_int_eq(fx_run(scratch, args, NULL, NULL), 0);
+    unsetenv("TMPDIR");
+    ck_assert_int_eq(rmdir(env), 0); /* empty */
+}
+END_TEST
+
+/* A speed that fails (the rotor blade has no equilibrium found at rest): its row is
+ * empty with the reason, the others are there, the picture is drawn (with a single
+ * resonance), and the exit status is 3. */
+START_TEST(campbell_failed_speed)
+{
+    char args[512], path[128], *out, *err;
+    snprintf(args, sizeof args, "campbell examples/rotor_blade.yaml --omega 0:20:5 -o %s/rb.csv",
+             scratch);
+    ck_assert_int_eq(fx_run(scratch, args, &out, &err), 3);
+    ck_assert_message(err, "1 of 5 speeds failed");
+    free(out);
+    free(err);
+    snprintf(path, sizeof path, "%s/rb.csv", scratch);
+    csv c = csv_parse(fx_read_file(path));
+    ck_assert_int_eq(c.nrow, 5);
+    ck_assert_str_eq(csv_at(&c, 0, csv_col(&c, "freq1")), "");
+    ck_assert_message(csv_at(&c, 0, csv_col(&c, "status")), "Newton");
+    for (int r = 1; r < 5; r++) {
+        ck_assert_str_eq(csv_at(&c, r, csv_col(&c, "status")), "ok");
+        ck_assert_double_gt(csv_num(&c, r, "freq2"), csv_num(&c, r, "freq1"));
+    }
+    csv_free(&c);
+    snprintf(args, sizeof args, "campbell examples/rotor_blade.yaml --omega 0:20:5 -o %s/rb.png",
+             scratch);
+    ck_assert_int_eq(fx_run(scratch, args, &out, NULL), 3);
+    ck_assert_message(out, "12.63968");
+    free(out);
+    snprintf(path, sizeof path, "%s/rb.png", scratch);
+    unsigned char head[8];
+    long size;
+    ck_assert_int_eq(head_of(path, head, sizeof head, &size), 8);
+    ck_assert(!memcmp(head, "\x89PNG\r\n\x1a\n", 8));
+}
+END_TEST
+
+/* Usage errors (exit 1, a message, no output file), gnuplot missing, a model error. */
+START_TEST(campbell_errors)
+{
+    char model[256], args[1024], path[128], *out, *err;
+    disk_file(model, sizeof model);
+    struct {
+        const char *args, *says;
+    } cases[] = {
+        {"--omega 0:10:1 -o %s/c.pdf", ".png"},
+        {"--omega 0:10:1 -o %s/c", ".csv"},
+        {"--omega 0:10:1 --bogus -o %s/c.png", "campbell --help"},
+        {"-o %s/c.png", "--omega is required"},
+        {"--omega 0:10 -o %s/c.png", "A:B:STEP"},
+        {"--omega 0:10:1 --orders 0 -o %s/c.png", "positive"},
+        {"--omega 0:10:1 --orders 1,x -o %s/c.png", "--orders"},
+        {"--omega 0:10:1 --orders , -o %s/c.png", "K1,K2"},
+        {"--omega 0:1e7:1 -o %s/c.png", "speeds"},
+        {"--omega 0:10:1 --tol nope=3%% -o %s/c.png", "unknown parameter"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        char opts[256];
+        snprintf(opts, sizeof opts, cases[i].args, scratch);
+        snprintf(args, sizeof args, "campbell %s %s", model, opts);
+        ck_assert_msg(fx_run(scratch, args, &out, &err) == 1, "%s: not a usage error", args);
+        ck_assert_msg(strstr(err, cases[i].says), "%s: '%s' does not say '%s'", args, err,
+                      cases[i].says);
+        ck_assert_str_eq(out, "");
+        free(out);
+        free(err);
+    }
+    snprintf(path, sizeof path, "%s/c.png", scratch);
+    ck_assert_int_ne(access(path, F_OK), 0);
+    /* a model error is 2; --help is 0 */
+    fx_write_file(scratch, "bad.yaml", "bodies: []\n", path, sizeof path);
+    snprintf(args, sizeof args, "campbell %s --omega 0:1:1", path);
+    ck_assert_int_eq(fx_run(scratch, args, NULL, NULL), 2);
+    ck_assert_int_eq(fx_run(scratch, "campbell --help", &out, NULL), 0);
+    ck_assert_ptr_nonnull(strstr(out, "usage: spintol campbell"));
+    free(out);
+    ck_assert_int_eq(fx_run(scratch, "help campbell", &out, NULL), 0);
+    ck_assert_ptr_nonnull(strstr(out, "usage: spintol campbell"));
+    free(out);
+    ck_assert_int_eq(fx_run(scratch, "--help", &out, NULL), 0);
+    ck_assert_ptr_nonnull(strstr(out, "campbell MODEL"));
+    free(out);
+    /* no gnuplot on PATH: a picture is refused before any work, an existing file kept;
+     * the data need no gnuplot */
+    snprintf(path, sizeof path, "%s/keep.png", scratch);
+    FILE *f = fopen(path, "w");
+    ck_assert_ptr_nonnull(f);
+    fputs("old", f);
+    fclose(f);
+    char *old_path = strdup(getenv("PATH") ? getenv("PATH") : "/usr/bin:/bin");
+    setenv("PATH", "/nonexistent", 1);
+    snprintf(args, sizeof args, "campbell %s --omega 0:10:1 -o %s", model, path);
+    int rc = fx_run(scratch, args, &out, &err);
+    setenv("PATH", old_path, 1); /* the teardown needs rm */
+    free(old_path);
+    ck_assert_int_eq(rc, 1);
+    ck_assert_msg(strstr(err, "gnuplot-nox"), "%s", err);
+    free(out);
+    free(err);
+    char *kept = fx_read_file(path);
+    ck_assert_str_eq(kept, "old");
+    free(kept);
+    snprintf(args, sizeof args, "campbell %s --omega 0:10:1 -o %s/c.csv", model, scratch);
+    ck_assert_int_eq(fx_run(scratch, args, NULL, NULL), 0);
+}
+END_TEST
 
 Suite *track_suite(void)
 {
@@ -763,6 +1048,16 @@ Suite *track_suite(void)
     tc = tcase_create("track_api");
     tcase_add_test(tc, apply_and_reset);
     tcase_add_test(tc, tracker_errors);
+    suite_add_tcase(s, tc);
+
+    tc = tcase_create("campbell");
+    tcase_add_checked_fixture(tc, setup, teardown);
+    tcase_set_timeout(tc, 60);
+    tcase_add_test(tc, campbell_csv);
+    tcase_add_test(tc, campbell_crossing_stdout);
+    tcase_add_test(tc, campbell_pictures);
+    tcase_add_test(tc, campbell_failed_speed);
+    tcase_add_test(tc, campbell_errors);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -8,6 +8,9 @@
 # 2. draws them with gnuplot (docs/figures/*.gp) into BUILD_DIR/figures/*.png: the
 #    paper's Figs 2-6 (rotating simple pendulum, design variable L) and 8-12 (rotating
 #    double pendulum, design variable L1), and first_order_trust.png for the README;
+#    campbell_gyroscopic_rotor.png, the Campbell diagram of the gyroscopic rotor
+#    (docs/figures/gyroscopic_rotor.yaml), is drawn by `spintol campbell` itself (its
+#    resonances in campbell_gyroscopic_rotor.txt);
 # 3. writes BUILD_DIR/figures/tables.md: the paper's Tables 1-2 (wall seconds of the
 #    first-order sweep and of Monte Carlo over the same sweep, and their ratio),
 #    measured here in this run, next to the paper's numbers.
@@ -38,6 +41,7 @@ MC_THREADS=${MC_THREADS:-1}
 QUAD_NODES=${QUAD_NODES:-16}
 JOBS=${JOBS:-2}
 SIMPLE=examples/simple_pendulum.yaml
+ROTOR=$HERE/gyroscopic_rotor.yaml  # the disk on a gimbal of shared/checks/05, with tolerances
 DOUBLE_SRC=examples/double_pendulum.yaml
 DOUBLE=$OUT/double_pendulum_L1.yaml
 SWEEP=0:6:0.01                     # the paper's sweep: 601 speeds
@@ -138,6 +142,10 @@ spawn "$OUT/simple_trust.csv"    sweep "$SIMPLE" --omega 3.6:4.1:0.0005 --tol L=
 spawn "$OUT/simple_trust_mc.csv" sweep "$SIMPLE" --omega 3.6:4.1:0.01 --tol L=3% --quadrature "$QUAD_NODES" "${MC[@]}" --threads 1
 spawn "$OUT/simple_critical.csv" critical "$SIMPLE" --omega 0:6 --order 1 --tol L=3% --csv
 spawn "$OUT/double_critical.csv" critical "$DOUBLE" --omega 0:6 --order 1 --csv
+# the Campbell diagram of the gyroscopic rotor: the picture (gnuplot, run by spintol) and
+# its resonances on stdout
+spawn "$OUT/campbell_gyroscopic_rotor.txt" campbell "$ROTOR" --omega 0:150:0.5 --orders 1,2,3 \
+    -o "$OUT/campbell_gyroscopic_rotor.png"
 rc=0; for p in "${pids[@]}"; do wait "$p" || rc=1; done
 cat "$LOG".* >> "$LOG" 2>/dev/null || true; rm -f "$LOG".*
 [ $rc = 0 ] || die "an untimed run failed (see above and $LOG)"
@@ -201,7 +209,9 @@ pids=()
 for f in "${FIGS[@]}"; do wait_some; plot "$f" & pids+=($!); done
 for p in "${pids[@]}"; do wait "$p" || die "a gnuplot script failed (see $LOG)"; done
 cat "$LOG".* >> "$LOG" 2>/dev/null || true; rm -f "$LOG".*
-for f in "${FIGS[@]}"; do [ -s "$OUT/$f.png" ] || die "gnuplot wrote no $OUT/$f.png"; done
+for f in "${FIGS[@]}" campbell_gyroscopic_rotor; do
+    [ -s "$OUT/$f.png" ] || die "gnuplot wrote no $OUT/$f.png"
+done
 
 # ------------------------------------------------------------------------ tables.md --
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.0f", a / b; else print "n/a" }'; }
@@ -251,4 +261,4 @@ EOF
 } > "$OUT/tables.md"
 
 T_END=$(date +%s.%N)
-echo "make-figures: wrote $OUT/tables.md and ${#FIGS[@]} PNGs in $OUT ($(awk -v a="$T_START" -v b="$T_END" 'BEGIN { printf "%.1f", b - a }') s)"
+echo "make-figures: wrote $OUT/tables.md and $((${#FIGS[@]} + 1)) PNGs in $OUT ($(awk -v a="$T_START" -v b="$T_END" 'BEGIN { printf "%.1f", b - a }') s)"

@@ -30,6 +30,7 @@ typedef struct {
     const char **orders;             /* --order K */
     int norders;
     const char *steps;               /* --steps N */
+    const char *order_list;          /* --orders K1,K2,... */
 } cli_opts;
 
 /* The options a subcommand accepts (cli_parse). */
@@ -46,7 +47,8 @@ enum {
     OPT_ORDER = 1 << 9,    /* --order K, --steps N */
     OPT_SEED = 1 << 10,    /* (the values of --seed, --threads, --steps in getopt) */
     OPT_THREADS = 1 << 11,
-    OPT_STEPS = 1 << 12
+    OPT_STEPS = 1 << 12,
+    OPT_ORDERS = 1 << 13   /* --orders K1,K2,... */
 };
 #define CLI_HELP_DONE (-1) /* cli_parse printed --help: exit 0 */
 
@@ -62,6 +64,7 @@ int cmd_modes(int argc, char **argv);
 int cmd_sens(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
 int cmd_critical(int argc, char **argv);
+int cmd_campbell(int argc, char **argv);
 
 /* Print "spintol: message" to stderr; returns status. */
 int cli_error(int status, const char *fmt, ...)
@@ -122,6 +125,11 @@ int cli_correlation(const spt_model *m, const char *path, int ntol, const spt_to
 
 /* A number for people to read (%.15g), in summaries such as `check`. */
 void cli_show(FILE *f, double v, const char *bad);
+
+/* The speeds of --omega A:B:STEP: Omega = a + i step for i = 0 .. count - 1, count =
+ * round((B - A)/STEP) + 1 (none beyond B; A:A:STEP is one speed), at most max_count.
+ * EXIT_OK or EXIT_USAGE after a message. */
+int cli_range(const char *text, long max_count, double *a, double *step, long *count);
 
 /* Solve the equilibrium at the speed; prints the failure and returns EXIT_NUMERIC. */
 int cli_solve(spt_data *d, double omega);

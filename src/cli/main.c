@@ -28,6 +28,8 @@ static const char usage_text[] =
     "                                   Monte Carlo, quadrature)\n"
     "  critical MODEL --omega A:B       speeds where a mode goes unstable or resonates\n"
     "                                   with an engine order, with their scatter\n"
+    "  campbell MODEL --omega A:B:STEP  the Campbell diagram (PNG, SVG or CSV): tracked\n"
+    "                                   frequencies, engine orders, resonances, +-2 sigma\n"
     "\n"
     "'spintol COMMAND --help' describes each command.  Output (data) goes to stdout,\n"
     "messages to stderr.  Exit status: 0 ok, 1 usage, 2 model error, 3 numerical failure,\n"
@@ -98,6 +100,7 @@ int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opt
         {"quadrature", required_argument, NULL, OPT_QUAD},
         {"order", required_argument, NULL, OPT_ORDER},
         {"steps", required_argument, NULL, OPT_STEPS},
+        {"orders", required_argument, NULL, OPT_ORDERS},
     };
     struct option longopts[sizeof all / sizeof *all + 2];
     int n = 0;
@@ -159,6 +162,9 @@ int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opt
             break;
         case OPT_STEPS:
             o->steps = optarg;
+            break;
+        case OPT_ORDERS:
+            o->order_list = optarg;
             break;
         default: /* getopt_long has said what is wrong */
             fprintf(stderr, "see 'spintol %s --help'\n", argv[0]);
@@ -438,6 +444,37 @@ int cli_correlation(const spt_model *m, const char *path, int ntol, const spt_to
     return EXIT_OK;
 }
 
+int cli_range(const char *text, long max_count, double *a, double *step, long *count)
+{
+    char buf[256];
+    if (strlen(text) >= sizeof buf)
+        return cli_error(EXIT_USAGE, "--omega: too long");
+    strcpy(buf, text);
+    char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
+    if (!c1 || !c2)
+        return cli_error(EXIT_USAGE, "--omega '%s': expected A:B:STEP, e.g. 0:6:0.01", text);
+    *c1 = *c2 = '\0';
+    double b;
+    if (cli_number(buf, "--omega A", a) || cli_number(c1 + 1, "--omega B", &b) ||
+        cli_number(c2 + 1, "--omega STEP", step))
+        return EXIT_USAGE;
+    if (b == *a) {
+        *count = 1;
+        return EXIT_OK;
+    }
+    double steps = (b - *a) / *step;
+    if (*step == 0 || !(steps >= 0) || !isfinite(steps))
+        return cli_error(EXIT_USAGE, "--omega '%s': STEP must be non-zero and lead from A "
+                         "to B", text);
+    if (steps >= (double)max_count)
+        return cli_error(EXIT_USAGE, "--omega '%s': more than %ld speeds", text, max_count);
+    /* round() for ranges that are whole multiples of STEP up to float noise; otherwise the
+     * last speed stays at or below B */
+    double r = round(steps);
+    *count = (long)(fabs(steps - r) <= 1e-9 * (r > 1 ? r : 1) ? r : floor(steps)) + 1;
+    return EXIT_OK;
+}
+
 int cli_solve(spt_data *d, double omega)
 {
     int rc = spt_set_omega(d, omega);
@@ -479,7 +516,7 @@ static int dispatch(int argc, char **argv)
         int (*run)(int, char **);
     } commands[] = {
         {"check", cmd_check}, {"modes", cmd_modes},       {"sens", cmd_sens},
-        {"sweep", cmd_sweep}, {"critical", cmd_critical}};
+        {"sweep", cmd_sweep}, {"critical", cmd_critical}, {"campbell", cmd_campbell}};
     if (argc < 2)
         return cli_error(EXIT_USAGE, "no command\n%s", usage_text);
     const char *cmd = argv[1];
