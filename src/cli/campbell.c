@@ -54,6 +54,9 @@ static const char help[] =
     "speed failed (the picture is drawn without it), 4 out of memory\n";
 
 #define MAX_SPEEDS 1000000L
+/* The temporary folder's path, and a file's in it (a short name after the folder). */
+#define DIR_LEN 3072
+#define PATH_LEN 4096
 #define MAX_ORDERS 32
 
 enum { OUT_CSV, OUT_PNG, OUT_SVG };
@@ -606,7 +609,7 @@ static void write_script(FILE *f, campbell *c, const char *dir, const char *imag
         x1 = x0 + 1;
     int above = place_labels(c, x1 - x0, top);
     const double pi = 3.14159265358979323846;
-    char tols[1024], title[2048], path[4096];
+    char tols[1024], title[2048], path[PATH_LEN];
     tolerance_text(c, tols, sizeof tols);
     const char *model = strrchr(c->o->model, '/') ? strrchr(c->o->model, '/') + 1 : c->o->model;
     fputs("set encoding utf8\n", f);
@@ -756,7 +759,7 @@ static void show_log(const char *log)
 /* Draw the picture into out from the data in dir. */
 static int draw(campbell *c, const char *dir, cli_output *out, double a, double b)
 {
-    char script[4096], image[4096], log[4096], path[4096];
+    char script[PATH_LEN], image[PATH_LEN], log[PATH_LEN], path[PATH_LEN];
     snprintf(script, sizeof script, "%s/campbell.gp", dir);
     snprintf(image, sizeof image, "%s/campbell.%s", dir, c->kind == OUT_SVG ? "svg" : "png");
     snprintf(log, sizeof log, "%s/gnuplot.log", dir);
@@ -788,7 +791,7 @@ static void remove_dir(const char *dir)
 {
     static const char *const names[] = {"campbell.csv", "resonances.csv", "campbell.gp",
                                         "campbell.png", "campbell.svg",   "gnuplot.log"};
-    char path[4096];
+    char path[PATH_LEN];
     for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
         snprintf(path, sizeof path, "%s/%s", dir, names[i]);
         unlink(path);
@@ -805,12 +808,13 @@ static int run(campbell *c, double a, double step)
     int rc = cli_output_open(&out, c->o->output);
     if (rc)
         return rc;
-    char dir[4096] = "";
+    char dir[DIR_LEN] = "";
     FILE *data = out.f;
     if (c->kind != OUT_CSV) {
         const char *tmp = getenv("TMPDIR");
-        snprintf(dir, sizeof dir, "%s/spintol-campbell-XXXXXX", tmp && *tmp ? tmp : "/tmp");
-        char path[4096 + 16];
+        tmp = tmp && *tmp && strlen(tmp) < DIR_LEN - 32 ? tmp : "/tmp";
+        snprintf(dir, sizeof dir, "%s/spintol-campbell-XXXXXX", tmp);
+        char path[PATH_LEN];
         if (!mkdtemp(dir)) {
             cli_output_abort(&out);
             return cli_error(EXIT_USAGE, "campbell: cannot make a temporary folder (%s): %s",

@@ -35,6 +35,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifndef CMPLX /* C11, but glibc defines it for GCC only (not for clang) */
+#define CMPLX(x, y) __builtin_complex((double)(x), (double)(y))
+#endif
+
 #include "src/solve/data.h"
 
 typedef double complex cplx;
