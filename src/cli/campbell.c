@@ -535,14 +535,15 @@ static double frequency_top(const campbell *c)
 }
 
 /* The resonances' labels go below their rings, or above where the one before (by speed)
- * labelled below would be in the way.  Returns how many go above. */
+ * labelled below would be in the way, or the axis is.  Returns how many go above. */
 static int place_labels(campbell *c, double span, double top)
 {
     int last_below = -1, above = 0;
     for (int i = 0; i < c->nres; i++) {
         resonance *r = &c->res[i];
-        r->side = last_below >= 0 && r->omega - c->res[last_below].omega < 0.14 * span &&
-                  fabs(r->freq - c->res[last_below].freq) < 0.08 * top;
+        r->side = r->freq < 0.07 * top ||
+                  (last_below >= 0 && r->omega - c->res[last_below].omega < 0.14 * span &&
+                   fabs(r->freq - c->res[last_below].freq) < 0.08 * top);
         if (!r->side)
             last_below = i;
         above += r->side;
@@ -601,27 +602,29 @@ static void write_orders(FILE *f, const campbell *c, double x0, double x1, doubl
 }
 
 /* The gnuplot script: curves, bands, order lines, resonances, in rad/s and rpm, Hz. */
-static void write_script(FILE *f, campbell *c, const char *dir, const char *image,
-                         double a, double b)
+static void write_script(FILE *f, const campbell *c, const char *dir, const char *image,
+                         double a, double b, int above)
 {
     double x0 = fmin(a, b), x1 = fmax(a, b), top = frequency_top(c);
     if (x1 == x0)
         x1 = x0 + 1;
-    int above = place_labels(c, x1 - x0, top);
     const double pi = 3.14159265358979323846;
     char tols[1024], title[2048], path[PATH_LEN];
     tolerance_text(c, tols, sizeof tols);
     const char *model = strrchr(c->o->model, '/') ? strrchr(c->o->model, '/') + 1 : c->o->model;
+    /* the legend below the plot, three entries a row: its rows make the picture taller */
+    int entries = 1 + c->n + (c->ntol > 0) + (c->nres > 0) + c->unstable;
+    int rows = (entries + 2) / 3, height = 780 + 24 * rows;
     fputs("set encoding utf8\n", f);
     if (c->kind == OUT_SVG)
-        fputs("set terminal svg size 1200,840 dynamic noenhanced font 'Sans,14' "
-              "linewidth 1.4 background rgb 'white'\n", f);
+        fprintf(f, "set terminal svg size 1200,%d dynamic noenhanced font 'Sans,14' "
+                "linewidth 1.4 background rgb 'white'\n", height);
     else
-        fputs("if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
-              "    set terminal pngcairo noenhanced size 1200,840 font 'Sans,12' linewidth 1.4\n"
-              "} else {\n"
-              "    set terminal png noenhanced size 1200,840 font 'DejaVuSans,11' linewidth 1.4\n"
-              "}\n", f);
+        fprintf(f, "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
+                "    set terminal pngcairo noenhanced size 1200,%d font 'Sans,12' linewidth 1.4\n"
+                "} else {\n"
+                "    set terminal png noenhanced size 1200,%d font 'DejaVuSans,11' linewidth 1.4\n"
+                "}\n", height, height);
     fputs("set output ", f);
     gp_quoted(f, image);
     fputs("\nset datafile separator ','\nset datafile columnheaders\n"
@@ -651,12 +654,12 @@ static void write_script(FILE *f, campbell *c, const char *dir, const char *imag
             "set grid xtics ytics mxtics mytics lc rgb '#dcdcdc' lw 0.8, lc rgb '#efefef' lw 0.6\n"
             "set border lw 1.2\n"
             "set key outside below center horizontal Left reverse samplen 2.5 spacing 1.2 "
-            "width 2 maxcols 4\n"
+            "width 2 maxcols 3\n"
             "set style fill transparent solid 0.22 noborder\n"
             "set style textbox opaque noborder margins 1, 1\n"
-            "set tmargin 8\nset rmargin 10\nset bmargin 7\nset xlabel offset 0, 0.3\n",
+            "set tmargin 8\nset rmargin 10\nset bmargin %.1f\nset xlabel offset 0, 0.3\n",
             x0, x1, top, nice_step(x1 - x0, 10), nice_step(top, 8),
-            nice_step((x1 - x0) * 30 / pi, 8), nice_step(top / (2 * pi), 8));
+            nice_step((x1 - x0) * 30 / pi, 8), nice_step(top / (2 * pi), 8), 4.5 + 1.3 * rows);
     write_orders(f, c, x0, x1, top);
     fputs("plot \\\n", f);
     /* bands first (under the curves), one legend entry for them all */
@@ -664,12 +667,14 @@ static void write_script(FILE *f, campbell *c, const char *dir, const char *imag
         fprintf(f, "  DATA using 'Omega':(column('freq%d') - 2*column('std%d')):"
                 "(column('freq%d') + 2*column('std%d')) with filledcurves fc rgb '%s' "
                 "notitle, \\\n", j + 1, j + 1, j + 1, j + 1, colour[j % NCOLOUR]);
+    /* beyond the palette, the colours again with dashes */
     for (int k = 0; k < c->norders; k++)
         fprintf(f, "  %.17g*x with lines lc rgb '#777777' lw 1.1 dt (8,5) %s, \\\n",
                 c->orders[k], k ? "notitle" : "title 'engine orders K×Ω'");
     for (int j = 0; j < c->n; j++)
-        fprintf(f, "  DATA using 'Omega':'freq%d' with lines lc rgb '%s' lw 2.2 "
-                "title 'mode %d', \\\n", j + 1, colour[j % NCOLOUR], j + 1);
+        fprintf(f, "  DATA using 'Omega':'freq%d' with lines lc rgb '%s' lw 2.2 dt %s "
+                "title 'mode %d', \\\n", j + 1, colour[j % NCOLOUR],
+                j / NCOLOUR == 0 ? "1" : j / NCOLOUR == 1 ? "(12,4)" : "(3,3)", j + 1);
     if (c->ntol > 0)
         fputs("  NaN with filledcurves fc rgb '#777777' title '±2σ (first order)', \\\n", f);
     if (c->unstable)
@@ -767,10 +772,11 @@ static int draw(campbell *c, const char *dir, cli_output *out, double a, double 
     FILE *f = fopen(path, "w");
     if (!f)
         return cli_error(EXIT_USAGE, "campbell: cannot write %s: %s", path, strerror(errno));
+    int above = place_labels(c, a != b ? fabs(b - a) : 1, frequency_top(c));
     write_resonances(f, c);
     int bad = fclose(f) != 0;
     if (!bad && (f = fopen(script, "w"))) {
-        write_script(f, c, dir, image, a, b);
+        write_script(f, c, dir, image, a, b, above);
         bad = fclose(f) != 0;
     } else {
         bad = 1;
