@@ -624,9 +624,9 @@ typedef struct {
     int max_refine;          /* midpoints solved in one spt_tracker_step, at most (200) */
     int exhaustive_max;      /* exhaustive assignment up to this many modes (at most 10),
                                 the Hungarian algorithm beyond (6); the two agree */
-    spt_solve_options solve; /* the midpoints' equilibrium (spt_solve_default_options;
-                                the steady-state check is skipped: the caller's points
-                                have it) */
+    spt_solve_options solve; /* the midpoints' equilibrium: the options the sweep solves
+                                with (spt_solve_default_options; the steady-state check
+                                is skipped: the caller's points have it) */
 } spt_track_options;
 
 void spt_track_default_options(spt_track_options *o);
