@@ -838,6 +838,10 @@ START_TEST(command)
                            "for models with loops");
     free(out);
     free(err);
+    ck_assert_int_eq(fx_run(dir, "campbell " PORTER " --omega 14:40:2 -o x.csv", &out, &err), 1);
+    ck_assert_message(err, "has closed loops");
+    free(out);
+    free(err);
     fx_scratch_remove(dir);
 }
 END_TEST

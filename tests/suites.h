@@ -26,5 +26,6 @@ Suite *edges_suite(void);       /* tests/check_edges.c: parts that lose their eq
 Suite *branch_suite(void);      /* tests/check_branch.c: branch continuation, the sweep pair */
 Suite *hostile_suite(void);     /* tests/check_hostile.c: limits, big models, careless input */
 Suite *loops_suite(void);       /* tests/check_loops.c: closed kinematic loops */
+Suite *track_suite(void);       /* tests/check_track.c: mode tracking along a sweep */
 
 #endif

@@ -29,6 +29,8 @@ static const char usage_text[] =
     "                                   Monte Carlo, quadrature)\n"
     "  critical MODEL --omega A:B       speeds where a mode goes unstable or resonates\n"
     "                                   with an engine order, with their scatter\n"
+    "  campbell MODEL --omega A:B:STEP  the Campbell diagram (PNG, SVG or CSV): tracked\n"
+    "                                   frequencies, engine orders, resonances, +-2 sigma\n"
     "\n"
     "modes, sens, sweep and critical solve the full problem (s^2 M^ + s C^ + K^) x = 0\n"
     "with its gyroscopic and damping terms C^ (--problem full, the default), or the\n"
@@ -104,6 +106,7 @@ int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opt
         {"order", required_argument, NULL, OPT_ORDER},
         {"steps", required_argument, NULL, OPT_STEPS},
         {"problem", required_argument, NULL, OPT_PROBLEM},
+        {"orders", required_argument, NULL, OPT_ORDERS},
     };
     struct option longopts[sizeof all / sizeof *all + 2];
     int n = 0;
@@ -176,6 +179,9 @@ int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opt
             else
                 return cli_error(EXIT_USAGE, "%s: --problem '%s': expected full or undamped "
                                  "(see 'spintol %s --help')", argv[0], optarg, argv[0]);
+            break;
+        case OPT_ORDERS:
+            o->order_list = optarg;
             break;
         default: /* getopt_long has said what is wrong */
             fprintf(stderr, "see 'spintol %s --help'\n", argv[0]);
@@ -470,6 +476,37 @@ int cli_correlation(const spt_model *m, const char *path, int ntol, const spt_to
     return EXIT_OK;
 }
 
+int cli_range(const char *text, long max_count, double *a, double *step, long *count)
+{
+    char buf[256];
+    if (strlen(text) >= sizeof buf)
+        return cli_error(EXIT_USAGE, "--omega: too long");
+    strcpy(buf, text);
+    char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
+    if (!c1 || !c2)
+        return cli_error(EXIT_USAGE, "--omega '%s': expected A:B:STEP, e.g. 0:6:0.01", text);
+    *c1 = *c2 = '\0';
+    double b;
+    if (cli_number(buf, "--omega A", a) || cli_number(c1 + 1, "--omega B", &b) ||
+        cli_number(c2 + 1, "--omega STEP", step))
+        return EXIT_USAGE;
+    if (b == *a) {
+        *count = 1;
+        return EXIT_OK;
+    }
+    double steps = (b - *a) / *step;
+    if (*step == 0 || !(steps >= 0) || !isfinite(steps))
+        return cli_error(EXIT_USAGE, "--omega '%s': STEP must be non-zero and lead from A "
+                         "to B", text);
+    if (steps >= (double)max_count)
+        return cli_error(EXIT_USAGE, "--omega '%s': more than %ld speeds", text, max_count);
+    /* round() for ranges that are whole multiples of STEP up to float noise; otherwise the
+     * last speed stays at or below B */
+    double r = round(steps);
+    *count = (long)(fabs(steps - r) <= 1e-9 * (r > 1 ? r : 1) ? r : floor(steps)) + 1;
+    return EXIT_OK;
+}
+
 int cli_solve(spt_data *d, double omega)
 {
     int rc = spt_set_omega(d, omega);
@@ -511,7 +548,7 @@ static int dispatch(int argc, char **argv)
         int (*run)(int, char **);
     } commands[] = {
         {"check", cmd_check}, {"modes", cmd_modes},       {"sens", cmd_sens},
-        {"sweep", cmd_sweep}, {"critical", cmd_critical}};
+        {"sweep", cmd_sweep}, {"critical", cmd_critical}, {"campbell", cmd_campbell}};
     if (argc < 2)
         return cli_error(EXIT_USAGE, "no command\n%s", usage_text);
     const char *cmd = argv[1];
