@@ -881,6 +881,82 @@ START_TEST(campbell_crossing_stdout)
 }
 END_TEST
 
+/* sweep --track on two pendulums whose frequencies cross near 3.3 rad/s (a flap hinged
+ * on the axis, falling as sqrt((k + m g L/2)/I - W^2); a lag hinged at e, rising as
+ * sqrt((k + W^2 e m L/2)/I)): each mode's freq, dfreq/dkf and std follow its own closed
+ * form on both problems, sorted<j> says where it is, lambda stays ascending; without
+ * --track the columns swap. */
+static double flap_lambda(double W)
+{
+    double inertia = 2 * 0.8 * 0.8 / 3;
+    return (3 + 2 * 9.80665 * 0.4) / inertia - W * W;
+}
+
+static double lag_freq(double W)
+{
+    double inertia = 1.5 * 0.6 * 0.6 / 3;
+    return sqrt((1 + W * W * 0.3 * 1.5 * 0.3) / inertia);
+}
+
+START_TEST(sweep_track)
+{
+    static const char model[] =
+        "parameters: {kf: 3, kl: 1}\n"
+        "bodies:\n" FX_YAML_SHAFT
+        "  - name: flap\n"
+        "    joint: {name: f, parent: shaft, axis: [0, 1, 0], stiffness: kf}\n"
+        "    rod: {mass: 2, length: 0.8, direction: [0, 0, -1]}\n"
+        "  - name: lag\n"
+        "    joint: {name: l, parent: shaft, at: [0.3, 0, 0], axis: [0, 0, 1], stiffness: kl}\n"
+        "    rod: {mass: 1.5, length: 0.6, direction: [1, 0, 0]}\n"
+        "tolerances:\n"
+        "  kf: 10%\n";
+    char path[256], args[512], *out, *err;
+    fx_write_file(scratch, "cross.yaml", model, path, sizeof path);
+    double If = 2 * 0.8 * 0.8 / 3;
+    for (int undamped = 0; undamped < 2; undamped++) {
+        snprintf(args, sizeof args, "sweep %s --omega 0:4.5:0.5 --track%s", path,
+                 undamped ? " --problem undamped" : "");
+        ck_assert_msg(fx_run(scratch, args, &out, &err) == 0, "%s: %s", args, err);
+        csv c = csv_parse(out);
+        ck_assert_int_eq(c.nrow, 10);
+        for (int r = 0; r < c.nrow; r++) {
+            double W = csv_num(&c, r, "Omega"), wf = sqrt(flap_lambda(W));
+            int crossed = wf < lag_freq(W);
+            ck_assert_rel_at(csv_num(&c, r, "freq1"), lag_freq(W), 1e-10, "lag", W);
+            ck_assert_rel_at(csv_num(&c, r, "freq2"), wf, 1e-10, "flap", W);
+            ck_assert_rel_at(csv_num(&c, r, "dfreq2/dkf"), 1 / (2 * If * wf), 1e-8, "dflap",
+                             W);
+            ck_assert_rel_at(csv_num(&c, r, "std2"), 0.3 / 3 / (2 * If * wf), 1e-8, "std",
+                             W);
+            ck_assert_double_eq(csv_num(&c, r, "std1"), 0);
+            ck_assert_double_eq(csv_num(&c, r, "sorted1"), crossed ? 2 : 1);
+            ck_assert_double_eq(csv_num(&c, r, "sorted2"), crossed ? 1 : 2);
+            /* the stiffness eigenvalues stay ascending */
+            ck_assert_rel_at(csv_num(&c, r, "lambda1"),
+                             fmin(flap_lambda(W), lag_freq(W) * lag_freq(W)), 1e-10, "lambda1",
+                             W);
+            ck_assert_str_eq(csv_at(&c, r, csv_col(&c, "status")), "ok");
+        }
+        csv_free(&c);
+        free(err);
+    }
+    snprintf(args, sizeof args, "sweep %s --omega 4:4:1", path);
+    ck_assert_int_eq(fx_run(scratch, args, &out, &err), 0);
+    csv c = csv_parse(out);
+    ck_assert_rel_at(csv_num(&c, 0, "freq1"), sqrt(flap_lambda(4)), 1e-10, "sorted", 4);
+    for (int k = 0; k < c.ncol; k++)
+        ck_assert_msg(strncmp(c.cell[k], "sorted", 6) != 0, "a sorted column without --track");
+    csv_free(&c);
+    free(err);
+    ck_assert_int_eq(fx_run(scratch, "sweep examples/porter_governor.yaml --omega 20:20:1 "
+                                     "--track", &out, &err), 1);
+    ck_assert_message(err, "--track: examples/porter_governor.yaml has closed loops");
+    free(out);
+    free(err);
+}
+END_TEST
+
 /* PNG and SVG pictures through gnuplot: created, the right magic bytes, not tiny. */
 START_TEST(campbell_pictures)
 {
@@ -1055,6 +1131,7 @@ Suite *track_suite(void)
     tcase_set_timeout(tc, 60);
     tcase_add_test(tc, campbell_csv);
     tcase_add_test(tc, campbell_crossing_stdout);
+    tcase_add_test(tc, sweep_track);
     tcase_add_test(tc, campbell_pictures);
     tcase_add_test(tc, campbell_failed_speed);
     tcase_add_test(tc, campbell_errors);

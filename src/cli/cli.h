@@ -33,6 +33,7 @@ typedef struct {
     spt_problem problem;             /* --problem full|undamped (default full) */
     int problem_given;               /* --problem was on the command line */
     const char *order_list;          /* --orders K1,K2,... */
+    int track;                       /* --track */
 } cli_opts;
 
 /* The options a subcommand accepts (cli_parse). */
@@ -51,7 +52,8 @@ enum {
     OPT_THREADS = 1 << 11,
     OPT_STEPS = 1 << 12,
     OPT_PROBLEM = 1 << 13, /* --problem full|undamped */
-    OPT_ORDERS = 1 << 14   /* --orders K1,K2,... */
+    OPT_ORDERS = 1 << 14,  /* --orders K1,K2,... */
+    OPT_TRACK = 1 << 15    /* --track */
 };
 
 /* The help text of --problem, the same in every command that takes it. */

@@ -107,6 +107,7 @@ int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opt
         {"steps", required_argument, NULL, OPT_STEPS},
         {"problem", required_argument, NULL, OPT_PROBLEM},
         {"orders", required_argument, NULL, OPT_ORDERS},
+        {"track", no_argument, NULL, OPT_TRACK},
     };
     struct option longopts[sizeof all / sizeof *all + 2];
     int n = 0;
@@ -182,6 +183,9 @@ int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opt
             break;
         case OPT_ORDERS:
             o->order_list = optarg;
+            break;
+        case OPT_TRACK:
+            o->track = 1;
             break;
         default: /* getopt_long has said what is wrong */
             fprintf(stderr, "see 'spintol %s --help'\n", argv[0]);

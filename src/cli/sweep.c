@@ -17,7 +17,7 @@
 static const char help_columns[] =
     "usage: spintol sweep MODEL --omega A:B:STEP [--tol P=T[%][:dist]]... [--set P=V]...\n"
     "                    [--mc N [--seed S] [--threads K]] [--quadrature K]\n"
-    "                    [--problem full|undamped] [-o FILE]\n"
+    "                    [--problem full|undamped] [--track] [-o FILE]\n"
     "\n"
     "Speeds Omega = A + i*STEP, i = 0..round((B-A)/STEP) (A:A:1 is one speed), each solved\n"
     "from the previous equilibrium.  CSV on stdout (or FILE), one row per speed:\n"
@@ -33,16 +33,21 @@ static const char help_columns[] =
     "  error of mc_std), mc_crossed<j> (fraction of parts past their own critical\n"
     "  speed, counting for mode 1 the parts with no equilibrium at all)],\n"
     "  [quadrature: quad_mean<j>, quad_std<j>]; mc_ and quad_ moments are over the\n"
-    "  parts that have an equilibrium,\n"
-    "  gyro (|C^|/sqrt(|K^||M^|)), status\n"
+    "  parts that have an equilibrium, [--track: sorted<j> (the place of tracked mode j\n"
+    "  among this speed's ascending frequencies)], gyro (|C^|/sqrt(|K^||M^|)), status\n"
     "With --problem full (the default) freq<j> is the damped frequency Im s_j of the\n"
     "full problem (s^2 M^ + s C^ + K^) x = 0, 0 for a real root, and dfreq, mean, std,\n"
     "share, mc_ and quad_ are its derivatives and statistics; lambda<j>, lambda_std<j>\n"
     "and p_crossed<j> stay those of the stiffness eigenvalues (divergence).  With\n"
     "--problem undamped freq<j> = sqrt(lambda_j) and the zeta, growth and dzeta columns\n"
     "are left out: the output of earlier versions.  Modes j = 1..n ascend by frequency\n"
-    "(not tracked: where two frequencies cross, the columns swap).\n"
-    "status is ok, unstable (a mode that grows: full, growth > 0, its freq still Im s;\n"
+    "at each speed (where two frequencies cross, the columns swap) unless --track: then\n"
+    "mode j is followed by its shape from the first speed (spintol campbell's tracking)\n"
+    "and its freq, dfreq, zeta, growth, dzeta, mean, std, share, mc_mean, mc_std,\n"
+    "mc_se_std and quad_ columns are that mode's; lambda, lambda_std, p_crossed and\n"
+    "mc_crossed stay the ascending stiffness eigenvalues' (they measure divergence).\n"
+    "status is ok, ambiguous (--track: a mode's match to the previous speed stayed\n"
+    "unclear, reason on stderr), unstable (a mode that grows: full, growth > 0, its freq still Im s;\n"
     "undamped, lambda < 0, its freq minus its growth rate), neutral (a mode with no\n"
     "restoring force, frequency 0: its derivatives are empty), defective (full: two\n"
     "roots meet, as at critical damping or the onset of flutter: that mode's\n"
@@ -74,6 +79,7 @@ static const char help_options[] =
     "  -o, --output FILE write the CSV to FILE (atomically: complete or not at all;\n"
     "                    through a symbolic link to its target; straight into a FIFO\n"
     "                    or device)\n"
+    "  --track           follow each mode by its shape across the speeds (see above)\n"
     "  -h, --help        this text\n"
     "\n"
     "An existing FILE keeps its permission bits; the temporary file beside it is removed\n"
@@ -169,6 +175,11 @@ typedef struct {
     spt_error fo_error;     /* a first-order failure (only reads the workspace) */
     int said_neutral;
     int said_defective;
+    /* --track: the tracker and, at every speed, the sorted place of tracked mode j
+     * (the identity without --track) */
+    spt_tracker *track;
+    int *perm;
+    int said_ambiguous;
 } sweep;
 
 static void progress(void *ctx, long done, long total)
@@ -223,6 +234,8 @@ static void header(FILE *f, const sweep *s)
     for (int c = 0; s->quad && c < 2; c++)
         for (int j = 1; j <= s->n; j++)
             fprintf(f, ",%s%d", c ? "quad_std" : "quad_mean", j);
+    for (int j = 1; s->track && j <= s->n; j++)
+        fprintf(f, ",sorted%d", j);
     fprintf(f, ",gyro,status\n");
 }
 
@@ -328,6 +341,15 @@ static int row(FILE *f, sweep *s, double omega)
     s->defective = -1;
     if (!solved && s->full)
         solved = spt_full_modes(s->d);
+    int ambiguous = 0;
+    if (!solved && s->track) {
+        /* before first_order: the tracker's slopes overwrite the sensitivity scratch */
+        solved = spt_tracker_step(s->track, s->d);
+        memcpy(s->perm, spt_tracker_perm(s->track), (size_t)n * sizeof *s->perm);
+        for (int j = 0; !solved && j < n; j++)
+            ambiguous |= spt_tracker_flags(s->track, j) & SPT_TRACK_AMBIGUOUS;
+    }
+    const int *P = s->perm;
     int sens = solved ? solved : first_order(s);
     int mc = s->mc ? sens : 1, quad = s->quad ? sens : 1, quad_conv = 1;
     if (!sens && s->mc) {
@@ -368,38 +390,44 @@ static int row(FILE *f, sweep *s, double omega)
     /* the sweep's frequency: ω_j = √λ_j, or on the full problem Im s_j */
     const double *freq = s->full ? spt_full_freq(s->d) : spt_omega_n(s->d);
     const double *dfreq = s->full ? s->dfr : s->dw;
+    /* tracked mode j is sorted mode P[j] (P[j] = j without --track); the stiffness
+     * eigenvalues' columns (lambda, lambda_std, p_crossed, mc_crossed) stay ascending */
     for (int j = 0; j < n; j++)
-        cell(f, !solved, freq[j], &finite);
+        cell(f, !solved, freq[P[j]], &finite);
     /* a defective root has no derivative (its cells empty, the status says so) */
     for (int j = 0; j < n; j++)
         for (int v = 0; v < nv; v++)
-            cell(f, !sens && !no_derivative(s, j), dfreq[j + (size_t)n * v], &finite);
+            cell(f, !sens && !no_derivative(s, P[j]), dfreq[P[j] + (size_t)n * v], &finite);
     for (int j = 0; s->full && j < n; j++)
-        cell(f, !solved, spt_full_zeta(s->d)[j], &finite);
+        cell(f, !solved, spt_full_zeta(s->d)[P[j]], &finite);
     for (int j = 0; s->full && j < n; j++)
-        cell(f, !solved, spt_full_growth(s->d)[j], &finite);
+        cell(f, !solved, spt_full_growth(s->d)[P[j]], &finite);
     for (int j = 0; s->full && j < n; j++)
         for (int v = 0; v < nv; v++)
-            cell(f, !sens && !no_derivative(s, j), s->dze[j + (size_t)n * v], &finite);
+            cell(f, !sens && !no_derivative(s, P[j]), s->dze[P[j] + (size_t)n * v], &finite);
     /* a repeated eigenvalue has a kink in the parameters: no first-order statistics
      * (lambda_std and p_crossed: of the stiffness eigenvalues) */
     const double *fo[] = {s->mean, s->std, s->lstd, s->pcross};
     for (int c = 0; c < 4; c++)
-        for (int j = 0; j < n; j++)
-            cell(f, !sens && (c == 0 || (!repeated_of(s, j, c >= 2) &&
-                                         (c >= 2 || !no_derivative(s, j)))),
-                 fo[c][j], &finite);
+        for (int j = 0; j < n; j++) {
+            int k = c >= 2 ? j : P[j];
+            cell(f, !sens && (c == 0 || (!repeated_of(s, k, c >= 2) &&
+                                         (c >= 2 || !no_derivative(s, k)))),
+                 fo[c][k], &finite);
+        }
     for (int j = 0; j < n; j++)
         for (int v = 0; v < nv; v++)
-            cell(f, !sens && !repeated(s, j) && !no_derivative(s, j),
-                 s->share[j + (size_t)n * v], &finite);
+            cell(f, !sens && !repeated(s, P[j]) && !no_derivative(s, P[j]),
+                 s->share[P[j] + (size_t)n * v], &finite);
     const double *mcv[] = {s->mc_mean, s->mc_std, s->mc_se, s->mc_cross};
     for (int c = 0; s->mc && c < 4; c++)
         for (int j = 0; j < n; j++)
-            cell(f, !mc, mcv[c][j], &finite);
+            cell(f, !mc, mcv[c][c == 3 ? j : P[j]], &finite);
     for (int c = 0; s->quad && c < 2; c++)
         for (int j = 0; j < n; j++)
-            cell(f, !quad && quad_conv, c ? s->q_std[j] : s->q_mean[j], &finite);
+            cell(f, !quad && quad_conv, c ? s->q_std[P[j]] : s->q_mean[P[j]], &finite);
+    for (int j = 0; s->track && j < n; j++)
+        cell(f, !solved, P[j] + 1, &finite);
     cell(f, !solved, spt_gyro_ratio(s->d), &finite);
     fputc(',', f);
     if (why) {
@@ -438,6 +466,14 @@ static int row(FILE *f, sweep *s, double omega)
                     "said once)\n", s->tty ? "\n" : "", omega, s->defective + 1,
                     neutral ? "a zero root: no restoring force, status neutral"
                             : "two roots meet, as at critical damping or the onset of flutter");
+        }
+    } else if (ambiguous) {
+        fputs("ambiguous", f);
+        if (!s->said_ambiguous) {
+            s->said_ambiguous = 1;
+            fprintf(stderr, "%sspintol: at Omega = %.17g: a mode's match to the previous speed "
+                    "stayed ambiguous (%s): from here its columns may follow another mode "
+                    "(said once)\n", s->tty ? "\n" : "", omega, spt_tracker_error(s->track));
         }
     } else if (!quad_conv) {
         fputs("quadrature not converged", f);
@@ -549,6 +585,29 @@ static int options(sweep *s, const cli_opts *o)
     return EXIT_OK;
 }
 
+/* --track: a tracker following the sweep's problem, solving its midpoints as the sweep
+ * does; s->perm the identity until the first speed (and always without --track). */
+static int tracking(sweep *s, const cli_opts *o)
+{
+    if (!(s->perm = malloc((size_t)s->n * sizeof *s->perm)))
+        return cli_error(EXIT_NOMEM, "out of memory");
+    for (int j = 0; j < s->n; j++)
+        s->perm[j] = j;
+    if (!o->track)
+        return EXIT_OK;
+    if (spt_nloop(s->m) > 0)
+        return cli_error(EXIT_USAGE, "--track: %s has closed loops: mode tracking is not "
+                         "available for loop models yet", o->model);
+    if (!(s->track = spt_tracker_create(s->m)))
+        return cli_error(EXIT_NOMEM, "out of memory");
+    spt_track_options to;
+    spt_track_default_options(&to);
+    to.undamped = !s->full; /* its midpoints solve with the defaults, as the sweep does */
+    if (spt_tracker_set_options(s->track, &to))
+        return cli_error(EXIT_NUMERIC, "--track: the tracker refused its default options");
+    return EXIT_OK;
+}
+
 int cmd_sweep(int argc, char **argv)
 {
     cli_opts o;
@@ -559,7 +618,8 @@ int cmd_sweep(int argc, char **argv)
     char help[sizeof help_columns + sizeof help_options];
     snprintf(help, sizeof help, "%s%s", help_columns, help_options);
     int rc = cli_parse(argc, argv,
-                       OPT_OMEGA | OPT_SET | OPT_TOL | OPT_OUTPUT | OPT_MC | OPT_QUAD | OPT_PROBLEM,
+                       OPT_OMEGA | OPT_SET | OPT_TOL | OPT_OUTPUT | OPT_MC | OPT_QUAD | OPT_PROBLEM |
+                           OPT_TRACK,
                        help, &o);
     if (!rc)
         rc = parse_range(o.omega, &a, &step, &count);
@@ -578,13 +638,15 @@ int cmd_sweep(int argc, char **argv)
     if ((rc = options(&s, &o)) || (rc = cli_correlation(m, o.model, s.ntol, s.tol, &s.R)))
         goto done;
     if (!(s.branch = spt_branch_create(m))) {
-        rc = cli_error(EXIT_NUMERIC, "out of memory");
+        rc = cli_error(EXIT_NOMEM, "out of memory");
         goto done;
     }
     if ((s.mc || s.quad) && !(s.stats = spt_stats_create(m))) {
-        rc = cli_error(EXIT_NUMERIC, "out of memory");
+        rc = cli_error(EXIT_NOMEM, "out of memory");
         goto done;
     }
+    if ((rc = tracking(&s, &o)))
+        goto done;
     size_t n = (size_t)s.n, nv = (size_t)s.ntol;
     s.params = malloc((nv + 1) * sizeof *s.params);
     s.block = malloc((7 * n * nv + 10 * n + 1) * sizeof *s.block);
@@ -605,6 +667,8 @@ int cmd_sweep(int argc, char **argv)
         s.params[i] = s.tol[i].param;
     rc = run(&s, &o, a, step, count);
 done:
+    free(s.perm);
+    spt_tracker_free(s.track);
     free(s.params);
     free(s.block);
     free(s.R);
