@@ -609,13 +609,14 @@ static spt_model *star(int n)
     return m;
 }
 
-/* 9,000 free joints need seven 9000 x 9000 matrices, 4.5 GB: refused before anything
- * is allocated, instead of an hour of paging. */
+/* 9,000 free joints need seven 9000 x 9000 matrices and the full problem's 18000 x 18000
+ * ones, about 22 GB: refused before anything is allocated, instead of an hour of paging.
+ * The estimate covers at least those blocks (56 n^2 + 216 n^2 bytes). */
 START_TEST(test_workspace_refused)
 {
     spt_model *m = star(9000);
     double bytes = spt_workspace_bytes(m);
-    ck_assert_msg(bytes >= 7.0 * 8 * 9000 * 9000 && bytes > (double)SPT_MAX_WORKSPACE, "%g",
+    ck_assert_msg(bytes >= 272.0 * 9000 * 9000 && bytes > (double)SPT_MAX_WORKSPACE, "%g",
                   bytes);
     double t0 = now();
     ck_assert_ptr_null(spt_data_create(m));
@@ -623,7 +624,7 @@ START_TEST(test_workspace_refused)
     spt_model_free(m);
     m = star(100);
     bytes = spt_workspace_bytes(m);
-    ck_assert(bytes >= 7.0 * 8 * 100 * 100 && bytes < 1e7);
+    ck_assert(bytes >= 272.0 * 100 * 100 && bytes < 1e7);
     spt_data *d = spt_data_create(m);
     ck_assert_ptr_nonnull(d);
     spt_data_free(d);
@@ -647,7 +648,7 @@ START_TEST(test_workspace_refused_cli)
         snprintf(args, sizeof args, cmds[c], path);
         ck_assert_int_eq(run(args, &out, &err), 2);
         ck_assert_msg(strstr(err, "too large for the dense solvers: 9000 free joints need a "
-                              "workspace of about 4.3 GiB"), "%s", err);
+                              "workspace of about 20.6 GiB"), "%s", err);
         ck_assert_str_eq(out, "");
         free(out);
         free(err);

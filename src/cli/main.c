@@ -303,8 +303,8 @@ int cli_workspace(const spt_model *m, const char *path)
     fprintf(stderr, "%s: too large for the dense solvers: %d free joints need a workspace of "
             "about ", path, n);
     cli_bytes(stderr, bytes);
-    fprintf(stderr, " (seven %d x %d matrices of doubles), more than the limit of 4 GiB\n",
-            n, n);
+    fprintf(stderr, " (dense %d x %d matrices of doubles and the full problem's %d x %d "
+            "ones), more than the limit of 4 GiB\n", n, n, 2 * n, 2 * n);
     return EXIT_MODEL;
 }
 

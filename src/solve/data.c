@@ -37,8 +37,10 @@ double spt_workspace_bytes(const spt_model *m)
                       sizeof(frame_real) + sizeof(frame_dual) + sizeof(frame_hdual);
     double per_coord = 4 * (sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual));
     double per_param = sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual);
-    /* K, M, C, A, B, phi, small: n x n each; about 80 n-vectors with LAPACK's work */
-    return 7 * n * n * sizeof(double) + 80 * n * sizeof(double) + m->nnodes * per_node +
+    /* K, M, C, A, B, phi, small: n x n each; about 80 n-vectors with LAPACK's work; the
+     * full problem's (2n)^2 companion matrices and complex modes */
+    return 7 * n * n * sizeof(double) + 80 * n * sizeof(double) +
+           spti_full_ws_bytes(m->nfree) + m->nnodes * per_node +
            nb * per_body + nc * per_coord + m->nparam * per_param + sizeof(spt_data);
 }
 

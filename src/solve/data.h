@@ -167,6 +167,8 @@ void spti_sens_ws_free(spti_sens_ws *w);
 int spti_steady_ws_alloc(spti_steady_ws *w, int n);
 void spti_steady_ws_free(spti_steady_ws *w);
 int spti_full_ws_alloc(spti_full_ws *w, int n);
+/* What spti_full_ws_alloc takes for n, bytes (LAPACK's work aside: O(n)). */
+double spti_full_ws_bytes(int n);
 void spti_full_ws_free(spti_full_ws *w);
 
 int spti_kkt_ws_alloc(spti_kkt_ws *w, int n, int m);

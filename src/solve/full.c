@@ -28,6 +28,14 @@
 
 #include "src/solve/data.h"
 
+double spti_full_ws_bytes(int n)
+{
+    /* the sizes of spti_full_ws_alloc's two big blocks, in double */
+    double nn = (double)n * n, N = 2.0 * n, n1 = n + 1.0;
+    return (3 * N * N + nn + 2 * N + 9 * n1) * sizeof(double) +
+           (7 * nn + 3 * n1) * sizeof(double _Complex);
+}
+
 int spti_full_ws_alloc(spti_full_ws *w, int n)
 {
     size_t nn = (size_t)n * (size_t)n, N = 2 * (size_t)n, n1 = (size_t)n + 1;
