@@ -777,6 +777,41 @@ int spt_monte_carlo(spt_stats *w, const spt_data *nominal, int ntol, const spt_t
                     const double *R, const spt_mc_options *o, double *mean, double *std,
                     double *se_std, double *crossed, long *lost, long *failed);
 
+/* Monte Carlo in pieces, for a caller that spreads the samples over processes (the
+ * command's MPI build, src/cli/parallel.c): spt_monte_carlo is exactly
+ * spt_monte_carlo_block over samples 0 .. N - 1 followed by spt_monte_carlo_reduce, and
+ * sample s draws from the stream (seed, s) whoever computes it, so blocks computed
+ * anywhere and reduced in sample order give spt_monte_carlo's bits. */
+
+/* A sample's status in spt_monte_carlo_block's status array when the part has no
+ * equilibrium at all (the other values are spt_status codes, all >= 0). */
+#define SPT_MC_LOST (-1)
+
+/* Samples first .. first + count - 1 of the run spt_monte_carlo makes with these
+ * arguments (o->samples is not used), on o->threads threads, into caller-owned rows:
+ * values (count x n, n = spt_ndof(nominal)): values[n*k + j] is ω_(j+1) of sample
+ * first + k, NaN when it has none; crossed (count x n): 1 where that sample is past its
+ * own critical speed for mode j + 1 (spt_monte_carlo's crossing count); status (count):
+ * SPT_OK, SPT_MC_LOST (no equilibrium) or the solver's failure.  o->progress gets
+ * (done, count).  count 0 does nothing.  SPT_EINVAL (the arguments of spt_monte_carlo,
+ * first < 0, count < 0, NULL arrays), SPT_ENOMEM; the message is in
+ * spt_stats_error(w). */
+int spt_monte_carlo_block(spt_stats *w, const spt_data *nominal, int ntol,
+                          const spt_tolerance *tol, const double *R, const spt_mc_options *o,
+                          long first, long count, double *values, unsigned char *crossed,
+                          int *status);
+
+/* The statistics of N >= 2 samples from spt_monte_carlo_block, every row in sample order
+ * (pieces concatenated): the outputs and returns of spt_monte_carlo (mean, std, se_std,
+ * crossed_out: n values each, or NULL; lost, failed: or NULL), bit for bit.  n: the
+ * modes (spt_ndof of the nominal workspace).  Only reads the arrays; SPT_EINVAL for
+ * bad arguments, SPT_ENOCONV if fewer than two parts have an equilibrium; the message
+ * is in spt_stats_error(w). */
+int spt_monte_carlo_reduce(spt_stats *w, int n, long N, const double *values,
+                           const unsigned char *crossed, const int *status, double *mean,
+                           double *std, double *se_std, double *crossed_out, long *lost,
+                           long *failed);
+
 /* Options of the quadrature reference. */
 typedef struct {
     int nodes;            /* Gauss nodes per tolerance, 1..200 (12) */

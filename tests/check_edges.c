@@ -99,6 +99,9 @@ START_TEST(clutch_parts_without_equilibrium)
     ck_assert_msg(fabs((double)lost / o.samples - p) <= 4 * se_p, "lost %ld", lost);
     ck_assert_msg(fabs(mm - mu) <= 4 * sd / sqrt(o.samples - lost), "MC mean %g vs %g", mm, mu);
     ck_assert_msg(fabs(ms - sd) <= 4 * se, "MC std %g vs %g (se %g)", ms, sd, se);
+    /* the lost parts in pieces: the same bits */
+    o.samples = 500;
+    ck_assert_int_gt(tu_assert_mc_blocks(w, d, 1, &t, NULL, &o), 0);
     spt_stats_free(w);
     spt_data_free(d);
     spt_model_free(m);

@@ -1,6 +1,7 @@
 /* Monte Carlo (DESIGN Sec. 6), the paper's baseline, on the paper's pendulums: within
  * its standard errors of the exact moments and crossing fractions, the same bits for
  * any number of threads, and every error of the call. */
+#include <limits.h>
 #include <math.h>
 #include <string.h>
 
@@ -84,6 +85,50 @@ START_TEST(monte_carlo_thread_independent)
 }
 END_TEST
 
+/* spt_monte_carlo is a block of all the samples and its reduction: pieces computed
+ * separately (1, 2, 3 of them, uneven ones, other thread counts) and reduced give the
+ * same bits.  The single pendulum across its critical speed (parts past it, counted on
+ * the straight branch) and the double pendulum with correlated tolerances. */
+START_TEST(monte_carlo_blocks)
+{
+    spt_model *m = fx_paper_pendulum(1);
+    spt_data *d = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
+    spt_tolerance t = fx_tolerance(m, "L", 0.03);
+    spt_set_omega(d, 3.84);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    spt_mc_options o;
+    spt_mc_default_options(&o);
+    o.samples = 301;
+    o.seed = 20261215;
+    double straight = 0, cr = 0;
+    o.branch_q = &straight;
+    tu_assert_mc_blocks(w, d, 1, &t, NULL, &o);
+    ck_assert_int_eq(spt_monte_carlo(w, d, 1, &t, NULL, &o, NULL, NULL, NULL, &cr, NULL, NULL),
+                     SPT_OK);
+    ck_assert_msg(cr > 0.2 && cr < 0.8, "crossed %g: the case should have both kinds", cr);
+    spt_stats_free(w);
+    spt_data_free(d);
+    spt_model_free(m);
+
+    m = fx_paper_pendulum(2);
+    d = spt_data_create(m);
+    w = spt_stats_create(m);
+    spt_tolerance t2[2] = {{.param = spt_param_index(m, "L1"), .tol = 0.06, .relative = 1},
+                           {.param = spt_param_index(m, "L2"), .tol = 0.02,
+                            .dist = SPT_DIST_UNIFORM}};
+    const double R[4] = {1, 0.385, 0.385, 1};
+    spt_set_omega(d, 2.7);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    o.branch_q = NULL;
+    o.samples = 97;
+    tu_assert_mc_blocks(w, d, 2, t2, R, &o);
+    spt_stats_free(w);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
 START_TEST(mc_default_options)
 {
     spt_mc_options o;
@@ -139,6 +184,56 @@ START_TEST(montecarlo_errors)
     ck_assert_int_eq(spt_monte_carlo(w, d, 1, &good, NULL, &o, &mean, &std, NULL, NULL, NULL, NULL),
                      SPT_EINVAL);
     ck_assert_message(spt_stats_error(w)->text, "0 <= threads <= 1024");
+    /* the pieces: a block outside the samples or without its arrays, a reduction of too
+     * few samples, of more modes than the model has, without its arrays */
+    double v[20];
+    unsigned char c[20];
+    int st[20];
+    o.threads = 1;
+    const long bad_block[][2] = {{-1, 5}, {0, -1}, {LONG_MAX, 2}};
+    for (size_t k = 0; k < sizeof bad_block / sizeof *bad_block; k++) {
+        ck_assert_int_eq(spt_monte_carlo_block(w, d, 1, &good, NULL, &o, bad_block[k][0],
+                                               bad_block[k][1], v, c, st),
+                         SPT_EINVAL);
+        ck_assert_message(spt_stats_error(w)->text, "first >= 0, count >= 0");
+    }
+    ck_assert_int_eq(spt_monte_carlo_block(w, d, 1, &good, NULL, &o, 0, 5, NULL, c, st),
+                     SPT_EINVAL);
+    ck_assert_int_eq(spt_monte_carlo_block(w, d, 1, &bad[0].t, NULL, &o, 0, 5, v, c, st),
+                     SPT_EINVAL);
+    ck_assert_int_eq(spt_monte_carlo_block(NULL, d, 1, &good, NULL, &o, 0, 5, v, c, st),
+                     SPT_EINVAL);
+    o.threads = SPT_MAX_THREADS + 1;
+    ck_assert_int_eq(spt_monte_carlo_block(w, d, 1, &good, NULL, &o, 0, 5, v, c, st),
+                     SPT_EINVAL);
+    o.threads = 1;
+    /* nothing to do is not an error, and writes nothing */
+    st[0] = 12345;
+    ck_assert_int_eq(spt_monte_carlo_block(w, d, 1, &good, NULL, &o, 3, 0, NULL, NULL, NULL),
+                     SPT_OK);
+    ck_assert_int_eq(spt_monte_carlo_block(w, d, 1, &good, NULL, &o, 7, 10, v, c, st), SPT_OK);
+    ck_assert_int_eq(spt_monte_carlo_reduce(w, 1, 1, v, c, st, &mean, &std, NULL, NULL, NULL,
+                                            NULL),
+                     SPT_EINVAL);
+    ck_assert_message(spt_stats_error(w)->text, "at least 2 samples");
+    ck_assert_int_eq(spt_monte_carlo_reduce(w, 2, 10, v, c, st, &mean, &std, NULL, NULL, NULL,
+                                            NULL),
+                     SPT_EINVAL);
+    ck_assert_message(spt_stats_error(w)->text, "1 <= n <= 1 modes");
+    ck_assert_int_eq(spt_monte_carlo_reduce(w, 1, 10, v, NULL, st, &mean, &std, NULL, NULL,
+                                            NULL, NULL),
+                     SPT_EINVAL);
+    ck_assert_int_eq(spt_monte_carlo_reduce(NULL, 1, 10, v, c, st, &mean, &std, NULL, NULL,
+                                            NULL, NULL),
+                     SPT_EINVAL);
+    /* fewer than two parts with an equilibrium */
+    for (int k = 1; k < 10; k++)
+        st[k] = k % 2 ? SPT_MC_LOST : SPT_EMASS;
+    ck_assert_int_eq(spt_monte_carlo_reduce(w, 1, 10, v, c, st, &mean, &std, NULL, NULL, NULL,
+                                            NULL),
+                     SPT_ENOCONV);
+    ck_assert_message(spt_stats_error(w)->text, "5 of 10 samples have no equilibrium and 4 "
+                                                "failed to solve (first: ");
     ck_assert_str_eq(spt_data_error(d), "");
     spt_stats_free(w);
     spt_data_free(d);
@@ -206,6 +301,7 @@ Suite *montecarlo_suite(void)
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, monte_carlo_converges);
     tcase_add_test(tc, monte_carlo_thread_independent);
+    tcase_add_test(tc, monte_carlo_blocks);
     tcase_add_test(tc, mc_default_options);
     tcase_add_test(tc, stats_workspace_reused);
     suite_add_tcase(s, tc);

@@ -8,6 +8,7 @@
 
 #include "spintol.h"
 #include "suites.h"
+#include "tests/testutil.h"
 
 #define OMEGA 2.385
 
@@ -95,6 +96,13 @@ START_TEST(monte_carlo_failing_samples_threads)
         assert_model_error_empty(m);
     }
     ck_assert_int_eq(failed[0], failed[1]);
+    /* the failing samples in pieces, each on 1 to 3 threads: the same bits */
+    spt_mc_options o;
+    spt_mc_default_options(&o);
+    o.samples = 120;
+    o.seed = 11;
+    ck_assert_int_gt(tu_assert_mc_blocks(w, d, 1, &t, NULL, &o), 0);
+    assert_model_error_empty(m);
     ck_assert_msg(memcmp(r[0], r[1], sizeof r[0]) == 0, "1 and 4 threads differ: %.17g %.17g",
                   r[0][1][0], r[1][1][0]);
     spt_stats_free(w);

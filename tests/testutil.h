@@ -1,13 +1,14 @@
 /* Small helpers shared by the Check suites: relative-tolerance assertions (Check's
  * ck_assert_double_eq_tol is absolute), scalar and normwise for arrays; assertions on
  * error messages and their source locations; the finite-difference settings that AD is
- * judged by. */
+ * judged by; Monte Carlo in pieces against the whole. */
 #ifndef SPT_TESTUTIL_H
 #define SPT_TESTUTIL_H
 
 #include <check.h>
 #include <math.h>
 #include <stddef.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "spintol.h"
@@ -110,5 +111,62 @@ static inline const spt_quad_options *quad_nodes(int nodes)
         ck_assert_msg(l_ == (line) && c_ == (col), "location %d:%d, expected %d:%d (%s)",  \
                       l_, c_, (line), (col), spt_model_error(m));                          \
     } while (0)
+
+/* Monte Carlo computed in pieces gives spt_monte_carlo's bits: the samples in 1, 2 and 3
+ * contiguous blocks (first = N k / K, as the command's MPI ranks split them) and in
+ * uneven ones (1, 2, the rest), each block on 1 to 3 threads in the one workspace w,
+ * reduced once, against spt_monte_carlo with o (mean, std, se_std, crossed, lost,
+ * failed).  Returns the number of samples that were lost or failed, for the caller to
+ * check that the case had some. */
+static inline long tu_assert_mc_blocks(spt_stats *w, const spt_data *d, int ntol,
+                                       const spt_tolerance *tol, const double *R,
+                                       const spt_mc_options *o)
+{
+    int n = spt_ndof(d);
+    long N = o->samples, want_lost = -1, want_failed = -1;
+    double *want = malloc(8 * (size_t)n * sizeof *want), *got = want + 4 * n;
+    double *values = malloc((size_t)N * n * sizeof *values);
+    unsigned char *crossed = malloc((size_t)N * n);
+    int *status = malloc((size_t)N * sizeof *status);
+    ck_assert(want && values && crossed && status);
+    ck_assert_msg(spt_monte_carlo(w, d, ntol, tol, R, o, want, want + n, want + 2 * n,
+                                  want + 3 * n, &want_lost, &want_failed) == SPT_OK,
+                  "%s", spt_stats_error(w)->text);
+    const long uneven[] = {0, 1, 3, N};
+    for (int K = 1; K <= 4; K++) {
+        int pieces = K < 4 ? K : 3;
+        memset(values, 0x5a, (size_t)N * n * sizeof *values);
+        for (int k = 0; k < pieces; k++) {
+            long first = K < 4 ? N * k / K : uneven[k];
+            long last = K < 4 ? N * (k + 1) / K : uneven[k + 1];
+            spt_mc_options ok = *o;
+            ok.threads = 1 + (k + K) % 3;
+            ok.samples = 0; /* not used by a block */
+            ck_assert_msg(spt_monte_carlo_block(w, d, ntol, tol, R, &ok, first, last - first,
+                                                values + (size_t)n * first,
+                                                crossed + (size_t)n * first,
+                                                status + first) == SPT_OK,
+                          "block %ld..%ld: %s", first, last, spt_stats_error(w)->text);
+        }
+        long lost = -2, failed = -2;
+        ck_assert_msg(spt_monte_carlo_reduce(w, n, N, values, crossed, status, got, got + n,
+                                             got + 2 * n, got + 3 * n, &lost, &failed) == SPT_OK,
+                      "%s", spt_stats_error(w)->text);
+        ck_assert_msg(memcmp(got, want, 4 * (size_t)n * sizeof *got) == 0,
+                      "%d pieces: %.17g, spt_monte_carlo %.17g", pieces, got[n], want[n]);
+        ck_assert_int_eq(lost, want_lost);
+        ck_assert_int_eq(failed, want_failed);
+        /* a sample without ω is NaN in the rows, not what was there before */
+        for (long s = 0; s < N; s++)
+            for (int j = 0; j < n; j++)
+                ck_assert(status[s] == SPT_OK ? isfinite(values[(size_t)n * s + j])
+                                              : isnan(values[(size_t)n * s + j]));
+    }
+    free(want);
+    free(values);
+    free(crossed);
+    free(status);
+    return want_lost + want_failed;
+}
 
 #endif

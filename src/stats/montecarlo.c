@@ -4,6 +4,7 @@
  * Reproducible for any thread count: sample s uses its own random stream (seed, s),
  * writes its result into slot s, and the moments are reduced in sample order after
  * the parallel loop.  Threads share the read-only model and own their workspace. */
+#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -24,15 +25,11 @@ void spt_mc_default_options(spt_mc_options *o)
     o->progress_ctx = NULL;
 }
 
-/* A sample's status when the part has no equilibrium at all (beside the spt_status
- * codes, which are >= 0). */
-#define SAMPLE_LOST (-1)
-
 /* One sample: the branch continued from branch_q tells whether mode j is past its own
  * critical speed (λ_j < 0 there); the stable equilibrium gives ω_j.  When neither
  * converges the part has no equilibrium: a branch of equilibria ends only where K̂ is
  * singular or at infinity, so its lowest stiffness eigenvalue has passed through 0
- * (the clutch shoe past √(k/m), whose spring no longer holds it): SAMPLE_LOST, crossed
+ * (the clutch shoe past √(k/m), whose spring no longer holds it): SPT_MC_LOST, crossed
  * for mode 1. */
 static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, int ntol,
                       const spt_tolerance *tol, const double *F, uint64_t seed, long s,
@@ -69,7 +66,7 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
     if (status == SPT_ENOCONV && (plain_status == SPT_ENOCONV || any)) {
         memset(crossed, 0, (size_t)n);
         crossed[0] = 1;
-        return SAMPLE_LOST;
+        return SPT_MC_LOST;
     }
     return status;
 }
@@ -77,18 +74,22 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
 static int first_failure(const int *stat, long N)
 {
     for (long s = 0; s < N; s++)
-        if (stat[s] != SPT_OK && stat[s] != SAMPLE_LOST)
+        if (stat[s] != SPT_OK && stat[s] != SPT_MC_LOST)
             return stat[s];
-    return SAMPLE_LOST;
+    return SPT_MC_LOST;
 }
 
-/* The sampling loop: sample s into slot s of w's result arrays, on `threads` threads,
- * each with its own solver workspace from w. */
+/* The sampling loop: samples first .. first + count - 1 into rows 0 .. count - 1 of
+ * values, crossed and status, on `threads` threads, each with its own solver workspace
+ * from w.  A sample without ω (lost or failed) gets NaN there, so that every row the
+ * caller sees is defined. */
 static void sampling_loop(spt_stats *w, const spt_data *nom, int ntol,
-                          const spt_tolerance *tol, const spt_mc_options *o, int threads)
+                          const spt_tolerance *tol, const spt_mc_options *o, int threads,
+                          long first, long count, double *values, unsigned char *crossed,
+                          int *status)
 {
     int n = nom->nd;
-    long N = o->samples, done_count = 0;
+    long done_count = 0;
     const double *branch_q = o->branch_q ? o->branch_q : nom->q;
 #pragma omp parallel num_threads(threads)
     {
@@ -99,50 +100,58 @@ static void sampling_loop(spt_stats *w, const spt_data *nom, int ntol,
         spt_data *d = w->data[t];
         double *xi = w->xi[t];
 #pragma omp for schedule(dynamic, 8)
-        for (long s = 0; s < N; s++) {
-            w->status[s] = run_sample(d, nom, branch_q, ntol, tol, w->factor, o->seed, s, xi,
-                                      xi + ntol + 1, &w->values[(size_t)n * s],
-                                      &w->crossed[(size_t)n * s]);
+        for (long k = 0; k < count; k++) {
+            double *omega = &values[(size_t)n * k];
+            status[k] = run_sample(d, nom, branch_q, ntol, tol, w->factor, o->seed, first + k,
+                                   xi, xi + ntol + 1, omega, &crossed[(size_t)n * k]);
+            if (status[k] != SPT_OK)
+                for (int j = 0; j < n; j++)
+                    omega[j] = NAN;
             long now;
 #pragma omp atomic capture
             now = ++done_count;
-            if (o->progress && t == 0 && (now % 16 == 0 || now == N))
-                o->progress(o->progress_ctx, now, N);
+            if (o->progress && t == 0 && (now % 16 == 0 || now == count))
+                o->progress(o->progress_ctx, now, count);
         }
     }
 }
 
-/* The statistics of the N samples in w's result arrays, in sample order: moments over
- * the parts with an equilibrium, the crossing fraction over those and the ones without,
- * the standard error of the std. */
-static int reduce(spt_stats *w, int n, long N, double *mean, double *std, double *se_std,
-                  double *crossed, long *lost, long *failed)
+int spt_monte_carlo_reduce(spt_stats *w, int n, long N, const double *values,
+                           const unsigned char *crossed, const int *status, double *mean,
+                           double *std, double *se_std, double *crossed_out, long *lost,
+                           long *failed)
 {
+    if (!w)
+        return SPT_EINVAL;
+    if (n < 1 || n > w->m->nfree || N < 2 || !values || !crossed || !status)
+        return spti_stats_fail(w, SPT_EINVAL, "Monte Carlo: the reduction needs 1 <= n <= %d "
+                                              "modes, at least 2 samples and their arrays",
+                               w->m->nfree);
     long good = 0, nlost = 0;
     for (long s = 0; s < N; s++) {
-        good += w->status[s] == SPT_OK;
-        nlost += w->status[s] == SAMPLE_LOST;
+        good += status[s] == SPT_OK;
+        nlost += status[s] == SPT_MC_LOST;
     }
     if (failed)
         *failed = N - good - nlost;
     if (lost)
         *lost = nlost;
     if (good < 2) {
-        int why = first_failure(w->status, N);
+        int why = first_failure(status, N);
         return spti_stats_fail(w, SPT_ENOCONV,
                                "Monte Carlo: %ld of %ld samples have no equilibrium and %ld "
                                "failed to solve%s%s%s",
-                               nlost, N, N - good - nlost, why == SAMPLE_LOST ? "" : " (first: ",
-                               why == SAMPLE_LOST ? "" : spt_strerror(why),
-                               why == SAMPLE_LOST ? "" : ")");
+                               nlost, N, N - good - nlost, why == SPT_MC_LOST ? "" : " (first: ",
+                               why == SPT_MC_LOST ? "" : spt_strerror(why),
+                               why == SPT_MC_LOST ? "" : ")");
     }
     double *mu = w->moments, *m2 = mu + n, *m4 = m2 + n;
-    spti_moments(n, N, w->values, NULL, w->status, mu, m2, m4);
+    spti_moments(n, N, values, NULL, status, mu, m2, m4);
     for (int j = 0; j < n; j++) {
         double c = 0;
         for (long s = 0; s < N; s++)
-            if (w->status[s] == SPT_OK || w->status[s] == SAMPLE_LOST)
-                c += w->crossed[(size_t)n * s + j];
+            if (status[s] == SPT_OK || status[s] == SPT_MC_LOST)
+                c += crossed[(size_t)n * s + j];
         double var = m2[j] / (good - 1), f4 = m4[j] / good;
         /* Var(s²) ≈ (μ₄ - (N-3)/(N-1) σ⁴) / N, and se(s) = se(s²) / (2s) */
         double v4 = (f4 - (double)(good - 3) / (good - 1) * var * var) / good;
@@ -153,21 +162,82 @@ static int reduce(spt_stats *w, int n, long N, double *mean, double *std, double
             std[j] = sd;
         if (se_std)
             se_std[j] = sd > 0 ? sqrt(fmax(v4, 0)) / (2 * sd) : 0;
-        if (crossed)
-            crossed[j] = c / (double)(good + nlost);
+        if (crossed_out)
+            crossed_out[j] = c / (double)(good + nlost);
     }
     return SPT_OK;
 }
 
-int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_tolerance *tol,
-                    const double *R, const spt_mc_options *opts, double *mean, double *std,
-                    double *se_std, double *crossed, long *lost, long *failed)
+/* The nominal workspace belongs to w's model and the tolerances are valid. */
+static int check_call(spt_stats *w, const spt_data *nom, int ntol, const spt_tolerance *tol,
+                      const double *R)
 {
     if (!w || !nom || w->m != nom->m)
         return w ? spti_stats_fail(w, SPT_EINVAL, "Monte Carlo: no nominal workspace of the "
                                                   "statistics workspace's model")
                  : SPT_EINVAL;
-    int status = spti_stats_check(w, ntol, tol, R);
+    return spti_stats_check(w, ntol, tol, R);
+}
+
+/* The results of count samples (count x n doubles, the crossings and the statuses) can
+ * be addressed: a count whose bytes wrap around size_t would be a heap overflow. */
+static int check_size(spt_stats *w, const spt_data *nom, long count)
+{
+    if ((double)count * ((double)nom->n * sizeof(double) + sizeof(int) + nom->n) >
+        (double)SIZE_MAX / 2)
+        return spti_stats_fail(w, SPT_EINVAL,
+                               "Monte Carlo: %ld samples of %d modes cannot be held in memory",
+                               count, nom->n);
+    return SPT_OK;
+}
+
+int spt_monte_carlo_block(spt_stats *w, const spt_data *nom, int ntol, const spt_tolerance *tol,
+                          const double *R, const spt_mc_options *opts, long first, long count,
+                          double *values, unsigned char *crossed, int *status)
+{
+    int rc = check_call(w, nom, ntol, tol, R);
+    if (rc)
+        return rc;
+    spt_mc_options o;
+    if (opts)
+        o = *opts;
+    else
+        spt_mc_default_options(&o);
+    if (first < 0 || count < 0 || first > LONG_MAX - count || o.threads < 0 ||
+        o.threads > SPT_MAX_THREADS || (count > 0 && (!values || !crossed || !status)))
+        return spti_stats_fail(w, SPT_EINVAL,
+                               "Monte Carlo: a block needs first >= 0, count >= 0, its arrays "
+                               "and 0 <= threads <= %d", SPT_MAX_THREADS);
+    if ((rc = check_size(w, nom, count)))
+        return rc;
+    if (count == 0)
+        return SPT_OK;
+    int threads = o.threads;
+#ifdef _OPENMP
+    if (threads <= 0)
+        threads = omp_get_max_threads();
+#else
+    threads = 1;
+#endif
+    if (threads > count) /* idle threads would only hold workspaces */
+        threads = (int)count;
+    if ((rc = spti_stats_reserve(w, threads, ntol, 0)))
+        return rc;
+    if ((rc = spti_psd_factor(ntol, R, w->factor)))
+        return spti_stats_fail(w, rc, "Monte Carlo: the correlation matrix is not "
+                                      "positive semi-definite");
+    sampling_loop(w, nom, ntol, tol, &o, threads, first, count, values, crossed, status);
+    return SPT_OK;
+}
+
+/* All the samples as one block into w's result arrays, then their reduction: a caller
+ * that computes the block in pieces (spt_monte_carlo_block) and reduces them gets these
+ * bits. */
+int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_tolerance *tol,
+                    const double *R, const spt_mc_options *opts, double *mean, double *std,
+                    double *se_std, double *crossed, long *lost, long *failed)
+{
+    int status = check_call(w, nom, ntol, tol, R);
     if (status)
         return status;
     spt_mc_options o;
@@ -179,29 +249,13 @@ int spt_monte_carlo(spt_stats *w, const spt_data *nom, int ntol, const spt_toler
         return spti_stats_fail(w, SPT_EINVAL,
                                "Monte Carlo: need at least 2 samples and 0 <= threads <= %d",
                                SPT_MAX_THREADS);
-    /* the results of every sample are kept (samples x n doubles): a count whose bytes
-     * wrap around size_t would be a heap overflow */
-    if ((double)o.samples * ((double)nom->n * sizeof(double) + sizeof(int) + nom->n) >
-        (double)SIZE_MAX / 2)
-        return spti_stats_fail(w, SPT_EINVAL,
-                               "Monte Carlo: %ld samples of %d modes cannot be held in memory",
-                               o.samples, nom->n);
-    int threads = o.threads;
-#ifdef _OPENMP
-    if (threads <= 0)
-        threads = omp_get_max_threads();
-#else
-    threads = 1;
-#endif
-    int n = nom->nd; /* the modes */
-    long N = o.samples;
-    if (threads > N) /* idle threads would only hold workspaces */
-        threads = (int)N;
-    if ((status = spti_stats_reserve(w, threads, ntol, N)))
+    if ((status = check_size(w, nom, o.samples)) ||
+        (status = spti_stats_reserve(w, 1, ntol, o.samples)))
         return status;
-    if ((status = spti_psd_factor(ntol, R, w->factor)))
-        return spti_stats_fail(w, status, "Monte Carlo: the correlation matrix is not "
-                                          "positive semi-definite");
-    sampling_loop(w, nom, ntol, tol, &o, threads);
-    return reduce(w, n, N, mean, std, se_std, crossed, lost, failed);
+    status = spt_monte_carlo_block(w, nom, ntol, tol, R, &o, 0, o.samples, w->values,
+                                   w->crossed, w->status);
+    if (status)
+        return status;
+    return spt_monte_carlo_reduce(w, nom->nd, o.samples, w->values, w->crossed, w->status,
+                                  mean, std, se_std, crossed, lost, failed);
 }
