@@ -1,4 +1,5 @@
-# spintol: make | make test | make test-asan | make test-tsan | make examples | make bench | make install
+# spintol: make | make test | make test-asan | make test-tsan | make mpi | make test-mpi | make examples |
+# make bench | make install
 CC      ?= cc
 PREFIX  ?= /usr/local
 BUILD   ?= build
@@ -22,12 +23,13 @@ CLI_OBJ  = $(CLI_SRC:%.c=$(BUILD)/%.o)
 TEST_OBJ = $(TEST_SRC:%.c=$(BUILD)/%.o)
 HEADERS  = $(wildcard include/*.h ad/*.h src/*/*.h)
 
-.PHONY: all deps test test-asan test-tsan test-install check-layout check-exports examples bench install clean figures
+.PHONY: all deps test test-asan test-tsan test-install check-layout check-exports examples bench install clean figures \
+	mpi test-mpi
 all: $(BUILD)/libspintol.a $(BUILD)/libspintol.so $(BUILD)/spintol
 
 # Debian packages the build, the tests and the figures need (run as root, or with sudo).
 DEB_PACKAGES = build-essential pkg-config check liblapacke-dev liblapack-dev libblas-dev \
-	libyaml-dev gnuplot-nox valgrind clang libomp-dev
+	libyaml-dev gnuplot-nox valgrind clang libomp-dev openmpi-bin libopenmpi-dev
 deps:
 	@if dpkg -s $(DEB_PACKAGES) >/dev/null 2>&1; then echo "deps: all installed"; else \
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
@@ -52,9 +54,35 @@ $(TEST_OBJ): $(wildcard tests/*.h)
 $(BUILD)/check_spintol: $(TEST_OBJ) $(BUILD)/libspintol.a
 	$(CC) $(CFLAGS) -o $@ $(TEST_OBJ) $(BUILD)/libspintol.a $(LIBS) $(CHECK_LIBS)
 
-# The tests run from the project root (they read examples/ and tests/data/).
-test: $(BUILD)/check_spintol $(BUILD)/spintol
-	SPINTOL=$(BUILD)/spintol $(BUILD)/check_spintol
+# The tests run from the project root (they read examples/ and tests/data/).  The mpi
+# suite compares build/spintol-mpi with build/spintol when it has been built (make mpi):
+# then it is kept up to date here too.
+test: $(BUILD)/check_spintol $(BUILD)/spintol $(if $(wildcard $(BUILD)/spintol-mpi),$(BUILD)/spintol-mpi)
+	SPINTOL=$(BUILD)/spintol SPINTOL_MPI=$(BUILD)/spintol-mpi MPIRUN="$(MPIRUN)" $(BUILD)/check_spintol
+
+# The command over MPI ranks (OpenMPI from Debian: make deps): the same command line as
+# build/spintol, the CLI compiled by mpicc with -DSPINTOL_MPI (src/cli/parallel.c holds
+# every MPI call) against the same libspintol.a, which knows nothing of MPI; the default
+# build and build/spintol do not depend on MPI.
+MPICC  ?= mpicc
+MPI_OBJ = $(CLI_SRC:%.c=$(BUILD)/mpi/%.o)
+# mpirun for the tests: --oversubscribe (more ranks than cores), --allow-run-as-root (CI
+# containers run as root), and no single-copy (CMA) transfers in the shared-memory
+# transport, which need ptrace rights a container may not give.
+MPIRUN ?= mpirun --oversubscribe --allow-run-as-root --mca btl_vader_single_copy_mechanism none
+mpi:
+	@command -v $(MPICC) >/dev/null 2>&1 || { echo "make mpi: no $(MPICC) (Debian: make deps, or apt-get install openmpi-bin libopenmpi-dev)"; exit 1; }
+	$(MAKE) $(BUILD)/spintol-mpi
+$(BUILD)/mpi/%.o: %.c $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(MPICC) $(CFLAGS) -DSPINTOL_MPI -c $< -o $@
+$(BUILD)/spintol-mpi: $(MPI_OBJ) $(BUILD)/libspintol.a
+	$(MPICC) $(CFLAGS) -o $@ $(MPI_OBJ) $(BUILD)/libspintol.a $(LIBS)
+# The sweep's CSV under mpirun -np 1, 2, 3 is byte-identical to build/spintol's
+# (tests/check_mpi.c).
+test-mpi: mpi $(BUILD)/check_spintol $(BUILD)/spintol
+	CK_RUN_SUITE=mpi SPINTOL=$(BUILD)/spintol SPINTOL_MPI=$(BUILD)/spintol-mpi MPIRUN="$(MPIRUN)" \
+	$(BUILD)/check_spintol
 
 # The same suite under AddressSanitizer and UndefinedBehaviorSanitizer.
 test-asan:

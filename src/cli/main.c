@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "src/cli/cli.h"
+#include "src/cli/parallel.h"
 #include "spintol_io.h"
 
 static const char usage_text[] =
@@ -467,9 +468,11 @@ static int close_stdout(int rc)
 
 static int dispatch(int argc, char **argv);
 
+/* Under mpirun (build/spintol-mpi) every rank runs the command; src/cli/parallel.h. */
 int main(int argc, char **argv)
 {
-    return close_stdout(dispatch(argc, argv));
+    cli_parallel_init(&argc, &argv);
+    return cli_parallel_finalize(close_stdout(dispatch(argc, argv)));
 }
 
 static int dispatch(int argc, char **argv)

@@ -12,6 +12,7 @@
 
 #include "src/cli/cli.h"
 #include "src/cli/output.h"
+#include "src/cli/parallel.h"
 
 /* The temporary output file, removed by the signal handler and at exit (an exit from
  * inside a library, such as libgomp's when it cannot start a thread, included); one
@@ -137,7 +138,8 @@ static const char *output_target(const char *path, char **resolved, int *direct)
     return path;
 }
 
-int cli_output_open(cli_output *out, const char *path)
+/* cli_output_open on this process. */
+static int open_output(cli_output *out, const char *path)
 {
     memset(out, 0, sizeof *out);
     out->f = stdout;
@@ -162,6 +164,17 @@ int cli_output_open(cli_output *out, const char *path)
         return cli_error(EXIT_USAGE, "-o %s: cannot create a file there", path);
     }
     return EXIT_OK;
+}
+
+/* Under MPI only rank 0 writes (the others write to /dev/null), and the ranks agree on
+ * the result: an output rank 0 cannot open stops every rank alike. */
+int cli_output_open(cli_output *out, const char *path)
+{
+    int rc = open_output(out, cli_parallel_rank() == 0 ? path : "/dev/null");
+    int all = cli_parallel_agree(rc);
+    if (all && !rc)
+        cli_output_abort(out);
+    return all;
 }
 
 void cli_output_abort(cli_output *out)

@@ -13,6 +13,7 @@
 
 #include "src/cli/cli.h"
 #include "src/cli/output.h"
+#include "src/cli/parallel.h"
 
 static const char help[] =
     "usage: spintol sweep MODEL --omega A:B:STEP [--tol P=T[%][:dist]]... [--set P=V]...\n"
@@ -264,7 +265,7 @@ static int row(FILE *f, sweep *s, double omega)
     if (!sens && s->mc) {
         long failed = 0, lost = 0;
         s->mco.branch_q = on_branch(s) ? spt_branch_q(s->branch) : NULL;
-        mc = spt_monte_carlo(s->stats, s->d, nv, s->tol, s->R, &s->mco, s->mc_mean, s->mc_std,
+        mc = cli_monte_carlo(s->stats, s->d, nv, s->tol, s->R, &s->mco, s->mc_mean, s->mc_std,
                              s->mc_se, s->mc_cross, &lost, &failed);
         if (lost && !s->said_lost) {
             s->said_lost = 1;
