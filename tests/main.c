@@ -41,6 +41,7 @@ int main(void)
     srunner_add_suite(sr, branch_suite());
     srunner_add_suite(sr, hostile_suite());
     srunner_add_suite(sr, loops_suite());
+    srunner_add_suite(sr, mpi_suite());
     srunner_run_all(sr, CK_NORMAL);
     int failed = srunner_ntests_failed(sr);
     srunner_free(sr);

@@ -25,5 +25,6 @@ Suite *edges_suite(void);       /* tests/check_edges.c: parts that lose their eq
 Suite *branch_suite(void);      /* tests/check_branch.c: branch continuation, the sweep pair */
 Suite *hostile_suite(void);     /* tests/check_hostile.c: limits, big models, careless input */
 Suite *loops_suite(void);       /* tests/check_loops.c: closed kinematic loops */
+Suite *mpi_suite(void);         /* tests/check_mpi.c: the command over MPI ranks */
 
 #endif
