@@ -848,6 +848,48 @@ START_TEST(test_answer_comparison)
 }
 END_TEST
 
+/* Progress of a long sweep (more than a second): on a terminal (script(1) gives the
+ * sweep one) stderr shows the speeds done, samples per second and time left, redrawn in
+ * place; with stderr in a file, nothing; the CSV is the same either way. */
+START_TEST(test_sweep_progress)
+{
+    const char *args = "sweep examples/double_pendulum.yaml --omega 0:6:0.1 --mc 3000";
+    char *quiet, *err, cmd[1024];
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    ck_assert_int_eq(run(args, &quiet, &err), 0);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    double took = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    ck_assert_msg(!strchr(err, '\r') && !strstr(err, "samples/s") && !strstr(err, "left"),
+                  "progress with stderr in a file: %s", err);
+    free(err);
+    if (system("command -v script >/dev/null 2>&1") != 0 || took < 1.2) {
+        printf("test_sweep_progress: terminal case skipped: %s\n",
+               took < 1.2 ? "the sweep took less than 1.2 s" : "no script(1) (util-linux)");
+        free(quiet);
+        return;
+    }
+    /* stdout to -o; the terminal gets stderr and script copies it to its stdout */
+    snprintf(cmd, sizeof cmd, "script -qec '%s %s -o %s/tty.csv' /dev/null >%s/tty.txt "
+             "</dev/null", spintol(), args, scratch, scratch);
+    ck_assert_int_eq(system(cmd), 0);
+    snprintf(cmd, sizeof cmd, "%s/tty.txt", scratch);
+    char *tty = fx_read_file(cmd);
+    ck_assert_ptr_nonnull(tty);
+    const char *want[] = {"\rMonte Carlo [", "samples/s", " left", "speeds 61/61",
+                          "100%", "done in "};
+    for (size_t i = 0; i < sizeof want / sizeof *want; i++)
+        ck_assert_msg(strstr(tty, want[i]), "no '%s' on the terminal: %s", want[i], tty);
+    free(tty);
+    snprintf(cmd, sizeof cmd, "%s/tty.csv", scratch);
+    char *csv = fx_read_file(cmd);
+    ck_assert_ptr_nonnull(csv);
+    ck_assert(strcmp(csv, quiet) == 0);
+    free(csv);
+    free(quiet);
+}
+END_TEST
+
 Suite *cli_suite(void)
 {
     Suite *s = suite_create("cli");
@@ -888,6 +930,12 @@ Suite *cli_suite(void)
     tcase_set_timeout(tc, 60);
     tcase_add_test(tc, test_answers);
     tcase_add_test(tc, test_answer_comparison);
+    suite_add_tcase(s, tc);
+
+    tc = tcase_create("progress");
+    tcase_add_checked_fixture(tc, setup, teardown);
+    tcase_set_timeout(tc, 300);
+    tcase_add_test(tc, test_sweep_progress);
     suite_add_tcase(s, tc);
     return s;
 }

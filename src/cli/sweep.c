@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "src/cli/cli.h"
@@ -140,29 +141,78 @@ typedef struct {
     spt_quad_options qo;
     double *q_mean, *q_std; /* n each */
     double *block;          /* owns all the arrays above */
-    /* progress on a terminal */
-    int tty;
-    long index, count;
+    /* progress on a terminal (stderr), once the run has taken a second */
+    int term;               /* stderr is a terminal */
+    int tty;                /* a progress line has been drawn: messages start a new line */
+    long index, count;      /* the speed under way (0-based), of count */
     int shown;
+    double start, last;     /* seconds (monotonic): the run's start, the last drawing */
+    double samples;         /* Monte-Carlo samples and quadrature solves of the speeds done */
+    long speed_samples;     /* the speed under way: Monte-Carlo samples done */
+    long solves;            /* its quadrature solves */
     int said_repeated;
     int said_lost;
     spt_error fo_error;     /* a first-order failure (only reads the workspace) */
     int said_neutral;
 } sweep;
 
+static double seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* "1:05" or "2:03:07". */
+static void clock_text(char *buf, size_t len, double t)
+{
+    long v = t > 0 && t < 1e9 ? (long)(t + 0.5) : 0;
+    if (v >= 3600)
+        snprintf(buf, len, "%ld:%02ld:%02ld", v / 3600, v / 60 % 60, v % 60);
+    else
+        snprintf(buf, len, "%ld:%02ld", v / 60, v % 60);
+}
+
+/* The progress line on a terminal: speeds done, Monte-Carlo samples (or quadrature
+ * solves) per second, time left.  Nothing until the run has taken a second, then at most
+ * ten drawings a second.  speeds: the speeds done, a fraction of the one under way
+ * included; samples: those done since the start. */
+static void show_progress(sweep *s, double speeds, double samples)
+{
+    double now = seconds(), t = now - s->start;
+    if (!s->term || t < 1 || (now - s->last < 0.1 && speeds < s->count))
+        return;
+    s->last = now;
+    s->tty = 1;
+    double frac = speeds / s->count;
+    int pct = (int)(100 * frac);
+    char bar[11], clock[32];
+    for (int i = 0; i < 10; i++)
+        bar[i] = i < pct / 10 ? '#' : '.';
+    bar[10] = '\0';
+    clock_text(clock, sizeof clock, frac < 1 ? t * (1 - frac) / frac : t);
+    /* short enough for 80 columns, where \r redraws it in place */
+    fprintf(stderr, "\r%s [%s] %3d%%  speeds %ld/%ld  %.0f %s/s  %s %s ",
+            s->mc && s->quad ? "MC + quadrature" : s->mc ? "Monte Carlo" : "quadrature", bar,
+            pct, (long)speeds, s->count, samples / t, s->mc ? "samples" : "solves",
+            frac < 1 ? clock : "done in", frac < 1 ? "left" : clock);
+    s->shown = pct;
+}
+
+/* Monte Carlo's progress within the speed under way. */
 static void progress(void *ctx, long done, long total)
 {
     sweep *s = ctx;
-    int pct = (int)(100.0 * ((double)s->index + (double)done / total) / s->count);
-    if (pct == s->shown)
-        return;
-    s->shown = pct;
-    char bar[41];
-    for (int i = 0; i < 40; i++)
-        bar[i] = i < pct * 40 / 100 ? '#' : '.';
-    bar[40] = '\0';
-    fprintf(stderr, "\rMonte Carlo [%s] %3d%%  speed %ld/%ld", bar, pct, s->index + 1,
-            s->count);
+    s->speed_samples = done;
+    show_progress(s, (double)s->index + (double)done / (double)total, s->samples + done);
+}
+
+/* A speed is done: count its samples and solves. */
+static void speed_done(sweep *s)
+{
+    s->samples += (double)(s->speed_samples > 0 ? s->mc : 0) + (double)s->solves;
+    s->speed_samples = s->solves = 0;
+    show_progress(s, (double)s->index + 1, s->samples);
 }
 
 static void header(FILE *f, const sweep *s)
@@ -279,7 +329,7 @@ static int row(FILE *f, sweep *s, double omega)
     }
     if (!sens && s->quad)
         quad = spt_quadrature(s->stats, s->d, nv, s->tol, s->R, &s->qo, s->q_mean, s->q_std,
-                              &quad_conv, NULL);
+                              &quad_conv, &s->solves);
     const char *why = NULL;
     int failure = sens ? sens : mc > 0 && s->mc ? mc : quad > 0 && s->quad ? quad : 0;
     if (failure) {
@@ -374,10 +424,12 @@ static int run(sweep *s, const cli_opts *o, double a, double step, long count)
     header(out.f, s);
     s->count = count;
     s->shown = -1;
+    s->start = s->last = seconds();
     for (long i = 0; i < count; i++) {
         double omega = a + (double)i * step;
         s->index = i;
         int status = row(out.f, s, omega);
+        speed_done(s);
         if (status) {
             failed++;
             nomem |= status == SPT_ENOMEM;
@@ -409,8 +461,8 @@ static int options(sweep *s, const cli_opts *o)
         if (cli_count_in(o->mc, "--mc", 2, MAX_SAMPLES, &v))
             return EXIT_USAGE;
         s->mc = s->mco.samples = v;
-        s->tty = isatty(STDERR_FILENO);
-        if (s->tty) {
+        s->term = isatty(STDERR_FILENO);
+        if (s->term) {
             s->mco.progress = progress;
             s->mco.progress_ctx = s;
         }
@@ -438,6 +490,7 @@ static int options(sweep *s, const cli_opts *o)
         if (v > 200)
             return cli_error(EXIT_USAGE, "--quadrature: at most 200 nodes");
         s->quad = (int)v;
+        s->term = isatty(STDERR_FILENO);
         spt_quad_default_options(&s->qo);
         s->qo.nodes = s->quad;
     }
