@@ -27,5 +27,6 @@ Suite *branch_suite(void);      /* tests/check_branch.c: branch continuation, th
 Suite *hostile_suite(void);     /* tests/check_hostile.c: limits, big models, careless input */
 Suite *loops_suite(void);       /* tests/check_loops.c: closed kinematic loops */
 Suite *track_suite(void);       /* tests/check_track.c: mode tracking along a sweep */
+Suite *mpi_suite(void);         /* tests/check_mpi.c: the command over MPI ranks */
 
 #endif
