@@ -18,6 +18,7 @@
 #define CMPLX(x, y) __builtin_complex((double)(x), (double)(y))
 #endif
 
+#include "fixtures.h"
 #include "spintol.h"
 #include "suites.h"
 #include "tests/testutil.h"
@@ -27,34 +28,9 @@
 
 /* ------------------------------------------------------------ models ---- */
 
-/* A disk (diametral Id, polar Ip) on a two-hinge gimbal with torsion springs k, no
- * gravity (the numbers of the acceptance check shared/checks/05-gyroscopic-disk.sh).
- * Spinning: the shaft spins and carries the gimbal (the springs turn with it). */
-static const char DISK_SPINNING[] =
-    "gravity: [0, 0, 0]\n"
-    "parameters: {k: 500, Id: 0.05, Ip: 0.08}\n"
-    "bodies:\n"
-    "  - name: shaft\n"
-    "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
-    "  - name: gimbal\n"
-    "    joint: {name: tx, parent: shaft, axis: [1, 0, 0], stiffness: k}\n"
-    "  - name: disk\n"
-    "    joint: {name: ty, parent: gimbal, axis: [0, 1, 0], stiffness: k}\n"
-    "    inertia: {mass: 3, com: [0, 0, 0], I: [Id, Id, Ip, 0, 0, 0]}\n";
-
-/* Fixed: the gimbal hangs from the ground, the disk spins in it (the spin joint at the
- * leaf): the coordinates are inertial. */
-static const char DISK_FIXED[] =
-    "gravity: [0, 0, 0]\n"
-    "parameters: {k: 500, Id: 0.05, Ip: 0.08}\n"
-    "bodies:\n"
-    "  - name: gimbal\n"
-    "    joint: {name: tx, parent: ground, axis: [1, 0, 0], stiffness: k}\n"
-    "  - name: housing\n"
-    "    joint: {name: ty, parent: gimbal, axis: [0, 1, 0], stiffness: k}\n"
-    "  - name: disk\n"
-    "    joint: {name: spin, parent: housing, axis: [0, 0, 1], speed: Omega}\n"
-    "    inertia: {mass: 3, com: [0, 0, 0], I: [Id, Id, Ip, 0, 0, 0]}\n";
+/* The disk on a gimbal of tests/fixtures.h, springs turning with the shaft or fixed. */
+static const char DISK_SPINNING[] = FX_YAML_DISK_SPINNING;
+static const char DISK_FIXED[] = FX_YAML_DISK_FIXED;
 
 /* One damped degree of freedom: a wheel of inertia J on a torsion spring K and a
  * damper c. */

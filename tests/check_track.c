@@ -277,32 +277,9 @@ END_TEST
 
 /* ------------------------------------------------ the gyroscopic disk ---- */
 
-/* A disk (Id, Ip) on a two-hinge gimbal with torsion springs k (the numbers of
- * shared/checks/05-gyroscopic-disk.sh).  Fixed: the gimbal hangs from the ground and the
- * disk spins in it (inertial coordinates); spinning: the shaft carries the gimbal. */
-static const char DISK_FIXED[] =
-    "gravity: [0, 0, 0]\n"
-    "parameters: {k: 500, Id: 0.05, Ip: 0.08}\n"
-    "bodies:\n"
-    "  - name: gimbal\n"
-    "    joint: {name: tx, parent: ground, axis: [1, 0, 0], stiffness: k}\n"
-    "  - name: housing\n"
-    "    joint: {name: ty, parent: gimbal, axis: [0, 1, 0], stiffness: k}\n"
-    "  - name: disk\n"
-    "    joint: {name: spin, parent: housing, axis: [0, 0, 1], speed: Omega}\n"
-    "    inertia: {mass: 3, com: [0, 0, 0], I: [Id, Id, Ip, 0, 0, 0]}\n";
-
-static const char DISK_SPINNING[] =
-    "gravity: [0, 0, 0]\n"
-    "parameters: {k: 500, Id: 0.05, Ip: 0.08}\n"
-    "bodies:\n"
-    "  - name: shaft\n"
-    "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
-    "  - name: gimbal\n"
-    "    joint: {name: tx, parent: shaft, axis: [1, 0, 0], stiffness: k}\n"
-    "  - name: disk\n"
-    "    joint: {name: ty, parent: gimbal, axis: [0, 1, 0], stiffness: k}\n"
-    "    inertia: {mass: 3, com: [0, 0, 0], I: [Id, Id, Ip, 0, 0, 0]}\n";
+/* The disk on a gimbal of tests/fixtures.h, springs fixed or turning with the shaft. */
+static const char DISK_FIXED[] = FX_YAML_DISK_FIXED;
+static const char DISK_SPINNING[] = FX_YAML_DISK_SPINNING;
 
 /* With dampers c on both hinges (fixed frame). */
 static const char DISK_FIXED_DAMPED[] =

@@ -39,6 +39,34 @@ void fx_finalize(spt_model *m);
     "  - name: shaft\n"                                                                    \
     "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
 
+/* A disk (diametral Id, polar Ip) on a two-hinge gimbal with torsion springs k, no
+ * gravity (the numbers of shared/checks/05-gyroscopic-disk.sh).  Spinning: the shaft
+ * spins and carries the gimbal (the springs turn with it); fixed: the gimbal hangs from
+ * the ground and the disk spins in it (inertial coordinates). */
+#define FX_YAML_DISK_SPINNING                                                             \
+    "gravity: [0, 0, 0]\n"                                                                \
+    "parameters: {k: 500, Id: 0.05, Ip: 0.08}\n"                                          \
+    "bodies:\n"                                                                           \
+    "  - name: shaft\n"                                                                   \
+    "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"            \
+    "  - name: gimbal\n"                                                                  \
+    "    joint: {name: tx, parent: shaft, axis: [1, 0, 0], stiffness: k}\n"               \
+    "  - name: disk\n"                                                                    \
+    "    joint: {name: ty, parent: gimbal, axis: [0, 1, 0], stiffness: k}\n"              \
+    "    inertia: {mass: 3, com: [0, 0, 0], I: [Id, Id, Ip, 0, 0, 0]}\n"
+
+#define FX_YAML_DISK_FIXED                                                                \
+    "gravity: [0, 0, 0]\n"                                                                \
+    "parameters: {k: 500, Id: 0.05, Ip: 0.08}\n"                                          \
+    "bodies:\n"                                                                           \
+    "  - name: gimbal\n"                                                                  \
+    "    joint: {name: tx, parent: ground, axis: [1, 0, 0], stiffness: k}\n"              \
+    "  - name: housing\n"                                                                 \
+    "    joint: {name: ty, parent: gimbal, axis: [0, 1, 0], stiffness: k}\n"              \
+    "  - name: disk\n"                                                                    \
+    "    joint: {name: spin, parent: housing, axis: [0, 0, 1], speed: Omega}\n"           \
+    "    inertia: {mass: 3, com: [0, 0, 0], I: [Id, Id, Ip, 0, 0, 0]}\n"
+
 /* ---------------------------------------------------------------------- models ---- */
 
 /* The paper's simple pendulum: a uniform rod (parameters "m" = mass, "L" = L; body

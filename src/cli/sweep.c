@@ -90,37 +90,8 @@ static const char help_options[] =
     "exit status: 0 ok, 1 usage or output error, 2 model error, 3 if any speed failed,\n"
     "4 out of memory\n";
 
-/* The speeds A:B:STEP: count = round((B - A)/STEP) + 1, none beyond B. */
-static int parse_range(const char *text, double *a, double *step, long *count)
-{
-    char buf[256];
-    if (strlen(text) >= sizeof buf)
-        return cli_error(EXIT_USAGE, "--omega: too long");
-    strcpy(buf, text);
-    char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
-    if (!c1 || !c2)
-        return cli_error(EXIT_USAGE, "--omega '%s': expected A:B:STEP, e.g. 0:6:0.01", text);
-    *c1 = *c2 = '\0';
-    double b;
-    if (cli_number(buf, "--omega A", a) || cli_number(c1 + 1, "--omega B", &b) ||
-        cli_number(c2 + 1, "--omega STEP", step))
-        return EXIT_USAGE;
-    if (b == *a) {
-        *count = 1;
-        return EXIT_OK;
-    }
-    double steps = (b - *a) / *step;
-    if (*step == 0 || !(steps >= 0) || !isfinite(steps))
-        return cli_error(EXIT_USAGE, "--omega '%s': STEP must be non-zero and lead from A "
-                         "to B", text);
-    if (steps > 1e8)
-        return cli_error(EXIT_USAGE, "--omega '%s': more than 1e8 speeds", text);
-    /* round() for ranges that are whole multiples of STEP up to float noise; otherwise the
-     * last speed stays at or below B */
-    double r = round(steps);
-    *count = (long)(fabs(steps - r) <= 1e-9 * (r > 1 ? r : 1) ? r : floor(steps)) + 1;
-    return EXIT_OK;
-}
+/* --omega A:B:STEP: at most this many speeds (a longer sweep would run for months). */
+#define MAX_SPEEDS 100000000L
 
 /* Write the status text: the core's message, made safe for an unquoted CSV field. */
 static void put_status(FILE *f, const char *text)
@@ -676,7 +647,7 @@ int cmd_sweep(int argc, char **argv)
                            OPT_TRACK,
                        help, &o);
     if (!rc)
-        rc = parse_range(o.omega, &a, &step, &count);
+        rc = cli_range(o.omega, MAX_SPEEDS, &a, &step, &count);
     if (!rc && !(m = cli_load(&o, &rc)))
         goto done;
     if (!rc && !(s.d = cli_data(m, &o, &rc)))
