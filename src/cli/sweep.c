@@ -87,6 +87,10 @@ static const char help_options[] =
     "An existing FILE keeps its permission bits; the temporary file beside it is removed\n"
     "on every way out (errors, signals, an exit from inside a library).\n"
     "\n"
+    "Many machines: build/spintol-mpi (make mpi) takes the same options under mpirun;\n"
+    "the --mc samples are split over the ranks and the CSV is the same for any number\n"
+    "of ranks (README, \"Many machines\").\n"
+    "\n"
     "exit status: 0 ok, 1 usage or output error, 2 model error, 3 if any speed failed,\n"
     "4 out of memory\n";
 
