@@ -239,4 +239,9 @@ void spti_full_cluster_matrix(const spt_data *d, int j0, int r, double _Complex 
  * workspace's options (d->opts). */
 int spti_linearize_prepared(spt_data *d, int gyro);
 
+/* Newton (`what`) ran out of iterations (d->opts.max_iter): the failure, worded for the
+ * stable branch if it stopped on a saddle, else with the residual's name and size.  Shared
+ * by the tree's and the loops' solvers (equilibrium.c). */
+int spti_newton_exhausted(spt_data *d, const char *what, const char *residual, double size);
+
 #endif

@@ -278,13 +278,18 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
         if (r == FAILED)
             return status;
     }
+    return spti_newton_exhausted(d, "Newton", "F", spti_max_abs(d->F, n));
+}
+
+int spti_newton_exhausted(spt_data *d, const char *what, const char *residual, double size)
+{
+    const spt_solve_options *o = &d->opts;
     d->linearized = 0;
     if (o->stable_branch && d->n_unstable > 0)
         return spti_data_fail(d, SPT_ENOCONV,
                               "no stable equilibrium reached in %d iterations (is the spin too "
                               "fast for the springs and gravity to hold the mechanism?)",
                               o->max_iter);
-    return spti_data_fail(d, SPT_ENOCONV,
-                          "Newton did not converge in %d iterations (max |F| = %g)",
-                          o->max_iter, spti_max_abs(d->F, n));
+    return spti_data_fail(d, SPT_ENOCONV, "%s did not converge in %d iterations (max |%s| = %g)",
+                          what, o->max_iter, residual, size);
 }

@@ -258,14 +258,6 @@ int spti_kkt_equilibrium(spt_data *d)
         if (r == FAILED)
             return status;
     }
-    d->linearized = 0;
-    if (o->stable_branch && d->n_unstable > 0)
-        return spti_data_fail(d, SPT_ENOCONV,
-                              "no stable equilibrium reached in %d iterations (is the spin too "
-                              "fast for the springs and gravity to hold the mechanism?)",
-                              o->max_iter);
-    return spti_data_fail(d, SPT_ENOCONV,
-                          "Newton on the loops' constraint manifold did not converge in %d "
-                          "iterations (max |N'F| = %g)",
-                          o->max_iter, spti_max_abs(d->kkt.g, nd));
+    return spti_newton_exhausted(d, "Newton on the loops' constraint manifold", "N'F",
+                                 spti_max_abs(d->kkt.g, nd));
 }

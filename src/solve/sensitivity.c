@@ -443,18 +443,27 @@ int spt_total_M(spt_data *d, int param, const double *dq, double *dM)
     return status;
 }
 
-int spt_partial_K_q(spt_data *d, double *T)
+/* The q-tensors' start: a prepared tree workspace and the unit vectors cleared. */
+static int tensor_begin(spt_data *d, const double *T)
 {
     int status = !d || !T ? SPT_EINVAL : spti_data_prepare(d);
     if (!status)
         status = tree_only(d);
+    if (!status) {
+        memset(d->sens.unit_j, 0, (size_t)d->n * sizeof *d->sens.unit_j);
+        memset(d->sens.unit_k, 0, (size_t)d->n * sizeof *d->sens.unit_k);
+    }
+    return status;
+}
+
+int spt_partial_K_q(spt_data *d, double *T)
+{
+    int status = tensor_begin(d, T);
     if (status)
         return status;
     int n = d->n;
     size_t nn = (size_t)n * n;
     double *ej = d->sens.unit_j, *ek = d->sens.unit_k, *col = d->sens.column;
-    memset(ej, 0, (size_t)n * sizeof *ej);
-    memset(ek, 0, (size_t)n * sizeof *ek);
     /* constant hyper-dual parameters: nothing seeded but q */
     spti_tape_hdual(d->m, d->m->nnodes, d->param_h, d->ph_seed.tape);
     spti_mech_geometry_hdual(d->m, &d->ph_seed);
@@ -475,16 +484,12 @@ int spt_partial_K_q(spt_data *d, double *T)
 
 int spt_partial_M_q(spt_data *d, double *T)
 {
-    int status = !d || !T ? SPT_EINVAL : spti_data_prepare(d);
-    if (!status)
-        status = tree_only(d);
+    int status = tensor_begin(d, T);
     if (status)
         return status;
     int n = d->n;
     size_t nn = (size_t)n * n;
     double *ej = d->sens.unit_j, *ek = d->sens.unit_k, *col = d->sens.column;
-    memset(ej, 0, (size_t)n * sizeof *ej);
-    memset(ek, 0, (size_t)n * sizeof *ek);
     for (int j = 0; j < n; j++) {
         ej[j] = 1;
         for (int k = 0; k < n; k++) {
