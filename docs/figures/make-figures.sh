@@ -9,7 +9,7 @@
 #    paper's Figs 2-6 (rotating simple pendulum, design variable L) and 8-12 (rotating
 #    double pendulum, design variable L1), and first_order_trust.png for the README;
 #    campbell_gyroscopic_rotor.png, the Campbell diagram of the gyroscopic rotor
-#    (docs/figures/gyroscopic_rotor.yaml), is drawn by `spintol campbell` itself (its
+#    (examples/gyroscopic_rotor.yaml), is drawn by `spintol campbell` itself (its
 #    resonances in campbell_gyroscopic_rotor.txt);
 # 3. writes BUILD_DIR/figures/tables.md: the paper's Tables 1-2 (wall seconds of the
 #    first-order sweep and of Monte Carlo over the same sweep, and their ratio),
@@ -41,7 +41,7 @@ MC_THREADS=${MC_THREADS:-1}
 QUAD_NODES=${QUAD_NODES:-16}
 JOBS=${JOBS:-2}
 SIMPLE=examples/simple_pendulum.yaml
-ROTOR=$HERE/gyroscopic_rotor.yaml  # the disk on a gimbal of shared/checks/05, with tolerances
+ROTOR=examples/gyroscopic_rotor.yaml  # the disk on a gimbal of shared/checks/05, with tolerances
 DOUBLE_SRC=examples/double_pendulum.yaml
 DOUBLE=$OUT/double_pendulum_L1.yaml
 SWEEP=0:6:0.01                     # the paper's sweep: 601 speeds
