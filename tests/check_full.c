@@ -18,7 +18,10 @@
 #define CMPLX(x, y) __builtin_complex((double)(x), (double)(y))
 #endif
 
+#include <lapacke.h>
+
 #include "fixtures.h"
+#include "src/base/skew.h"
 #include "spintol.h"
 #include "suites.h"
 #include "tests/testutil.h"
@@ -1123,6 +1126,143 @@ START_TEST(full_chain_many_modes)
 }
 END_TEST
 
+/* ------------------------------------------- the skew-symmetric solver ---- */
+
+/* spti_skew_eigen on random skew matrices (and rank-deficient ones, with zero roots)
+ * against LAPACK's dgeev: the roots ±iσ, A z = iσ z, and Z orthogonal. */
+START_TEST(skew_eigen_vs_dgeev)
+{
+    enum { NMAX = 40 };
+    static double A[NMAX * NMAX], W[NMAX * NMAX], Z[NMAX * NMAX], UV[NMAX * NMAX / 2];
+    static double scratch[4 * NMAX], sigma[NMAX / 2], wr[NMAX], wi[NMAX], opt[1];
+    static double work[64 * NMAX];
+    unsigned long seed = 12345;
+    const int sizes[] = {2, 4, 6, 10, 24, 40};
+    for (size_t t = 0; t < 2 * sizeof sizes / sizeof *sizes; t++) {
+        int N = sizes[t / 2], deficient = t % 2;
+        ck_assert_int_le(spti_skew_scratch(N), 4 * NMAX);
+        for (int j = 0; j < N; j++) {
+            A[j + N * j] = 0;
+            for (int i = j + 1; i < N; i++) {
+                seed = seed * 6364136223846793005UL + 1442695040888963407UL;
+                double x = (double)(seed >> 11) / 9007199254740992.0 - 0.5;
+                /* rank-deficient: rows and columns 0 and 1 zero, a zero pair */
+                if (deficient && (i < 2 || j < 2))
+                    x = 0;
+                A[i + N * j] = x, A[j + N * i] = -x;
+            }
+        }
+        double norm = 0;
+        for (int i = 0; i < N * N; i++)
+            norm = fmax(norm, fabs(A[i]));
+        memcpy(W, A, sizeof(double) * (size_t)(N * N));
+        ck_assert_int_eq(spti_skew_eigen(N, W, sigma, Z, UV, scratch), 0);
+        for (int k = 0; k < N / 2; k++) {
+            ck_assert_double_ge(sigma[k], 0);
+            if (k)
+                ck_assert_double_le(sigma[k], sigma[k - 1]);
+            /* A (zr + i zi) = i σ (zr + i zi): A zr = -σ zi and A zi = σ zr */
+            const double *zr = &Z[(size_t)N * 2 * k], *zi = zr + N;
+            double res = 0, len = 0;
+            for (int i = 0; i < N; i++) {
+                double ar = 0, ai = 0;
+                for (int c = 0; c < N; c++)
+                    ar += A[i + N * c] * zr[c], ai += A[i + N * c] * zi[c];
+                res = fmax(res, fabs(ar + sigma[k] * zi[i]) + fabs(ai - sigma[k] * zr[i]));
+                len += zr[i] * zr[i] + zi[i] * zi[i];
+            }
+            ck_assert_msg(res <= 1e-13 * N * norm, "N %d pair %d: residual %g", N, k, res);
+            ck_assert_double_eq_tol(len, 1, 1e-13);
+        }
+        if (deficient)
+            ck_assert_double_le(sigma[N / 2 - 1], 1e-14 * norm);
+        for (int a = 0; a < N; a++)
+            for (int b = 0; b < N; b++) {
+                double dot = 0;
+                for (int i = 0; i < N; i++)
+                    dot += Z[i + (size_t)N * a] * Z[i + (size_t)N * b];
+                ck_assert_double_eq_tol(dot, a == b ? 0.5 : 0, 1e-13);
+            }
+        /* the roots against dgeev's: the positive imaginary parts, descending */
+        memcpy(W, A, sizeof(double) * (size_t)(N * N));
+        ck_assert_int_eq(LAPACKE_dgeev_work(LAPACK_COL_MAJOR, 'N', 'N', N, W, N, wr, wi, opt, 1,
+                                            opt, 1, work, 64 * NMAX),
+                         0);
+        double pos[NMAX];
+        int np = 0;
+        for (int k = 0; k < N; k++) {
+            ck_assert_double_le(fabs(wr[k]), 1e-13 * N * norm);
+            if (wi[k] > 1e-13 * N * norm)
+                pos[np++] = wi[k];
+        }
+        ck_assert_int_eq(np, deficient ? N / 2 - 1 : N / 2); /* one zero pair */
+        for (int a = 0; a < np; a++)
+            for (int b = a + 1; b < np; b++)
+                if (pos[b] > pos[a]) {
+                    double x = pos[a];
+                    pos[a] = pos[b], pos[b] = x;
+                }
+        for (int k = 0; k < np; k++)
+            ck_assert_double_eq_tol(sigma[k], pos[k], 1e-13 * N * norm);
+    }
+}
+END_TEST
+
+/* The full problem takes the skew solver where no joint has a damper (and K̂ > 0),
+ * dgeev where one has: a damping of 1e-200 (no physical difference) switches the path,
+ * and the roots, vectors and sensitivities agree. */
+START_TEST(skew_and_general_paths_agree)
+{
+    static const char tpl[] =
+        "parameters: {L: 0.5, c: %s}\n"
+        "bodies:\n"
+        "  - name: shaft\n"
+        "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
+        "  - name: a\n"
+        "    joint: {name: qa, parent: shaft, axis: [1, 0, 0], stiffness: 25, damping: c}\n"
+        "    rod: {mass: 0.7, length: L, direction: [0, 0, -1]}\n"
+        "  - name: b\n"
+        "    joint: {name: qb, parent: a, at: [0, 0, -L], axis: [0, 1, 0], stiffness: 19}\n"
+        "    rod: {mass: 0.5, length: L, direction: [0, 0, -1]}\n"
+        "    inertia: {mass: 0.2, com: [0.05, 0, -0.3], I: [0.01, 0.02, 0.03, 0, 0, 0]}\n"
+        "  - name: c\n"
+        "    joint: {name: qc, parent: b, at: [0.1, 0, -L], axis: [1, 0, 1], stiffness: 14}\n"
+        "    rod: {mass: 0.3, length: L, direction: [0, 0, -1]}\n";
+    char text[2][2048];
+    snprintf(text[0], sizeof text[0], tpl, "0");
+    snprintf(text[1], sizeof text[1], tpl, "1e-200");
+    spt_model *m[2] = {load(text[0], "skew"), load(text[1], "general")};
+    enum { N3 = 3 };
+    for (double W = 0.5; W < 6; W += 1.7) {
+        spt_data *d[2] = {full_at(m[0], W), full_at(m[1], W)};
+        double dg[2][N3], df[2][N3];
+        for (int k = 0; k < 2; k++) {
+            int p = param(m[k], "L");
+            ck_assert_int_eq(spt_full_sensitivity(d[k], 1, &p, NULL, dg[k], df[k], NULL), SPT_OK);
+        }
+        double scale = cabs(root(d[0], N3 - 1));
+        for (int j = 0; j < N3; j++) {
+            ck_assert_int_eq(spt_full_mode_kind(d[0], j + 1), SPT_FULL_STABLE);
+            double complex s0 = root(d[0], j), s1 = root(d[1], j);
+            ck_assert_msg(cabs(s0 - s1) <= 1e-13 * scale, "W %g mode %d: %.17g%+.17gi vs %.17g%+.17gi",
+                          W, j, creal(s0), cimag(s0), creal(s1), cimag(s1));
+            ck_assert_double_eq(creal(s0), 0); /* the skew solver's roots are imaginary */
+            /* the vectors, each normalized with its largest component real positive */
+            for (int left = 0; left < 2; left++)
+                for (int i = 0; i < 2 * N3; i++)
+                    ck_assert_double_eq_tol(spt_full_vectors(d[0], left)[2 * N3 * j + i],
+                                            spt_full_vectors(d[1], left)[2 * N3 * j + i], 1e-11);
+            ck_assert_double_eq_tol(df[0][j], df[1][j], 1e-11 * (1 + fabs(df[1][j])));
+            ck_assert_double_eq_tol(dg[0][j], dg[1][j], 1e-11 * (1 + fabs(df[1][j])));
+        }
+        spt_data_free(d[0]);
+        spt_data_free(d[1]);
+    }
+    spt_model_free(m[0]);
+    spt_model_free(m[1]);
+}
+END_TEST
+
 Suite *full_suite(void)
 {
     Suite *s = suite_create("full");
@@ -1153,6 +1293,10 @@ Suite *full_suite(void)
     tc = tcase_create("undamped");
     tcase_add_test(tc, paper_pendulums_exact);
     tcase_add_test(tc, pendulum_critical_speed_is_defective);
+    suite_add_tcase(s, tc);
+    tc = tcase_create("skew");
+    tcase_add_test(tc, skew_eigen_vs_dgeev);
+    tcase_add_test(tc, skew_and_general_paths_agree);
     suite_add_tcase(s, tc);
     tc = tcase_create("full_errors");
     tcase_add_test(tc, full_errors);

@@ -26,6 +26,7 @@
 
 #include <lapacke.h>
 
+#include "src/base/skew.h"
 #include "src/solve/data.h"
 
 double spti_full_ws_bytes(int n)
@@ -65,7 +66,7 @@ int spti_full_ws_alloc(spti_full_ws *w, int n)
     /* dgeev on 2n and zgeev on a cluster of at most n roots: optimal work, asked once */
     int Ni = 2 * n;
     double opt = 0;
-    w->lwork = 4 * Ni > 1 ? 4 * Ni : 1;
+    w->lwork = 4 * Ni > 1 ? 4 * Ni : 1; /* also spti_skew_scratch(Ni) */
     if (LAPACKE_dgeev_work(LAPACK_COL_MAJOR, 'V', 'V', Ni, w->A, Ni, w->wr, w->wi, w->VL, Ni,
                            w->VR, Ni, &opt, -1) == 0 &&
         opt > w->lwork)
@@ -218,6 +219,57 @@ static void physical(const spt_data *d, const double complex *u, double complex 
     }
 }
 
+/* A is skew-symmetric when Ĉ is (no joint has a damper: Ĉ is then gyroscopic, skew in
+ * exact arithmetic, and its symmetric part round-off, which is dropped) and K̂ is
+ * positive definite with every λ_j above the floor of dscale (so that -λ_j / d_j =
+ * -d_j): then skew.c solves it, about ten times cheaper than dgeev. */
+static int skew_structure(const spt_data *d, double lscale)
+{
+    for (int j = 0; j < d->n; j++)
+        if (!(d->lambda[j] > 1e-16 * lscale))
+            return 0;
+    for (int b = 1; b <= d->m->nbody; b++)
+        if (d->pr.geom[b].damping != 0)
+            return 0;
+    return 1;
+}
+
+/* The first-order matrix A = [[0, D], [-Λ D⁻¹, -G]] into w->A (skew: G's skew part and
+ * -D for -Λ D⁻¹, their round-off values). */
+static void first_order_matrix(spt_data *d, int skew)
+{
+    int n = d->n, N = 2 * n;
+    spti_full_ws *w = &d->full;
+    memset(w->A, 0, (size_t)N * N * sizeof *w->A);
+    for (int j = 0; j < n; j++) {
+        w->A[j + (size_t)N * (n + j)] = w->dscale[j];
+        w->A[(n + j) + (size_t)N * j] = skew ? -w->dscale[j] : -d->lambda[j] / w->dscale[j];
+        for (int i = 0; i < n; i++) {
+            double g = w->G[i + n * j];
+            w->A[(n + i) + (size_t)N * (n + j)] = skew ? -0.5 * (g - w->G[j + n * i]) : -g;
+        }
+    }
+}
+
+/* The skew case in dgeev's output format (wr, wi, VR; VL = VR). */
+static int skew_roots(spt_data *d)
+{
+    int n = d->n, N = 2 * n;
+    spti_full_ws *w = &d->full;
+    int info = spti_skew_eigen(N, w->A, w->wr, w->VR, w->VL, w->work); /* lwork >= 4N */
+    if (info != 0)
+        return spti_data_fail(d, SPT_ELAPACK,
+                              "the bidiagonal SVD of the full problem failed (info %d)", info);
+    for (int k = n - 1; k >= 0; k--) {
+        double sigma = w->wr[k];
+        w->wr[2 * k] = w->wr[2 * k + 1] = 0;
+        w->wi[2 * k] = sigma;
+        w->wi[2 * k + 1] = -sigma;
+    }
+    memcpy(w->VL, w->VR, (size_t)N * N * sizeof *w->VL);
+    return SPT_OK;
+}
+
 /* The general case: dgeev on A = [[0, D], [-Λ D⁻¹, -G]]. */
 static int first_order_roots(spt_data *d, double lscale)
 {
@@ -228,18 +280,19 @@ static int first_order_roots(spt_data *d, double lscale)
         double a = sqrt(fmax(fabs(d->lambda[j]), 1e-16 * lscale));
         w->dscale[j] = a > 0 ? a : 1;
     }
-    memset(w->A, 0, (size_t)N * N * sizeof *w->A);
-    for (int j = 0; j < n; j++) {
-        w->A[j + (size_t)N * (n + j)] = w->dscale[j];
-        w->A[(n + j) + (size_t)N * j] = -d->lambda[j] / w->dscale[j];
-        for (int i = 0; i < n; i++)
-            w->A[(n + i) + (size_t)N * (n + j)] = -w->G[i + n * j];
+    int skew = skew_structure(d, lscale);
+    first_order_matrix(d, skew);
+    if (skew) {
+        int status = skew_roots(d);
+        if (status)
+            return status;
+    } else {
+        int info = LAPACKE_dgeev_work(LAPACK_COL_MAJOR, 'V', 'V', N, w->A, N, w->wr, w->wi,
+                                      w->VL, N, w->VR, N, w->work, w->lwork);
+        if (info != 0)
+            return spti_data_fail(d, SPT_ELAPACK, "dgeev failed on the full problem (info %d)",
+                                  info);
     }
-    int info = LAPACKE_dgeev_work(LAPACK_COL_MAJOR, 'V', 'V', N, w->A, N, w->wr, w->wi, w->VL,
-                                  N, w->VR, N, w->work, w->lwork);
-    if (info != 0)
-        return spti_data_fail(d, SPT_ELAPACK, "dgeev failed on the full problem (info %d)",
-                              info);
     pick_roots(w, n);
     for (int j = 0; j < n; j++) {
         int k = w->pick[j];
