@@ -857,7 +857,8 @@ int spt_first_order_stats(const spt_data *d, int ntol, const spt_tolerance *tol,
                           double *std, double *lambda_std, double *p_crossed,
                           double *share, spt_error *err);
 
-/* The same first-order std for any n quantities y_j given their derivatives dy (n x ntol,
+/* The same first-order std for one quantity y_j per mode (n = spt_ndof(d) of them, fewer
+ * than the coordinates with closed loops) given their derivatives dy (n x ntol,
  * column i = dy_j/db_i for tolerance i: e.g. dfreq of spt_full_sensitivity, the full
  * problem's damped frequencies): std_j = √(sᵀ R s) with s_i = (dy_j/db_i) σ_i, the
  * quadratic form of spt_first_order_stats (R NULL: independent).  share (n x ntol, or

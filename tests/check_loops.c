@@ -254,6 +254,83 @@ START_TEST(redundant_loops_are_the_tree)
 }
 END_TEST
 
+/* The gyroscopic disk on its gimbal with a ring on the shaft tied to the gimbal by a ball
+ * loop (3 equations of rank 1: the ring turns with the gimbal about x) against the tree
+ * with the ring's inertia on the gimbal: the full problem's roots and their derivatives,
+ * with a damper on the disk's hinge (dgeev) and without (the skew solver). */
+static const char gimbal_loop[] =
+    "gravity: [0, 0, 0]\n"
+    "parameters: {k: 500, Id: 0.05, Ip: 0.08, Ir: 0.02, c: %s}\n"
+    "bodies:\n"
+    "  - name: shaft\n"
+    "    joint: {name: spin, parent: ground, axis: [0, 0, 1], speed: Omega}\n"
+    "  - name: gimbal\n"
+    "    joint: {name: tx, parent: shaft, axis: [1, 0, 0], stiffness: k}\n"
+    "%s"
+    "  - name: disk\n"
+    "    joint: {name: ty, parent: gimbal, axis: [0, 1, 0], stiffness: k, damping: c}\n"
+    "    inertia: {mass: 3, com: [0, 0, 0], I: [Id, Id, Ip, 0, 0, 0]}\n"
+    "%s";
+static const char ring_on_gimbal[] =
+    "    inertia: {mass: 1, com: [0, 0, 0], I: [Ir, 0.7 * Ir, 0.9 * Ir, 0, 0, 0]}\n";
+static const char ring_tied[] =
+    "  - name: ring\n"
+    "    joint: {name: tr, parent: shaft, axis: [1, 0, 0], initial: 0.02}\n"
+    "    inertia: {mass: 1, com: [0, 0, 0], I: [Ir, 0.7 * Ir, 0.9 * Ir, 0, 0, 0]}\n"
+    "loops:\n"
+    "  - {name: tie, type: ball, body: ring, at: [0, 0.1, 0.05], to: gimbal,\n"
+    "     to_at: [0, 0.1, 0.05]}\n";
+
+START_TEST(gyroscopic_loop_is_the_tree)
+{
+    for (int damped = 0; damped < 2; damped++) {
+        char text[2][2048];
+        const char *c = damped ? "0.3" : "0";
+        snprintf(text[0], sizeof text[0], gimbal_loop, c, "", ring_tied);
+        snprintf(text[1], sizeof text[1], gimbal_loop, c, ring_on_gimbal, "");
+        spt_model *m[2] = {fx_load_text(text[0]), fx_load_text(text[1])};
+        spt_data *d[2] = {spt_data_create(m[0]), spt_data_create(m[1])};
+        ck_assert_int_eq(spt_ndof(d[0]), 2);
+        ck_assert_int_eq(spt_constraint_rank(d[0]), 1);
+        for (double W = 20; W <= 50; W += 30) {
+            enum { NV = 5 };
+            double dg[2][2 * NV], df[2][2 * NV], dz[2][2 * NV];
+            for (int k = 0; k < 2; k++) {
+                solve(d[k], W);
+                ck_assert_int_eq(spt_full_modes(d[k]), SPT_OK);
+                int p[NV] = {param(m[k], "k"), param(m[k], "Id"), param(m[k], "Ip"),
+                             param(m[k], "Ir"), param(m[k], "c")};
+                ck_assert_int_eq(spt_full_sensitivity(d[k], NV, p, NULL, dg[k], df[k], dz[k]),
+                                 SPT_OK);
+            }
+            ck_assert_double_gt(spt_gyro_ratio(d[0]), 0.03); /* Ĉ matters */
+            double scale = spt_full_freq(d[1])[1];
+            for (int j = 0; j < 2; j++) {
+                ck_assert_rel_at(spt_full_freq(d[0])[j], spt_full_freq(d[1])[j], 1e-12, "freq", W);
+                ck_assert_msg(fabs(spt_full_growth(d[0])[j] - spt_full_growth(d[1])[j]) <=
+                                  1e-12 * scale,
+                              "W %g growth %d: %.17g vs %.17g", W, j, spt_full_growth(d[0])[j],
+                              spt_full_growth(d[1])[j]);
+                if (damped)
+                    ck_assert_double_lt(spt_full_growth(d[1])[j], -1e-3);
+            }
+            for (int i = 0; i < 2 * NV; i++) {
+                double big = fmax(fabs(df[1][i]), fabs(dg[1][i])) + 1e-9 * scale;
+                ck_assert_msg(fabs(df[0][i] - df[1][i]) <= 1e-10 * big &&
+                                  fabs(dg[0][i] - dg[1][i]) <= 1e-10 * big &&
+                                  fabs(dz[0][i] - dz[1][i]) <= 1e-10 * (fabs(dz[1][i]) + 1e-9),
+                              "W %g derivative %d: dfreq %.17g vs %.17g, dgrowth %.17g vs %.17g", W,
+                              i, df[0][i], df[1][i], dg[0][i], dg[1][i]);
+            }
+        }
+        for (int k = 0; k < 2; k++) {
+            spt_data_free(d[k]);
+            spt_model_free(m[k]);
+        }
+    }
+}
+END_TEST
+
 /* ------------------------------------------------- a spatial closed loop ---- */
 
 /* A non-planar chain on the spinning shaft (gravity -z): revolute A, B, C about tilted
@@ -266,6 +343,7 @@ END_TEST
 typedef struct {
     int hinge;
     int to_ground;        /* the loop closes to the ground instead of the shaft */
+    int damped;           /* dampers on A, C and E (parameter cA on A) */
     double P[3], axis[3]; /* the loop's point and axis on the shaft (from probe) */
 } spatial_opts;
 
@@ -279,6 +357,7 @@ static spt_model *spatial(const spatial_opts *o, int probe)
     spt_expr Px = spt_param(m, "Px", o->P[0]), Py = spt_param(m, "Py", o->P[1]);
     spt_expr Pz = spt_param(m, "Pz", o->P[2]), ea = spt_param(m, "ea", 0.07);
     spt_expr tilt = spt_param(m, "tilt", 0.0);
+    spt_expr cA = spt_param(m, "cA", 0.09);
     struct {
         const char *name, *axis, *at, *k, *rest;
         spt_joint_type type;
@@ -315,6 +394,8 @@ static spt_model *spatial(const spatial_opts *o, int probe)
         }
         j.stiffness = fx_expr(m, J[i].k);
         j.rest = fx_expr(m, J[i].rest);
+        if (o->damped && (i == 0 || i == 2 || i == 4))
+            j.damping = i == 0 ? cA : fx_expr(m, i == 2 ? "0.05" : "0.031");
         j.initial = j.rest;
         body[i + 1] = spt_body_add(m, J[i].name, &j);
         ck_assert_int_gt(body[i + 1], 0);
@@ -363,9 +444,9 @@ static spt_model *spatial(const spatial_opts *o, int probe)
 }
 
 /* The spatial model, its loop placed where F's point (and axis) start, moved a little. */
-static spt_model *spatial_model(int hinge, int to_ground)
+static spt_model *spatial_model_opts(int hinge, int to_ground, int damped)
 {
-    spatial_opts o = {.to_ground = to_ground};
+    spatial_opts o = {.to_ground = to_ground, .damped = damped};
     spt_model *probe = spatial(&o, 1);
     spt_data *d = spt_data_create(probe);
     double phi[6];
@@ -379,6 +460,11 @@ static spt_model *spatial_model(int hinge, int to_ground)
     }
     o.hinge = hinge;
     return spatial(&o, 0);
+}
+
+static spt_model *spatial_model(int hinge, int to_ground)
+{
+    return spatial_model_opts(hinge, to_ground, 0);
 }
 
 /* The equilibrium of w with parameter p = value, Newton from ref's (the same branch). */
@@ -484,6 +570,75 @@ START_TEST(spatial_loops_vs_fd)
         if (hinge) {
             static const char *const axis[] = {"tilt"};
             derivatives_vs_fd(m, FX_MODEL3D_OMEGA, axis, 1, TU_FD_TOL, 0);
+        }
+        spt_model_free(m);
+    }
+}
+END_TEST
+
+/* ds/db of the full problem (gyroscopic, damped) of a loop model against central
+ * differences of the re-solved full problem (h and h/2, extrapolated as above), growth
+ * and frequency normwise to tol; the roots must be simple and stable. */
+static void full_vs_fd(const spt_model *m, double omega, const char *const *names, int nv,
+                       double tol)
+{
+    spt_data *d = spt_data_create(m), *w = spt_data_create(m);
+    solve(d, omega);
+    ck_assert_int_eq(spt_full_modes(d), SPT_OK);
+    int nd = spt_ndof(d);
+    ck_assert_int_eq(spt_full_n_unstable(d), 0);
+    ck_assert_double_gt(spt_gyro_ratio(d), 1e-3); /* Ĉ matters here */
+    enum { MAXM = 8 };
+    ck_assert_int_le(nd, MAXM);
+    for (int i = 0; i < nv; i++) {
+        int p = strcmp(names[i], "Omega") == 0 ? 0 : param(m, names[i]);
+        double dg[MAXM], df[MAXM], fd[2 * MAXM], buf[2][2 * MAXM];
+        ck_assert_int_eq(spt_full_sensitivity(d, 1, &p, NULL, dg, df, NULL), SPT_OK);
+        double b = spt_get_param(d, p), h = step * fmax(fabs(b), 0.1);
+        for (int half = 0; half < 2; half++) {
+            double hh = half ? h / 2 : h;
+            for (int side = 0; side < 2; side++) {
+                resolve(w, d, p, side ? b - hh : b + hh);
+                ck_assert_int_eq(spt_full_modes(w), SPT_OK);
+                memcpy(buf[side], spt_full_growth(w), (size_t)nd * sizeof(double));
+                memcpy(buf[side] + nd, spt_full_freq(w), (size_t)nd * sizeof(double));
+            }
+            for (int k = 0; k < 2 * nd; k++) {
+                double c = (buf[0][k] - buf[1][k]) / (2 * hh);
+                fd[k] = half ? (4 * c - fd[k]) / 3 : c;
+            }
+        }
+        double diff = 0, scale = 1e-3 * tu_max_abs(spt_full_freq(d), nd) / fmax(fabs(b), 0.1);
+        for (int j = 0; j < nd; j++) {
+            diff = fmax(diff, fmax(fabs(dg[j] - fd[j]), fabs(df[j] - fd[nd + j])));
+            scale = fmax(scale, fmax(fabs(fd[j]), fabs(fd[nd + j])));
+        }
+        if (getenv("LOOPS_VERBOSE"))
+            fprintf(stderr, "h = %.0e: ds / d%s: %.3g\n", step, names[i], diff / scale);
+        ck_assert_msg(diff <= tol * scale, "ds / d%s: normwise error %.3g > %.3g", names[i],
+                      diff / scale, tol);
+    }
+    spt_data_free(d);
+    spt_data_free(w);
+}
+
+/* The spatial loops with dampers: Ĉ gyroscopic and damped on the independent
+ * directions, its roots' derivatives through the moving equilibrium and null space,
+ * the loop's geometry (its point Px, Py, Pz in the shaft, ea in F, the axis's tilt)
+ * among the variables. */
+START_TEST(spatial_loops_full_vs_fd)
+{
+    static const char *const vars[] = {"kA", "LB", "mG", "cA", "Px", "Py", "Pz", "ea", "Omega"};
+    for (int hinge = 0; hinge < 2; hinge++) {
+        spt_model *m = spatial_model_opts(hinge, 0, 1);
+        if (getenv("LOOPS_VERBOSE"))
+            for (step = 1e-3; step > 1e-8; step /= 10)
+                full_vs_fd(m, FX_MODEL3D_OMEGA, vars, 9, 1e9);
+        step = LOOP_FD_STEP;
+        full_vs_fd(m, FX_MODEL3D_OMEGA, vars, 9, TU_FD_TOL);
+        if (hinge) {
+            static const char *const axis[] = {"tilt"};
+            full_vs_fd(m, FX_MODEL3D_OMEGA, axis, 1, TU_FD_TOL);
         }
         spt_model_free(m);
     }
@@ -811,7 +966,8 @@ START_TEST(command)
     /* modes and sens: a mode row per degree of freedom, dq for every joint */
     ck_assert_int_eq(fx_run(dir, "sens " PORTER " --omega 20 --wrt l --csv", &out, &err), 0);
     c = csv_parse(out);
-    ck_assert_int_eq(c.ncol, 1 + 5 + 2);
+    /* param, dq of the 5 joints, dlambda1, dfreq1, dgrowth1, dzeta1 (the full problem) */
+    ck_assert_int_eq(c.ncol, 1 + 5 + 4);
     ck_assert_double_rel(csv_num(&c, 0, "dq:a1"), cos(alpha) / (0.3 * sin(alpha)), 1e-9);
     csv_free(&c);
     free(err);
@@ -821,27 +977,32 @@ START_TEST(command)
     ck_assert_double_rel(csv_num(&c, 0, "freq"), 200, 1e-10);
     csv_free(&c);
     free(err);
-    /* the full problem is not assembled on loops: the default falls back to undamped (same
-       row as --problem undamped), an explicit --problem full is refused */
-    char *undamped = NULL;
-    ck_assert_int_eq(fx_run(dir, "modes " BIFILAR " --omega 100 --csv --problem undamped",
-                            &undamped, &err), 0);
+    /* the full problem is the default on loops too: the same rows as --problem full; the
+       absorber's Ĉ is round-off, so its frequency is the undamped one */
+    char *full = NULL;
+    ck_assert_int_eq(fx_run(dir, "modes " BIFILAR " --omega 100 --csv --problem full", &full,
+                            &err), 0);
     free(err);
     ck_assert_int_eq(fx_run(dir, "modes " BIFILAR " --omega 100 --csv", &out, &err), 0);
-    ck_assert_str_eq(out, undamped);
+    ck_assert_str_eq(out, full);
     free(out);
-    free(undamped);
+    free(full);
     free(err);
-    ck_assert_int_eq(fx_run(dir, "sweep " BIFILAR " --omega 100:100:1 --problem full", &out, &err),
-                     1);
-    ck_assert_message(err, "--problem full: the gyroscopic and damped problem is not available "
-                           "for models with loops");
-    free(out);
-    free(err);
-    ck_assert_int_eq(fx_run(dir, "campbell " PORTER " --omega 14:40:2 -o x.csv", &out, &err), 1);
-    ck_assert_message(err, "has closed loops");
+    /* the Campbell diagram of the governor: its one mode, tracked, the closed form at 20 */
+    char args[700], path[128];
+    snprintf(path, sizeof path, "%s/x.csv", dir);
+    snprintf(args, sizeof args, "campbell " PORTER " --omega 14:40:2 -o %s", path);
+    ck_assert_int_eq(fx_run(dir, args, &out, &err), 0);
     free(out);
     free(err);
+    char *text = fx_read_file(path);
+    ck_assert_ptr_nonnull(text);
+    c = csv_parse(text); /* which owns text */
+    ck_assert_int_eq(c.nrow, 14);
+    ck_assert_double_eq(csv_num(&c, 3, "Omega"), 20);
+    ck_assert_double_rel(csv_num(&c, 3, "freq1"), w, 1e-10);
+    ck_assert_str_eq(csv_at(&c, 3, csv_col(&c, "status")), "ok");
+    csv_free(&c);
     fx_scratch_remove(dir);
 }
 END_TEST
@@ -856,10 +1017,12 @@ Suite *loops_suite(void)
     tcase_add_test(cf, porter_singular);
     tcase_add_test(cf, bifilar_order);
     tcase_add_test(cf, redundant_loops_are_the_tree);
+    tcase_add_test(cf, gyroscopic_loop_is_the_tree);
     suite_add_tcase(s, cf);
     TCase *fd = tcase_create("derivatives");
     tcase_set_timeout(fd, 60);
     tcase_add_test(fd, spatial_loops_vs_fd);
+    tcase_add_test(fd, spatial_loops_full_vs_fd);
     tcase_add_test(fd, porter_vs_fd);
     tcase_add_test(fd, turning_plane_vs_fd);
     tcase_add_test(fd, bifilar_derivatives);

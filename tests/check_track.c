@@ -926,10 +926,22 @@ START_TEST(sweep_track)
         ck_assert_msg(strncmp(c.cell[k], "sorted", 6) != 0, "a sorted column without --track");
     csv_free(&c);
     free(err);
-    ck_assert_int_eq(fx_run(scratch, "sweep examples/porter_governor.yaml --omega 20:20:1 "
-                                     "--track", &out, &err), 1);
-    ck_assert_message(err, "--track: examples/porter_governor.yaml has closed loops");
-    free(out);
+    /* closed loops: tracked in all the tree's coordinates, the same frequencies */
+    char *plain = NULL;
+    ck_assert_int_eq(fx_run(scratch, "sweep examples/porter_governor.yaml --omega 16:30:2",
+                            &plain, &err), 0);
+    free(err);
+    ck_assert_int_eq(fx_run(scratch, "sweep examples/porter_governor.yaml --omega 16:30:2 "
+                                     "--track", &out, &err), 0);
+    csv a = csv_parse(plain), b = csv_parse(out);
+    ck_assert_int_eq(a.nrow, 8);
+    ck_assert_int_eq(b.nrow, 8);
+    for (int r = 0; r < 8; r++) {
+        ck_assert_str_eq(csv_at(&b, r, csv_col(&b, "freq1")), csv_at(&a, r, csv_col(&a, "freq1")));
+        ck_assert_str_eq(csv_at(&b, r, csv_col(&b, "sorted1")), "1");
+    }
+    csv_free(&a); /* and plain, out: the csv owns its text */
+    csv_free(&b);
     free(err);
 }
 END_TEST

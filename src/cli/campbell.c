@@ -73,13 +73,13 @@ typedef struct {
     const spt_model *m;
     spt_data *d;
     spt_tracker *t;
-    int n, ntol, kind;
+    int n, nq, ntol, kind; /* modes, coordinates (more with closed loops) */
     spt_tolerance *tol;
     int *params;       /* 1 + ntol: Omega, then the tolerances' parameters */
     double *R;         /* ntol x ntol correlation */
     double *dg, *df;   /* n x (1 + ntol): d growth, d freq, sorted */
     double *sstd;      /* n: first-order std, sorted */
-    double *good;      /* n: the last equilibrium that solved */
+    double *good;      /* nq: the last equilibrium that solved */
     double *orders;
     int norders;
     /* the rows, tracked order: count x n, row i at [i n] */
@@ -174,7 +174,7 @@ static int allocate(campbell *c)
     if ((double)rows * (double)n > MAX_VALUES)
         return cli_error(EXIT_USAGE, "--omega: %ld speeds of %d modes are more than the %.0e "
                          "values a diagram keeps: use a larger STEP", c->count, c->n, MAX_VALUES);
-    size_t doubles = 2 * n * nv + 2 * n + rows + 5 * rows * n;
+    size_t doubles = 2 * n * nv + n + (size_t)c->nq + rows + 5 * rows * n;
     size_t bytes = doubles * sizeof(double) + rows * n * sizeof(int) + rows * (n + 1) + 1;
     char *b = calloc(1, bytes);
     c->params = malloc(nv * sizeof *c->params);
@@ -189,7 +189,7 @@ static int allocate(campbell *c)
     c->dg = d, d += n * nv;
     c->df = d, d += n * nv;
     c->sstd = d, d += n;
-    c->good = d, d += n;
+    c->good = d, d += c->nq;
     c->W = d, d += rows;
     double **per_row[] = {&c->freq, &c->growth, &c->zeta, &c->slope, &c->std};
     for (size_t k = 0; k < sizeof per_row / sizeof *per_row; k++)
@@ -370,7 +370,7 @@ static void write_row(FILE *f, const campbell *c, long i, const char *why)
 /* The sweep, writing the CSV to f as it goes. */
 static void sweep(campbell *c, FILE *f, double a, double step)
 {
-    int n = c->n, have_good = 0, said = 0;
+    int n = c->n, nq = c->nq, have_good = 0, said = 0;
     header(f, c);
     for (long i = 0; i < c->count; i++) {
         double W = a + (double)i * step;
@@ -383,11 +383,11 @@ static void sweep(campbell *c, FILE *f, double a, double step)
             fprintf(stderr, "spintol: at Omega = %.17g: %s\n", W, why);
             /* the next speed starts from the last good equilibrium, not the wreck */
             if (have_good)
-                memcpy(spt_q(c->d), c->good, (size_t)n * sizeof *c->good);
+                memcpy(spt_q(c->d), c->good, (size_t)nq * sizeof *c->good);
             else
                 spt_reset_q(c->d);
         } else {
-            memcpy(c->good, spt_q(c->d), (size_t)n * sizeof *c->good);
+            memcpy(c->good, spt_q(c->d), (size_t)nq * sizeof *c->good);
             have_good = 1;
         }
         for (int j = 0; !status && !said && j < n; j++)
@@ -876,13 +876,6 @@ int cmd_campbell(int argc, char **argv)
                        "writes the data without it");
     if (!rc && !(m = cli_load(&o, &rc)))
         goto done;
-    /* the diagram is the full problem's, which is not assembled on loops yet */
-    if (!rc && spt_nloop(m) > 0) {
-        rc = cli_error(EXIT_USAGE, "campbell: %s has closed loops: the Campbell diagram draws "
-                       "the full (gyroscopic) problem, not available for loop models yet; "
-                       "'spintol sweep' gives their undamped frequencies", o.model);
-        goto done;
-    }
     if (!rc && !(c.d = cli_data(m, &o, &rc)))
         goto done;
     if (!rc)
@@ -890,7 +883,8 @@ int cmd_campbell(int argc, char **argv)
     if (rc)
         goto done;
     c.m = m;
-    c.n = spt_nfree(m);
+    c.nq = spt_nfree(m);
+    c.n = spt_ndof(c.d);
     if ((rc = cli_correlation(m, o.model, c.ntol, c.tol, &c.R)) || (rc = allocate(&c)))
         goto done;
     if (!(c.t = spt_tracker_create(m))) {

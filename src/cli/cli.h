@@ -31,7 +31,6 @@ typedef struct {
     int norders;
     const char *steps;               /* --steps N */
     spt_problem problem;             /* --problem full|undamped (default full) */
-    int problem_given;               /* --problem was on the command line */
     const char *order_list;          /* --orders K1,K2,... */
     int track;                       /* --track */
 } cli_opts;
@@ -98,7 +97,7 @@ void cli_push(const char ***list, int *count, const char *arg);
 
 /* Load the model (errors: FILE:LINE:COL: text on stderr); NULL and *exit_status on
  * failure. */
-spt_model *cli_load(cli_opts *o, int *exit_status);
+spt_model *cli_load(const cli_opts *o, int *exit_status);
 
 /* A workspace with the --set values applied; NULL and *exit_status on failure. */
 spt_data *cli_data(const spt_model *m, const cli_opts *o, int *exit_status);

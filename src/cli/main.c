@@ -173,7 +173,6 @@ int cli_parse(int argc, char **argv, unsigned allowed, const char *help, cli_opt
             o->steps = optarg;
             break;
         case OPT_PROBLEM:
-            o->problem_given = 1;
             if (!strcmp(optarg, "full"))
                 o->problem = SPT_PROBLEM_FULL;
             else if (!strcmp(optarg, "undamped"))
@@ -215,26 +214,13 @@ void cli_opts_free(cli_opts *o)
     memset(o, 0, sizeof *o);
 }
 
-spt_model *cli_load(cli_opts *o, int *exit_status)
+spt_model *cli_load(const cli_opts *o, int *exit_status)
 {
     spt_error err;
     spt_model *m = spt_load_model(o->model, &err);
     if (!m) {
         *exit_status = cli_report(err.status == SPT_ENOMEM ? EXIT_NOMEM : EXIT_MODEL, &err);
         return NULL;
-    }
-    /* The full problem is not assembled on a closed loop's tangent space yet (DESIGN 9 gives
-       the undamped one), so a loop model defaults to --problem undamped and refuses full. */
-    if (spt_nloop(m) > 0 && o->problem == SPT_PROBLEM_FULL) {
-        if (o->problem_given) {
-            int nloop = spt_nloop(m);
-            spt_model_free(m);
-            *exit_status = cli_error(EXIT_USAGE, "%s: --problem full: the gyroscopic and damped "
-                                     "problem is not available for models with loops yet (%d "
-                                     "loops); use --problem undamped", o->model, nloop);
-            return NULL;
-        }
-        o->problem = SPT_PROBLEM_UNDAMPED;
     }
     return m;
 }

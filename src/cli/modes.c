@@ -219,7 +219,7 @@ static const char *full_status(const spt_data *d, int j)
 
 static void modes_full_csv(const spt_model *m, const spt_data *d, double omega)
 {
-    int n = spt_nfree(m);
+    int n = spt_nfree(m), nd = spt_ndof(d); /* coordinates, modes (fewer with loops) */
     printf("Omega,mode,lambda,freq,zeta,growth,kind,status");
     for (int i = 0; i < n; i++)
         printf(",q:%s", free_joint(m, i));
@@ -229,7 +229,7 @@ static void modes_full_csv(const spt_model *m, const spt_data *d, double omega)
         printf(",phase:%s", free_joint(m, i));
     printf(",gyro_norm,gyro\n");
     const double *q = spt_q((spt_data *)d);
-    for (int j = 0; j < n; j++) {
+    for (int j = 0; j < nd; j++) {
         const double *cols[] = {spt_lambda(d), spt_full_freq(d), spt_full_zeta(d),
                                 spt_full_growth(d)};
         cli_num(stdout, omega, "");
@@ -260,7 +260,7 @@ static void modes_full_csv(const spt_model *m, const spt_data *d, double omega)
 
 static void modes_full_text(const spt_model *m, spt_data *d, double omega)
 {
-    int n = spt_nfree(m);
+    int n = spt_nfree(m), nd = spt_ndof(d); /* coordinates, modes (fewer with loops) */
     const double *lambda = spt_lambda(d), *f = spt_full_freq(d), *g = spt_full_growth(d);
     printf("Omega = ");
     cli_num(stdout, omega, "?");
@@ -272,14 +272,14 @@ static void modes_full_text(const spt_model *m, spt_data *d, double omega)
     }
     printf("stiffness eigenvalues of K^ phi = lambda M^ phi (ascending):\n  mode  lambda "
            "(1/s^2)\n");
-    for (int j = 0; j < n; j++) {
+    for (int j = 0; j < nd; j++) {
         printf("  %d  ", j + 1);
         cli_num(stdout, lambda[j], "undefined");
         printf("%s\n", lambda[j] < 0 ? "  negative: divergence" : "");
     }
     printf("modes of the full problem (s^2 M^ + s C^ + K^) x = 0 (ascending by frequency):\n"
            "  mode  s = growth + i freq (1/s, rad/s)  freq (rad/s)  zeta  kind\n");
-    for (int j = 0; j < n; j++) {
+    for (int j = 0; j < nd; j++) {
         printf("  %d  ", j + 1);
         cli_num(stdout, g[j], "undefined");
         printf(" + ");
@@ -294,7 +294,7 @@ static void modes_full_text(const spt_model *m, spt_data *d, double omega)
     printf("mode shapes (column j = x_j, x_j' M^ x_j = 1): magnitude, phase (rad)\n");
     for (int i = 0; i < n; i++) {
         printf("  %s", free_joint(m, i));
-        for (int j = 0; j < n; j++) {
+        for (int j = 0; j < nd; j++) {
             double mag, phase;
             component(d, i, j, &mag, &phase);
             printf("  ");
@@ -325,7 +325,7 @@ static int modes_full(const spt_model *m, spt_data *d, const cli_opts *o, double
     int unstable = spt_full_n_unstable(d);
     if (unstable == 0)
         return EXIT_OK;
-    for (int j = 0; j < spt_nfree(m); j++)
+    for (int j = 0; j < spt_ndof(d); j++)
         if (!strcmp(full_status(d, j), "unstable"))
             fprintf(stderr, "spintol: at Omega = %.17g mode %d grows (%s, growth rate %.6g "
                     "1/s): the equilibrium is unstable\n", omega, j + 1, kind_name(d, j),
@@ -434,7 +434,7 @@ static int sens_full(spt_data *d, double omega, const int *params, int nvar, dou
         return rc;
     rc = spt_full_sensitivity(d, nvar, params, NULL, dg, df, dz);
     if (rc == SPT_EDEFECTIVE) {
-        for (int j = 1; j <= spt_nfree(spt_data_model(d)); j++)
+        for (int j = 1; j <= spt_ndof(d); j++)
             if (spt_full_mode_defective(d, j))
                 fprintf(stderr, "spintol: at Omega = %.17g the root of mode %d is defective "
                         "(two roots meet): its derivatives do not exist (left empty)\n",

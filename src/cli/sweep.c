@@ -624,9 +624,6 @@ static int tracking(sweep *s, const cli_opts *o)
         s->perm[j] = j;
     if (!o->track)
         return EXIT_OK;
-    if (spt_nloop(s->m) > 0)
-        return cli_error(EXIT_USAGE, "--track: %s has closed loops: mode tracking is not "
-                         "available for loop models yet", o->model);
     if (!(s->track = spt_tracker_create(s->m)))
         return cli_error(EXIT_NOMEM, "out of memory");
     spt_track_options to;

@@ -101,6 +101,9 @@ typedef struct {
     double *X;               /* n x n: products */
     double *phir;            /* nd x nd: the reduced eigenvectors φ_j (x_j = N φ_j) */
     double *nu, *w;          /* m x nd: per mode ν_j and (dΦ_q/db) x_j (sensitivities) */
+    /* m x n each, a column per mode of the full problem (full_sensitivity.c): ν_R, ν_L
+     * with Φ_qᵀ ν_R = Q(s) x, Φ_qᵀ ν_L = Q(s)ᴴ y, and (dΦ_q/db) x, (dΦ_q/db) ȳ */
+    double _Complex *nuR, *nuL, *Wx, *Wy;
     double *g;               /* nd: the reduced gradient Nᵀ F */
     double *dz, *trial;      /* n each: a reduced step (nd used), a trial point */
     double *v1, *v2, *v3;    /* n each: scratch */

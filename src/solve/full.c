@@ -96,18 +96,19 @@ void spti_full_ws_free(spti_full_ws *w)
 /* Ĉ is exactly zero (planar mechanisms, or Ĉ not formed). */
 static int gyro_is_zero(const spt_data *d)
 {
-    for (int i = 0; i < d->n * d->n; i++)
+    for (int i = 0; i < d->nd * d->nd; i++)
         if (d->C[i] != 0)
             return 0;
     return 1;
 }
 
-/* G = Φᵀ Ĉ Φ (scratch: A, at least n x n). */
+/* G = Φᵀ Ĉ Φ (m x m for m modes; scratch: A, at least m x m).  With closed loops Ĉ and
+ * the undamped modes Φ are those of the independent directions (kkt.c). */
 static void modal_gyro(spt_data *d)
 {
-    int n = d->n;
+    int n = d->nd;
     double *CP = d->full.A, *G = d->full.G;
-    const double *P = d->phi, *C = d->C;
+    const double *P = d->kkt.m ? d->kkt.phir : d->phi, *C = d->C;
     for (int j = 0; j < n; j++)
         for (int i = 0; i < n; i++) {
             double s = 0;
@@ -186,33 +187,34 @@ static void modal_vectors(spti_full_ws *w, int n, int k, double complex *u, doub
     }
 }
 
-/* Scale the modal vector u (and x = Φu) to uᴴu = xᴴM̂x = 1 with x's largest component
- * real positive (the first of equal ones, as the undamped φ_j). */
-static void normalize(int n, double complex *u, double complex *x)
+/* Scale the modal vector u (m) and x = Φu (n) to uᴴu = xᴴM̂x = 1 with x's largest
+ * component real positive (the first of equal ones, as the undamped φ_j). */
+static void normalize(int m, int n, double complex *u, double complex *x)
 {
     double nu = 0;
     int imax = 0;
-    for (int i = 0; i < n; i++) {
+    for (int i = 0; i < m; i++)
         nu += creal(u[i] * conj(u[i]));
+    for (int i = 0; i < n; i++)
         if (cabs(x[i]) > cabs(x[imax]) * (1 + 1e-12))
             imax = i;
-    }
     double ax = cabs(x[imax]);
     double complex f = (ax > 0 ? conj(x[imax]) / ax : 1) / sqrt(nu);
-    for (int i = 0; i < n; i++) {
+    for (int i = 0; i < m; i++)
         u[i] *= f;
+    for (int i = 0; i < n; i++)
         x[i] *= f;
-    }
     x[imax] = creal(x[imax]);
 }
 
-/* x = Φ u. */
+/* x = Φ u: the shapes of all n coordinates (with closed loops d->phi = N φ_r, n x nd,
+ * so that the dependent joints move too). */
 static void physical(const spt_data *d, const double complex *u, double complex *x)
 {
     int n = d->n;
     for (int i = 0; i < n; i++)
         x[i] = 0;
-    for (int k = 0; k < n; k++) {
+    for (int k = 0; k < d->nd; k++) {
         const double *p = &d->phi[(size_t)n * k];
         for (int i = 0; i < n; i++)
             x[i] += p[i] * u[k];
@@ -225,7 +227,7 @@ static void physical(const spt_data *d, const double complex *u, double complex 
  * -d_j): then skew.c solves it, about ten times cheaper than dgeev. */
 static int skew_structure(const spt_data *d, double lscale)
 {
-    for (int j = 0; j < d->n; j++)
+    for (int j = 0; j < d->nd; j++)
         if (!(d->lambda[j] > 1e-16 * lscale))
             return 0;
     for (int b = 1; b <= d->m->nbody; b++)
@@ -238,7 +240,7 @@ static int skew_structure(const spt_data *d, double lscale)
  * -D for -Λ D⁻¹, their round-off values). */
 static void first_order_matrix(spt_data *d, int skew)
 {
-    int n = d->n, N = 2 * n;
+    int n = d->nd, N = 2 * n;
     spti_full_ws *w = &d->full;
     memset(w->A, 0, (size_t)N * N * sizeof *w->A);
     for (int j = 0; j < n; j++) {
@@ -254,7 +256,7 @@ static void first_order_matrix(spt_data *d, int skew)
 /* The skew case in dgeev's output format (wr, wi, VR; VL = VR). */
 static int skew_roots(spt_data *d)
 {
-    int n = d->n, N = 2 * n;
+    int n = d->nd, N = 2 * n;
     spti_full_ws *w = &d->full;
     int info = spti_skew_eigen(N, w->A, w->wr, w->VR, w->VL, w->work); /* lwork >= 4N */
     if (info != 0)
@@ -273,7 +275,7 @@ static int skew_roots(spt_data *d)
 /* The general case: dgeev on A = [[0, D], [-Λ D⁻¹, -G]]. */
 static int first_order_roots(spt_data *d, double lscale)
 {
-    int n = d->n, N = 2 * n;
+    int n = d->nd, N = 2 * n, ld = d->n; /* m = nd modes; u, v columns of length ld */
     spti_full_ws *w = &d->full;
     modal_gyro(d);
     for (int j = 0; j < n; j++) {
@@ -297,7 +299,7 @@ static int first_order_roots(spt_data *d, double lscale)
     for (int j = 0; j < n; j++) {
         int k = w->pick[j];
         w->s[j] = CMPLX(w->wr[k], fmax(w->wi[k], 0));
-        modal_vectors(w, n, k, &w->U[(size_t)n * j], &w->V[(size_t)n * j]);
+        modal_vectors(w, n, k, &w->U[(size_t)ld * j], &w->V[(size_t)ld * j]);
     }
     return SPT_OK;
 }
@@ -305,10 +307,10 @@ static int first_order_roots(spt_data *d, double lscale)
 /* Ĉ = 0: the undamped modes are the full ones, x = y = φ (already normalized). */
 static void undamped_roots(spt_data *d)
 {
-    int n = d->n;
+    int n = d->n, m = d->nd;
     spti_full_ws *w = &d->full;
-    memset(w->G, 0, (size_t)n * n * sizeof *w->G);
-    for (int j = 0; j < n; j++) {
+    memset(w->G, 0, (size_t)m * m * sizeof *w->G);
+    for (int j = 0; j < m; j++) {
         double l = d->lambda[j];
         w->s[j] = l >= 0 ? CMPLX(0, d->omega[j]) : CMPLX(sqrt(-l), 0);
         for (int i = 0; i < n; i++) {
@@ -323,7 +325,7 @@ static void undamped_roots(spt_data *d)
 static double complex derivative_of_q(const spt_data *d, double complex s,
                                        const double complex *v, const double complex *u)
 {
-    int n = d->n;
+    int n = d->nd;
     const double *G = d->full.G;
     double complex r = 0;
     for (int i = 0; i < n; i++) {
@@ -338,7 +340,7 @@ static double complex derivative_of_q(const spt_data *d, double complex s,
 double spti_full_defect_scale(const spt_data *d)
 {
     double g = 0;
-    for (int i = 0; i < d->n * d->n; i++)
+    for (int i = 0; i < d->nd * d->nd; i++)
         g += d->full.G[i] * d->full.G[i];
     return 2 * d->full.sscale + sqrt(g);
 }
@@ -381,7 +383,7 @@ static double smallest_singular(spt_data *d, int r, double complex *R)
 /* Clusters of repeated roots, and which of them are defective. */
 static void classify_clusters(spt_data *d)
 {
-    int n = d->n;
+    int n = d->nd;
     spti_full_ws *w = &d->full;
     double tol = d->opts.cluster_tol * w->sscale, dscale = spti_full_defect_scale(d);
     for (int j0 = 0; j0 < n;) {
@@ -410,7 +412,7 @@ static void classify_roots(spt_data *d)
     double tol = d->opts.stability_tol * w->sscale;
     double real_tol = sqrt(d->opts.stability_tol) * w->sscale;
     w->n_unstable = 0;
-    for (int j = 0; j < d->n; j++) {
+    for (int j = 0; j < d->nd; j++) {
         double sr = creal(w->s[j]), si = cimag(w->s[j]), a = cabs(w->s[j]);
         /* + 0.0: no negative zeros (-0 / |s| for an undamped root) */
         w->freq[j] = si + 0.0;
@@ -428,22 +430,18 @@ int spt_full_modes(spt_data *d)
 {
     if (!d)
         return SPT_EINVAL;
-    int n = d->n;
+    /* n coordinates, m = nd modes (fewer with closed loops: M̂, K̂, Ĉ live on the
+     * loops' independent directions) */
+    int n = d->n, m = d->nd;
     spti_full_ws *w = &d->full;
     w->solved = 0;
-    /* with closed loops M̂, K̂, Ĉ live on the loops' independent directions (nd x nd):
-     * the full problem there is later work */
-    if (d->nd != d->n)
-        return spti_data_fail(d, SPT_EINVAL,
-                              "the full (gyroscopic, damped) problem of a model with closed "
-                              "loops is not available yet: use the undamped problem");
     w->splits_known = 0;
     if (!d->linearized || memcmp(d->q, d->q_lin, (size_t)n * sizeof *d->q) != 0)
         return spti_data_fail(d, SPT_EINVAL,
                               "no linearization for the current state: call spt_equilibrium "
                               "or spt_linearize first");
     double lscale = d->param[0] * d->param[0];
-    for (int j = 0; j < n; j++)
+    for (int j = 0; j < m; j++)
         lscale = fmax(lscale, fabs(d->lambda[j]));
     int undamped = gyro_is_zero(d);
     if (undamped) {
@@ -454,20 +452,20 @@ int spt_full_modes(spt_data *d)
             return status;
     }
     w->sscale = fabs(d->param[0]);
-    for (int j = 0; j < n; j++) {
+    for (int j = 0; j < m; j++) {
         double complex *u = &w->U[(size_t)n * j], *v = &w->V[(size_t)n * j];
         double complex *x = &w->X[(size_t)n * j], *y = &w->Y[(size_t)n * j];
         if (!undamped) {
             physical(d, u, x);
             physical(d, v, y);
-            normalize(n, u, x);
-            normalize(n, v, y);
+            normalize(m, n, u, x);
+            normalize(m, n, v, y);
         }
         w->sscale = fmax(w->sscale, cabs(w->s[j]));
     }
-    for (int j = 0; j < n; j++)
+    for (int j = 0; j < m; j++)
         w->den[j] = derivative_of_q(d, w->s[j], &w->V[(size_t)n * j], &w->U[(size_t)n * j]);
-    for (int i = 0; i < n * n * 2; i++)
+    for (int i = 0; i < n * m * 2; i++)
         if (!isfinite(((const double *)w->X)[i]) || !isfinite(((const double *)w->Y)[i]))
             return spti_data_fail(d, SPT_ELAPACK, "the full problem's vectors are not finite");
     classify_clusters(d);
@@ -493,7 +491,7 @@ const double *spt_full_vectors(const spt_data *d, int left)
 
 static int mode_ok(const spt_data *d, int j)
 {
-    return d && j >= 1 && j <= d->n && d->full.solved;
+    return d && j >= 1 && j <= d->nd && d->full.solved;
 }
 
 int spt_full_mode_kind(const spt_data *d, int j)
@@ -512,7 +510,7 @@ int spt_full_mode_repeated(const spt_data *d, int j)
         return 0;
     const spti_full_ws *w = &d->full;
     j--;
-    return w->cluster[j] != j || (j + 1 < d->n && w->cluster[j + 1] == w->cluster[j]);
+    return w->cluster[j] != j || (j + 1 < d->nd && w->cluster[j + 1] == w->cluster[j]);
 }
 
 int spt_full_mode_splits(const spt_data *d, int j)

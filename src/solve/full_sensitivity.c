@@ -15,7 +15,12 @@
  * A cluster of r semi-simple repeated roots (a symmetric rotor at rest, identical
  * arms) with bases X, Y: Yᴴ(Q' + μ Q_s)X c = 0, so the r derivatives μ are the
  * eigenvalues of -(Yᴴ Q_s X)⁻¹ (Yᴴ Q' X), the full problem's form of Sec. 5's cluster
- * rule.  Where Yᴴ Q_s X is singular (a defective root) no derivative exists. */
+ * rule.  Where Yᴴ Q_s X is singular (a defective root) no derivative exists.
+ *
+ * With closed loops the roots are those of the reduced Q_r = Nᵀ Q N (DESIGN Sec. 9):
+ * the pass is the KKT residual's (the μ term with dμ/db along ε₂), the shift dq* / db
+ * the KKT system's, and the moving null space adds its two terms to every projection
+ * (kkt_sens.c, spti_kkt_full_pair). */
 #include <complex.h>
 #include <math.h>
 #include <string.h>
@@ -26,7 +31,7 @@
 
 #include <lapacke.h>
 
-#include "src/solve/data.h"
+#include "src/solve/kkt.h"
 
 static int coord_of_free(const spt_model *m, int i)
 {
@@ -57,7 +62,8 @@ static void pass(spt_data *d, const params_hdual *P, const double *aq, const dou
     }
 }
 
-/* (s² M̂' + s Ĉ' + K̂') x for mode j along (dq, b = p seeded in d->ph_seed), into dQx. */
+/* (s² M̂' + s Ĉ' + K̂') x for mode j along (dq, b = p seeded in d->ph_seed), into dQx
+ * (with closed loops the tree's matrices with the μ term, before the reduction). */
 static void derivative_times_x(spt_data *d, int j, const double *dq, double complex *dQx)
 {
     int n = d->n;
@@ -74,7 +80,11 @@ static void derivative_times_x(spt_data *d, int j, const double *dq, double comp
             w->dir_v[i] = part ? cimag(b) : creal(b);
             w->dir_a[i] = part ? cimag(c) : creal(c);
         }
-        pass(d, &d->ph_seed, w->dir_q, w->dir_v, w->dir_a, dq, w->out, NULL);
+        if (d->kkt.m)
+            spti_kkt_Q_hdual(d, &d->ph_seed, w->dir_q, w->dir_v, w->dir_a, dq, d->kkt.dmu,
+                             w->out);
+        else
+            pass(d, &d->ph_seed, w->dir_q, w->dir_v, w->dir_a, dq, w->out, NULL);
         for (int i = 0; i < n; i++)
             dQx[i] = part ? dQx[i] + CMPLX(0, w->out[i]) : CMPLX(w->out[i], 0);
     }
@@ -118,18 +128,27 @@ static int cluster_moves_together(const double complex *D, int r, double tol)
     return off <= tol * big;
 }
 
+/* y_aᴴ (dQ/db) x_b: the tree's projection, and with closed loops the null space's
+ * terms. */
+static double complex projection(const spt_data *d, int a, int b)
+{
+    int n = d->n;
+    const spti_full_ws *w = &d->full;
+    double complex r = dot_h(&w->Y[(size_t)n * a], &w->dQx[(size_t)n * b], n);
+    return d->kkt.m ? r + spti_kkt_full_pair(d, a, b) : r;
+}
+
 /* The r derivatives of a semi-simple cluster j0 .. j0 + r - 1: the eigenvalues of
  * -R⁻¹ P with R = Yᴴ Q_s X and P = Yᴴ Q' X (zgetrf, zgetrs, zgeev); a cluster whose
  * -R⁻¹ P is not a multiple of the identity splits (w->splits). */
 static int cluster_derivatives(spt_data *d, int j0, int r, double complex *mu)
 {
-    int n = d->n;
     spti_full_ws *w = &d->full;
     double complex *R = w->R, *P = w->P;
     spti_full_cluster_matrix(d, j0, r, R);
     for (int b = 0; b < r; b++)
         for (int a = 0; a < r; a++)
-            P[a + r * b] = -dot_h(&w->Y[(size_t)n * (j0 + a)], &w->dQx[(size_t)n * (j0 + b)], n);
+            P[a + r * b] = -projection(d, j0 + a, j0 + b);
     int info = LAPACKE_zgetrf_work(LAPACK_COL_MAJOR, r, r, R, r, w->ipiv);
     if (info == 0)
         info = LAPACKE_zgetrs_work(LAPACK_COL_MAJOR, 'N', r, r, R, r, w->ipiv, P, r);
@@ -152,19 +171,22 @@ static int cluster_derivatives(spt_data *d, int j0, int r, double complex *mu)
  * roots. */
 static int root_derivatives(spt_data *d, const double *dq)
 {
-    int n = d->n;
+    int n = d->n, nm = d->nd;
     spti_full_ws *w = &d->full;
-    for (int j = 0; j < n; j++)
+    for (int j = 0; j < nm; j++) {
         derivative_times_x(d, j, dq, &w->dQx[(size_t)n * j]);
-    for (int j0 = 0; j0 < n;) {
+        if (d->kkt.m)
+            spti_kkt_full_mode(d, j, dq);
+    }
+    for (int j0 = 0; j0 < nm;) {
         int r = 1;
-        while (j0 + r < n && w->cluster[j0 + r] == j0)
+        while (j0 + r < nm && w->cluster[j0 + r] == j0)
             r++;
         if (w->defective[j0]) {
             for (int k = 0; k < r; k++)
                 w->ds[j0 + k] = CMPLX(NAN, NAN);
         } else if (r == 1) {
-            w->ds[j0] = -dot_h(&w->Y[(size_t)n * j0], &w->dQx[(size_t)n * j0], n) / w->den[j0];
+            w->ds[j0] = -projection(d, j0, j0) / w->den[j0];
         } else {
             int status = cluster_derivatives(d, j0, r, &w->ds[j0]);
             if (status)
@@ -190,33 +212,34 @@ int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
 {
     if (!d || nvar < 0 || (nvar > 0 && !params))
         return SPT_EINVAL;
-    int n = d->n;
+    int n = d->n, nm = d->nd; /* coordinates, modes */
     spti_full_ws *w = &d->full;
     if (!w->solved || !d->linearized || memcmp(d->q, d->q_lin, (size_t)n * sizeof *d->q) != 0)
         return spti_data_fail(d, SPT_EINVAL,
                               "no full modes for the current state: call spt_full_modes after "
                               "spt_equilibrium or spt_linearize");
     int defective = 0;
-    for (int j = 0; j < n; j++)
+    for (int j = 0; j < nm; j++)
         defective |= w->defective[j];
-    memset(w->splits, 0, (size_t)n);
+    memset(w->splits, 0, (size_t)nm);
     w->splits_known = 0;
     for (int i = 0; i < nvar; i++) {
         int p = params[i], status;
         if (p < 0 || p >= d->m->nparam)
             return spti_data_fail(d, SPT_EINVAL, "parameter index %d out of range", p);
-        if ((status = spti_sens_shift(d, p, w->shift)))
+        status = d->kkt.m ? spti_kkt_shift(d, p, w->shift) : spti_sens_shift(d, p, w->shift);
+        if (status)
             return status;
         spti_data_seed_hdual(d, p);
         if ((status = root_derivatives(d, w->shift)))
             return status;
-        for (int j = 0; j < n; j++) {
-            size_t at = j + (size_t)n * i;
+        for (int j = 0; j < n && dq; j++)
+            dq[j + (size_t)n * i] = w->shift[j];
+        for (int j = 0; j < nm; j++) {
+            size_t at = j + (size_t)nm * i;
             double complex ds = w->ds[j];
             if (!w->defective[j] && !(isfinite(creal(ds)) && isfinite(cimag(ds))))
                 return spti_data_fail(d, SPT_EDOMAIN, "a sensitivity is not finite");
-            if (dq)
-                dq[at] = w->shift[j];
             /* + 0.0: no negative zeros in what is printed */
             if (dgrowth)
                 dgrowth[at] = creal(ds) + 0.0;
@@ -256,6 +279,12 @@ static int begin(spt_data *d, int p, const double *out)
         return SPT_EINVAL;
     if (p < 0 || p >= d->m->nparam)
         return spti_data_fail(d, SPT_EINVAL, "parameter index %d out of range", p);
+    /* the tree's Ĉ; the reduced one also moves with the null space (as spt_total_K) */
+    if (d->kkt.m)
+        return spti_data_fail(d, SPT_EINVAL, "the partial and total matrices dC^/db are not "
+                                             "available for a model with closed loops "
+                                             "(spt_full_sensitivity gives the totals of the "
+                                             "roots)");
     return spti_data_prepare(d);
 }
 

@@ -67,8 +67,10 @@ int spti_kkt_ws_alloc(spti_kkt_ws *w, int n, int m)
     w->c2 = b;
     w->phid = calloc(2 * (size_t)m, sizeof *w->phid);
     w->phih = calloc(2 * (size_t)m, sizeof *w->phih);
-    if (!w->phid || !w->phih)
+    w->nuR = calloc(4 * mn, sizeof *w->nuR);
+    if (!w->phid || !w->phih || !w->nuR)
         return -1;
+    w->nuL = w->nuR + mn, w->Wx = w->nuL + mn, w->Wy = w->Wx + mn;
     w->mud = w->phid + m;
     w->muh = w->phih + m;
     double opt = 0;
@@ -86,6 +88,7 @@ void spti_kkt_ws_free(spti_kkt_ws *w)
     free(w->phi);
     free(w->phid);
     free(w->phih);
+    free(w->nuR);
     free(w->work);
     memset(w, 0, sizeof *w);
 }
@@ -186,15 +189,17 @@ void spti_kkt_G_dual(spt_data *d, const params_dual *P, const double *tan, const
     G_dual_at(d, P, d->q, tan, mu, out, NULL);
 }
 
-void spti_kkt_G_hdual(spt_data *d, const params_hdual *P, const double *e1, const double *e2,
-                      const double *dmu, double *out12)
+void spti_kkt_Q_hdual(spt_data *d, const params_hdual *P, const double *aq, const double *av,
+                      const double *aa, const double *vq, const double *dmu, double *out12)
 {
     const spt_model *m = d->m;
     spti_mech_load_hdual(m, P, d->q, d->pres_value, &d->sh);
     for (int k = 0; k < d->n; k++) {
-        ad_hdual *x = &d->sh.q[coord_of_free(m, k)];
-        x->e1 = e1 ? e1[k] : 0;
-        x->e2 = e2 ? e2[k] : 0;
+        int c = coord_of_free(m, k);
+        d->sh.q[c].e1 = aq ? aq[k] : 0;
+        d->sh.q[c].e2 = vq ? vq[k] : 0;
+        d->sh.qd[c].e1 = av ? av[k] : 0;
+        d->sh.qdd[c].e1 = aa ? aa[k] : 0;
     }
     for (int i = 0; i < d->kkt.m; i++)
         d->kkt.muh[i] = hdual_seed(d->kkt.mu[i], 0.0, dmu ? dmu[i] : 0.0, 0.0);
@@ -202,6 +207,12 @@ void spti_kkt_G_hdual(spt_data *d, const params_hdual *P, const double *e1, cons
     spti_mech_constraint_forces_hdual(m, P, d->sh.fr, d->kkt.muh, d->sh.tau);
     for (int i = 0; i < d->n; i++)
         out12[i] = d->sh.tau[coord_of_free(m, i)].e12;
+}
+
+void spti_kkt_G_hdual(spt_data *d, const params_hdual *P, const double *e1, const double *e2,
+                      const double *dmu, double *out12)
+{
+    spti_kkt_Q_hdual(d, P, e1, NULL, NULL, e2, dmu, out12);
 }
 
 void spti_kkt_hessian(spt_data *d, const double *q, const double *mu, double *G, double *H)

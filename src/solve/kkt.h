@@ -27,6 +27,10 @@ void spti_kkt_G_dual(spt_data *d, const params_dual *P, const double *tan, const
  * parameters P: (dH/db) e1 along the direction e2 (n). */
 void spti_kkt_G_hdual(spt_data *d, const params_hdual *P, const double *e1, const double *e2,
                       const double *dmu, double *out12);
+/* The same with ε₁ also along av in q̇ and aa in q̈ (either NULL: 0), ε₂ along vq: the
+ * ε₁ε₂ part (K̂' aq + Ĉ' av + M̂' aa of the tree, with the μ term) for the full problem. */
+void spti_kkt_Q_hdual(spt_data *d, const params_hdual *P, const double *aq, const double *av,
+                      const double *aa, const double *vq, const double *dmu, double *out12);
 /* H = ∂G/∂q at q with μ fixed (n x n), and G (n, or NULL): n dual passes. */
 void spti_kkt_hessian(spt_data *d, const double *q, const double *mu, double *G, double *H);
 
@@ -78,6 +82,13 @@ int spti_kkt_equilibrium(spt_data *d);
 
 /* dq/db (n) for parameter p at the linearized equilibrium, and dμ/db into d->kkt.dmu. */
 int spti_kkt_shift(spt_data *d, int p, double *dq);
+/* The loops' terms of the full problem's root derivatives for mode j of d->full (after
+ * spti_kkt_shift with its parameter seeded in d->ph_seed, dq its dq* / db): ν_R, ν_L,
+ * (dΦ_q/db) x_j and (dΦ_q/db) ȳ_j into the workspace's columns j. */
+void spti_kkt_full_mode(spt_data *d, int j, const double *dq);
+/* Their contribution to y_aᴴ (dQ_r/db) x_b beyond y_aᴴ Q' x_b: -ν_R,bᵀ (dΦ_q ȳ_a) -
+ * ν_L,aᴴ (dΦ_q x_b). */
+double _Complex spti_kkt_full_pair(const spt_data *d, int a, int b);
 /* For mode j and the direction dq of parameter p (after spti_kkt_shift and the seeding
  * of d->ph_seed): (dH/db) x_j into col (n), and ν_j, (dΦ_q/db) x_j into the workspace. */
 void spti_kkt_mode_pass(spt_data *d, int j, const double *dq, double *col);

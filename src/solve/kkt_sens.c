@@ -15,8 +15,13 @@
  * every total one directional AD pass along v = (dq, dμ, 1): a hyper-dual pass of G with
  * q = q* + x ε₁ + dq ε₂, μ = μ + dμ ε₂, b = b₀ + ε₂ returns (dH/db) x, one of Φ
  * returns (dΦ_q/db) x, and the mass pass of the tree (sensitivity.c) (dM/db) x. */
+#include <complex.h>
 #include <math.h>
 #include <string.h>
+
+#ifndef CMPLX /* C11, but glibc defines it for GCC only (not for clang) */
+#define CMPLX(x, y) __builtin_complex((double)(x), (double)(y))
+#endif
 
 #include "src/solve/kkt.h"
 #include "src/base/vector.h"
@@ -137,4 +142,79 @@ int spt_constraint_force_sensitivity(spt_data *d, int nvar, const int *params, d
         memcpy(&dmu[(size_t)mc * i], d->kkt.dmu, (size_t)mc * sizeof *dmu);
     }
     return SPT_OK;
+}
+
+/* ------------------------------------------------- the full problem's roots ---- */
+
+/* y = (Φ_qᵀ)⁺ r for a complex r (n; re, im scratch) into out (m). */
+static void pinv_t_complex(spt_data *d, const double complex *r, double *re, double *im,
+                           double complex *out)
+{
+    spti_kkt_ws *w = &d->kkt;
+    int n = d->n, mc = w->m;
+    for (int i = 0; i < n; i++)
+        re[i] = creal(r[i]), im[i] = cimag(r[i]);
+    spti_kkt_pinv_t(d, re, w->c1);
+    spti_kkt_pinv_t(d, im, w->c2);
+    for (int k = 0; k < mc; k++)
+        out[k] = CMPLX(w->c1[k], w->c2[k]);
+}
+
+/* (dΦ_q/db) z for a complex z (conjugated if conj_z), ε₂ along dq, into out (m). */
+static void dphi_q_times(spt_data *d, const double complex *z, int conj_z, const double *dq,
+                         double *re, double *im, double complex *out)
+{
+    spti_kkt_ws *w = &d->kkt;
+    int n = d->n, mc = w->m;
+    for (int i = 0; i < n; i++)
+        re[i] = creal(z[i]), im[i] = conj_z ? -cimag(z[i]) : cimag(z[i]);
+    spti_kkt_phi_hdual(d, &d->ph_seed, re, dq, w->c1);
+    spti_kkt_phi_hdual(d, &d->ph_seed, im, dq, w->c2);
+    for (int k = 0; k < mc; k++)
+        out[k] = CMPLX(w->c1[k], w->c2[k]);
+}
+
+void spti_kkt_full_mode(spt_data *d, int j, const double *dq)
+{
+    spti_kkt_ws *w = &d->kkt;
+    spti_full_ws *f = &d->full;
+    int n = d->n, mc = w->m;
+    double complex s = f->s[j], sc = conj(s);
+    const double complex *x = &f->X[(size_t)n * j], *y = &f->Y[(size_t)n * j];
+    double complex *r = f->dQx + (size_t)n * d->nd; /* a free column past the modes' */
+    double *re = w->v1, *im = w->v2;
+    size_t at = (size_t)mc * j;
+    /* Q(s) x and Q(s)ᴴ y with the tree's H, M, C */
+    for (int i = 0; i < n; i++) {
+        double complex t = 0;
+        for (int k = 0; k < n; k++) {
+            size_t ik = i + (size_t)n * k;
+            t += (s * s * w->Mt[ik] + s * w->Ct[ik] + w->H[ik]) * x[k];
+        }
+        r[i] = t;
+    }
+    pinv_t_complex(d, r, re, im, &w->nuR[at]);
+    for (int i = 0; i < n; i++) {
+        double complex t = 0;
+        for (int k = 0; k < n; k++) {
+            size_t ki = k + (size_t)n * i;
+            t += (sc * sc * w->Mt[ki] + sc * w->Ct[ki] + w->H[ki]) * y[k];
+        }
+        r[i] = t;
+    }
+    pinv_t_complex(d, r, re, im, &w->nuL[at]);
+    dphi_q_times(d, x, 0, dq, re, im, &w->Wx[at]);
+    dphi_q_times(d, y, 1, dq, re, im, &w->Wy[at]);
+}
+
+double complex spti_kkt_full_pair(const spt_data *d, int a, int b)
+{
+    const spti_kkt_ws *w = &d->kkt;
+    int mc = w->m;
+    const double complex *nuR = &w->nuR[(size_t)mc * b], *Wy = &w->Wy[(size_t)mc * a];
+    const double complex *nuL = &w->nuL[(size_t)mc * a], *Wx = &w->Wx[(size_t)mc * b];
+    double complex r = 0;
+    for (int k = 0; k < mc; k++)
+        r -= nuR[k] * Wy[k] + conj(nuL[k]) * Wx[k];
+    return r;
 }

@@ -49,26 +49,30 @@ typedef double complex cplx;
 /* A point as the match sees it: its modes in sorted order. */
 typedef struct {
     double W;          /* the speed */
-    cplx *Y;           /* n x n: column k = mode k's shape, M̂-orthonormal within a cluster */
+    cplx *Y;           /* len x n: column k = mode k's shape, M̂-orthonormal within a cluster */
     cplx *s;           /* n: roots (undamped: i ω_k) */
     cplx *ds;          /* n: ds/dΩ (NaN where it does not exist) */
     int *cluster;      /* n: the first mode of k's cluster of repeated roots */
-    double *dq;        /* n: dq* / dΩ (0 where it does not exist) */
+    double *dq;        /* len: dq* / dΩ (0 where it does not exist) */
     double *tmp;       /* 2n: scratch of the slopes */
-    const double *M;   /* M̂ (the workspace's) */
+    const double *M;   /* len x len: M̂ (the workspace's; with closed loops the tree's M,
+                          in which the shapes of all coordinates are M-orthonormal) */
     const double *q;   /* q* (the workspace's) */
 } point;
 
 struct spt_tracker {
     const spt_model *m;
-    int n;
+    int n;             /* modes */
+    int len;           /* coordinates: a shape's length (more than n with closed loops,
+                          whose shapes are compared in all the tree's coordinates: the
+                          independent directions' basis is not continuous in Omega) */
     spt_track_options o;
     spt_data *w;       /* the midpoints' workspace */
     point pt[2];       /* 0: the caller's point, 1: a midpoint */
     /* the previous point, in tracked order */
     int have;
     double W;
-    cplx *X, *s, *ds;  /* n x n shapes; n roots and slopes */
+    cplx *X, *s, *ds;  /* len x n shapes; n roots and slopes */
     int *group;        /* n: -1, or the smallest tracked index of the modes whose shapes
                           are known only up to their common span */
     int *pos;          /* n: sorted index (the permutation) */
@@ -76,7 +80,7 @@ struct spt_tracker {
     int *rank;         /* n: its sorted index at the last point where it was not in a
                           cluster (-1: none yet), at the speed rank_W */
     double *rank_W;
-    double *q, *dq;    /* n each */
+    double *q, *dq;    /* len each */
     /* the last step's results */
     int *flags;
     double *mac;
@@ -84,8 +88,9 @@ struct spt_tracker {
     double worst;              /* the lowest matched MAC of the last match */
     char note[SPT_ERROR_TEXT];
     /* match scratch */
-    cplx *Xo, *MY, *G, *P;     /* n x n each */
-    cplx *v;                   /* n */
+    cplx *Xo, *MY, *P;         /* len x n each */
+    cplx *G;                   /* n x n */
+    cplx *v;                   /* len */
     double *S, *cost;          /* n x n each */
     double *score;             /* n: the matched MAC */
     int *perm, *lb, *rb, *nl, *nr;        /* n each */
@@ -112,10 +117,11 @@ void spt_track_default_options(spt_track_options *o)
 
 /* --------------------------------------------------------------- memory ---- */
 
-/* Carve the arrays out of one block: complex ones first (their alignment). */
+/* Carve the arrays out of one block: complex ones first (their alignment).  Every array
+ * is sized by len >= n. */
 static int allocate(spt_tracker *t)
 {
-    size_t n = (size_t)t->n, nn = n * n, n1 = n + 1;
+    size_t n = (size_t)t->len, nn = n * n, n1 = n + 1;
     size_t ncplx = 2 * (nn + 2 * n) + nn + 2 * n + 4 * nn + n;
     size_t ndbl = 2 * (3 * n) + 2 * n + n + n + 2 * nn + n + 3 * n1;
     size_t nint = 2 * n + 5 * n + 9 * n + 2 * n1;
@@ -182,7 +188,8 @@ spt_tracker *spt_tracker_create(const spt_model *m)
         return NULL;
     }
     t->m = m;
-    t->n = w->n;
+    t->n = w->nd;
+    t->len = w->n;
     t->w = w;
     if (allocate(t)) {
         spt_data_free(w);
@@ -251,7 +258,7 @@ static cplx dot(int n, const cplx *a, const cplx *b)
     return r;
 }
 
-/* M̂-orthonormalize the columns cols[0..r-1] of V (n x n) in that order (Gram-Schmidt
+/* M̂-orthonormalize the columns cols[0..r-1] of V (length and stride n) in that order (Gram-Schmidt
  * twice, for round-off), v scratch.  Returns the smallest ratio of a column's norm
  * after removing the earlier ones to its norm before: near 0 when they do not span r
  * dimensions. */
@@ -296,12 +303,12 @@ static int members(int n, const int *key, int key0, int *cols)
 static void undamped_clusters(const spt_data *d, int *cluster)
 {
     double scale = d->param[0] * d->param[0];
-    for (int j = 0; j < d->n; j++)
+    for (int j = 0; j < d->nd; j++)
         scale = fmax(scale, fabs(d->lambda[j]));
     double tol = d->opts.cluster_tol * scale;
-    for (int j0 = 0; j0 < d->n;) {
+    for (int j0 = 0; j0 < d->nd;) {
         int r = 1;
-        while (j0 + r < d->n && d->lambda[j0 + r] - d->lambda[j0 + r - 1] <= tol)
+        while (j0 + r < d->nd && d->lambda[j0 + r] - d->lambda[j0 + r - 1] <= tol)
             r++;
         for (int k = 0; k < r; k++)
             cluster[j0 + k] = j0;
@@ -318,8 +325,8 @@ static int solved_here(const spt_data *d)
  * no modes at its state. */
 static int load_point(spt_tracker *t, point *p, spt_data *d)
 {
-    int n = t->n, omega = 0;
-    size_t nn = (size_t)n * n;
+    int n = t->n, len = t->len, omega = 0;
+    size_t nn = (size_t)len * n;
     if (!solved_here(d) || (!t->o.undamped && !d->full.solved))
         return spti_data_fail(d, SPT_EINVAL, "mode tracking: no %s at the current state "
                               "(spt_equilibrium%s first)", t->o.undamped ? "modes" : "full modes",
@@ -347,19 +354,19 @@ static int load_point(spt_tracker *t, point *p, spt_data *d)
         status = usable ? SPT_OK : status;
     }
     if (status)
-        memset(p->dq, 0, (size_t)n * sizeof *p->dq);
-    for (int k = 0; k < n; k++)
+        memset(p->dq, 0, (size_t)len * sizeof *p->dq);
+    for (int k = 0; k < len; k++)
         if (!isfinite(p->dq[k]))
             p->dq[k] = 0;
     p->W = d->param[0];
-    p->M = d->M;
+    p->M = d->kkt.m ? d->kkt.Mt : d->M;
     p->q = d->q;
     /* each cluster's shapes M̂-orthonormal: a basis of its span */
     for (int k = 0; k < n; k++) {
         if (p->cluster[k] != k || k + 1 >= n || p->cluster[k + 1] != k)
             continue;
         int r = members(n, p->cluster, k, t->cur);
-        orthonormalize(n, p->M, p->Y, t->cur, r, t->v);
+        orthonormalize(len, p->M, p->Y, t->cur, r, t->v);
     }
     return SPT_OK;
 }
@@ -461,9 +468,9 @@ static double miss(const spt_tracker *t, const point *R, int j, int k, double h)
  * G = Xoᴴ M̂ Y; then the (subspace) MAC of every pair into t->S by blocks. */
 static void shapes(spt_tracker *t, const point *R)
 {
-    int n = t->n;
+    int n = t->n, len = t->len;
     size_t nn = (size_t)n * n;
-    memcpy(t->Xo, t->X, nn * sizeof *t->Xo);
+    memcpy(t->Xo, t->X, (size_t)len * n * sizeof *t->Xo);
     for (int j = 0; j < n; j++) {
         t->lb[j] = t->group[j] >= 0 ? t->group[j] : j;
         t->rb[j] = R->cluster[j];
@@ -475,13 +482,14 @@ static void shapes(spt_tracker *t, const point *R)
         if (t->lb[j] != j)
             continue;
         int r = members(n, t->lb, j, t->cur);
-        orthonormalize(n, R->M, t->Xo, t->cur, r, t->v);
+        orthonormalize(len, R->M, t->Xo, t->cur, r, t->v);
     }
     for (int k = 0; k < n; k++)
-        mass_times(n, R->M, &R->Y[(size_t)n * k], &t->MY[(size_t)n * k]);
+        mass_times(len, R->M, &R->Y[(size_t)len * k], &t->MY[(size_t)len * k]);
     for (int k = 0; k < n; k++)
         for (int j = 0; j < n; j++)
-            t->G[j + (size_t)n * k] = dot(n, &t->Xo[(size_t)n * j], &t->MY[(size_t)n * k]);
+            t->G[j + (size_t)n * k] =
+                dot(len, &t->Xo[(size_t)len * j], &t->MY[(size_t)len * k]);
     memset(t->S, 0, nn * sizeof *t->S);
     for (int k = 0; k < n; k++)
         for (int j = 0; j < n; j++) {
@@ -585,7 +593,7 @@ static double match(spt_tracker *t, const point *R, int *crossing)
  * each known (no group) and span it; else the cluster's basis, as a group. */
 static void carry_cluster(spt_tracker *t, const point *R, int k0, int r, cplx *X)
 {
-    int n = t->n, *T = t->cur, m = 0, known = 1;
+    int n = t->n, len = t->len, *T = t->cur, m = 0, known = 1;
     for (int a = 0; a < r; a++)
         for (int j = 0; j < n; j++)
             if (t->perm[j] == k0 + a)
@@ -594,17 +602,17 @@ static void carry_cluster(spt_tracker *t, const point *R, int k0, int r, cplx *X
         known &= t->group[T[a]] < 0 && t->score[T[a]] >= 0.5;
     if (known) {
         for (int a = 0; a < r; a++) {
-            cplx *x = &X[(size_t)n * T[a]];
-            for (int i = 0; i < n; i++)
+            cplx *x = &X[(size_t)len * T[a]];
+            for (int i = 0; i < len; i++)
                 x[i] = 0;
             for (int b = 0; b < r; b++) {
                 cplx c = conj(t->G[T[a] + (size_t)n * (k0 + b)]);
-                const cplx *y = &R->Y[(size_t)n * (k0 + b)];
-                for (int i = 0; i < n; i++)
+                const cplx *y = &R->Y[(size_t)len * (k0 + b)];
+                for (int i = 0; i < len; i++)
                     x[i] += c * y[i];
             }
         }
-        known = orthonormalize(n, R->M, X, T, r, t->v) >= 0.5;
+        known = orthonormalize(len, R->M, X, T, r, t->v) >= 0.5;
     }
     int first = T[0];
     for (int a = 0; a < r; a++)
@@ -612,7 +620,7 @@ static void carry_cluster(spt_tracker *t, const point *R, int k0, int r, cplx *X
     for (int a = 0; a < r; a++) {
         int j = T[a];
         if (!known)
-            memcpy(&X[(size_t)n * j], &R->Y[(size_t)n * (k0 + a)], (size_t)n * sizeof *X);
+            memcpy(&X[(size_t)len * j], &R->Y[(size_t)len * (k0 + a)], (size_t)len * sizeof *X);
         t->group[j] = known ? -1 : first;
     }
 }
@@ -620,19 +628,19 @@ static void carry_cluster(spt_tracker *t, const point *R, int k0, int r, cplx *X
 /* R becomes the previous point, its modes in the order of t->perm. */
 static void accept(spt_tracker *t, const point *R, int ambiguous)
 {
-    int n = t->n;
+    int n = t->n, len = t->len;
     cplx *X = t->P; /* the new shapes, built beside the old ones */
     for (int j = 0; j < n; j++) {
         int k = t->perm[j];
         if (t->nr[R->cluster[k]] < 2) {
-            memcpy(&X[(size_t)n * j], &R->Y[(size_t)n * k], (size_t)n * sizeof *X);
+            memcpy(&X[(size_t)len * j], &R->Y[(size_t)len * k], (size_t)len * sizeof *X);
             t->group[j] = -1;
         }
     }
     for (int k0 = 0; k0 < n; k0++)
         if (R->cluster[k0] == k0 && t->nr[k0] >= 2)
             carry_cluster(t, R, k0, t->nr[k0], X);
-    memcpy(t->X, X, (size_t)n * n * sizeof *X);
+    memcpy(t->X, X, (size_t)len * n * sizeof *X);
     for (int j = 0; j < n; j++) {
         int k = t->perm[j];
         t->pos[j] = k;
@@ -646,15 +654,15 @@ static void accept(spt_tracker *t, const point *R, int ambiguous)
             t->flags[j] |= SPT_TRACK_AMBIGUOUS;
     }
     t->W = R->W;
-    memcpy(t->q, R->q, (size_t)n * sizeof *t->q);
-    memcpy(t->dq, R->dq, (size_t)n * sizeof *t->dq);
+    memcpy(t->q, R->q, (size_t)t->len * sizeof *t->q);
+    memcpy(t->dq, R->dq, (size_t)t->len * sizeof *t->dq);
 }
 
 /* The first point: modes in sorted order; a cluster's shapes known up to its span. */
 static void first_point(spt_tracker *t, const point *R)
 {
     int n = t->n;
-    memcpy(t->X, R->Y, (size_t)n * n * sizeof *t->X);
+    memcpy(t->X, R->Y, (size_t)t->len * n * sizeof *t->X);
     for (int j = 0; j < n; j++) {
         int k0 = R->cluster[j];
         int repeated = k0 != j || (j + 1 < n && R->cluster[j + 1] == j);
@@ -669,8 +677,8 @@ static void first_point(spt_tracker *t, const point *R)
         t->mac[j] = 1;
     }
     t->W = R->W;
-    memcpy(t->q, R->q, (size_t)n * sizeof *t->q);
-    memcpy(t->dq, R->dq, (size_t)n * sizeof *t->dq);
+    memcpy(t->q, R->q, (size_t)t->len * sizeof *t->q);
+    memcpy(t->dq, R->dq, (size_t)t->len * sizeof *t->dq);
 }
 
 /* ------------------------------------------------------------ midpoints ---- */
@@ -697,7 +705,7 @@ static int solve_mid(spt_tracker *t, const spt_data *d, double W)
 {
     spt_data *w = t->w;
     spt_data_copy_state(w, d);
-    for (int i = 0; i < t->n; i++)
+    for (int i = 0; i < t->len; i++)
         w->q[i] = t->q[i] + (W - t->W) * t->dq[i];
     spt_set_omega(w, W);
     spt_solve_options s = t->o.solve;

@@ -95,7 +95,7 @@ int spt_first_order_std(const spt_data *d, int ntol, const spt_tolerance *tol, c
     int status = spti_tolerances_check(d->m, ntol, tol, R, err);
     if (status)
         return status;
-    int n = d->n;
+    int n = d->nd; /* the modes (fewer than the coordinates with closed loops) */
     for (int j = 0; j < n; j++) {
         /* a derivative that does not exist (a defective root's NaN) has no std: the
          * quadratic form would drop it (fmax ignores NaN, and NaN > 0 is false) */
