@@ -385,14 +385,17 @@ typedef enum {
 } spt_full_kind;
 
 /* Solve the full problem at the current linearization (after spt_equilibrium or
- * spt_linearize, at the same spt_q(d)): LAPACK dgeev on the 2n x 2n first-order matrix
- * written in the undamped modes' basis (right and left vectors).  A root grows when
+ * spt_linearize, at the same spt_q(d)): the 2n x 2n first-order matrix written in the
+ * undamped modes' basis (right and left vectors), by LAPACK dgeev, or where no joint
+ * has a damper and K̂ is positive definite (the matrix is then skew-symmetric) by a
+ * skew tridiagonal reduction and a bidiagonal SVD, about ten times cheaper.  With closed
+ * loops n here is spt_ndof(d), the problem that of the independent directions, and the
+ * vectors have a component for every joint (see spt_add_loop).  A root grows when
  * Re s > stability_tol · max(|s|, |Ω|) (complex) or s > √stability_tol · max(|s|, |Ω|)
  * (real: s² = -λ when Ĉ = 0, the undamped test).  Ĉ is the one of the linearization:
  * with the solve option gyro = 0 it is 0 and this is the undamped problem.  Overwrites
  * only the results below (valid until the next linearization); does not allocate.
- * SPT_OK, SPT_EINVAL (no linearization at spt_q(d); a model with closed loops, not yet
- * supported here), SPT_ELAPACK. */
+ * SPT_OK, SPT_EINVAL (no linearization at spt_q(d)), SPT_ELAPACK. */
 int spt_full_modes(spt_data *d);
 
 /* The results of the last spt_full_modes on d, in arrays owned by d (zeros before the
@@ -406,8 +409,9 @@ const double *spt_full_growth(const spt_data *d);
 /* Damping ratios ζ_j = -Re s_j / |s_j| (1 for a decaying real root, -1 for a growing
  * one, 0 for s = 0), n values. */
 const double *spt_full_zeta(const spt_data *d);
-/* Mode vectors, n x n complex, column-major, (re, im) interleaved: component i of mode
- * j is V[2(i + n j)] + i V[2(i + n j) + 1].  left = 0: right vectors x_j (Q(s_j) x_j = 0),
+/* Mode vectors, n x n complex (with closed loops spt_nfree x spt_ndof), column-major,
+ * (re, im) interleaved: component i of mode j is V[2(i + n j)] + i V[2(i + n j) + 1] with
+ * n = spt_nfree.  left = 0: right vectors x_j (Q(s_j) x_j = 0),
  * x_jᴴ M̂ x_j = 1, largest |component| real positive (the first of equal ones); left = 1:
  * left vectors y_j (y_jᴴ Q(s_j) = 0), normalized the same way.  For Ĉ skew (no
  * damping) and Im s_j > 0, y_j = x_j; with Ĉ = 0, x_j = y_j = φ_j of spt_modes. */
@@ -441,7 +445,9 @@ int spt_full_mode_splits(const spt_data *d, int j);
  * the primes total derivatives through the moving equilibrium (dq* / db as in
  * spt_sensitivity), each product one or two hyper-dual passes of the inverse dynamics.
  * Outputs n x nvar column-major, or NULL: dq (dq* / db_i), dgrowth (d Re s_j / db_i),
- * dfreq (d Im s_j / db_i), dzeta (dζ_j / db_i; 0 for a real root).  A cluster of
+ * dfreq (d Im s_j / db_i), dzeta (dζ_j / db_i; 0 for a real root); with closed loops dq
+ * is spt_nfree x nvar and the others spt_ndof x nvar, and the derivatives include the
+ * moving null space of the loops (DESIGN Sec. 9).  A cluster of
  * repeated roots gets the eigenvalues of its projected derivative (as spt_sensitivity).
  * Returns SPT_OK; SPT_EDEFECTIVE when some root is defective: its entries are NaN
  * (spt_full_mode_defective says which), every other entry is valid; SPT_EINVAL (no
@@ -452,7 +458,8 @@ int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
                          double *dgrowth, double *dfreq, double *dzeta);
 
 /* ∂Ĉ/∂b at fixed q (n x n, caller's) at the current spt_q(d): a hyper-dual pass per
- * column.  SPT_OK, SPT_EINVAL (NULL, a bad index), SPT_EDOMAIN. */
+ * column.  SPT_OK, SPT_EINVAL (NULL, a bad index, a model with closed loops, whose
+ * reduced Ĉ also moves with the null space), SPT_EDOMAIN. */
 int spt_partial_C(spt_data *d, int param, double *dC);
 /* dĈ/db through the moving equilibrium (n x n, caller's), dq given (dq* / db, e.g. from
  * spt_sensitivity) or NULL to compute it: then it linearizes at spt_q(d) (so the full
@@ -517,7 +524,9 @@ int spt_total_M(spt_data *d, int param, const double *dq, double *dM);
  * spt_gyro_matrix are spt_ndof(d) x spt_ndof(d), and spt_modes is n x spt_ndof(d): column
  * j the mode shape in the tree coordinates, x_j = N phi_j (x_jᵀ M x_j = 1, largest
  * component positive).  spt_sensitivity: dq is n x nvar, dlambda and domega are
- * spt_ndof(d) x nvar.  For a tree all of this is n.  spt_linearize closes the loops at
+ * spt_ndof(d) x nvar.  The full problem likewise: spt_ndof(d) roots, vectors
+ * n x spt_ndof(d), spt_full_sensitivity as spt_sensitivity; the tracker compares shapes
+ * in the tree coordinates.  For a tree all of this is n.  spt_linearize closes the loops at
  * spt_q(d) first; spt_residual is the tree's F, without Phi_qᵀ mu. */
 
 typedef enum { SPT_LOOP_BALL, SPT_LOOP_HINGE } spt_loop_type;

@@ -138,7 +138,7 @@ int cmd_critical(int argc, char **argv)
     }
     if (!rc && !(m = cli_load(&o, &rc)))
         goto done;
-    co.problem = o.problem; /* after cli_load: a loop model's default is undamped */
+    co.problem = o.problem;
     if (!rc && !(d = cli_data(m, &o, &rc)))
         goto done;
     if (!rc)
