@@ -12,7 +12,7 @@
  *                                         the full sensitivities of all modes for one
  *                                         design variable (damped: the double pendulum
  *                                         with joint dampers, so that Ĉ ≠ 0)
- *   bench_spintol point -1                the same for the Porter governor (closed
+ *   bench_spintol point -1, full -1       the same for the Porter governor (closed
  *                                         loops, at 20 rad/s)
  *   bench_spintol paper MODEL P SAMPLES   the paper's sweep (0-6 rad/s, 601 speeds,
  *                                         P ±3 %): first order vs Monte Carlo on 1 and
@@ -252,12 +252,12 @@ static int full_point(int N, int damped)
 {
     spt_model *m = damped ? damped_double_pendulum() : chain(N);
     spt_data *d = spt_data_create(m);
-    int iL = spt_param_index(m, "L");
+    int iL = spt_param_index(m, N < 0 ? "l" : "L"); /* a length */
     if (iL < 0)
         iL = spt_param_index(m, "L1");
     int n = spt_nfree(m);
     double *out = malloc(4 * (size_t)n * sizeof *out);
-    double W = 3.0;
+    double W = N < 0 ? 20.0 : 3.0;
     spt_set_omega(d, W);
     check(spt_equilibrium(d, NULL), d);
     enum { MAXREP = 20000 };
