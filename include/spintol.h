@@ -388,8 +388,9 @@ typedef enum {
  * spt_linearize, at the same spt_q(d)): the 2n x 2n first-order matrix written in the
  * undamped modes' basis (right and left vectors), by LAPACK dgeev, or where no joint
  * has a damper and K̂ is positive definite (the matrix is then skew-symmetric) by a
- * skew tridiagonal reduction and a bidiagonal SVD, about ten times cheaper.  With closed
- * loops n here is spt_ndof(d), the problem that of the independent directions, and the
+ * skew tridiagonal reduction and a bidiagonal SVD (at n = 32 a quarter of the cost).
+ * With closed loops n here is spt_ndof(d), the problem that of the independent
+ * directions, and the
  * vectors have a component for every joint (see spt_add_loop).  A root grows when
  * Re s > stability_tol · max(|s|, |Ω|) (complex) or s > √stability_tol · max(|s|, |Ω|)
  * (real: s² = -λ when Ĉ = 0, the undamped test).  Ĉ is the one of the linearization:

@@ -224,7 +224,7 @@ static void physical(const spt_data *d, const double complex *u, double complex 
 /* A is skew-symmetric when Ĉ is (no joint has a damper: Ĉ is then gyroscopic, skew in
  * exact arithmetic, and its symmetric part round-off, which is dropped) and K̂ is
  * positive definite with every λ_j above the floor of dscale (so that -λ_j / d_j =
- * -d_j): then skew.c solves it, about ten times cheaper than dgeev. */
+ * -d_j): then skew.c solves it (at n = 32 in a quarter of dgeev's instructions). */
 static int skew_structure(const spt_data *d, double lscale)
 {
     for (int j = 0; j < d->nd; j++)
