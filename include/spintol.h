@@ -390,10 +390,9 @@ typedef enum {
  * has a damper and K̂ is positive definite (the matrix is then skew-symmetric) by a
  * skew tridiagonal reduction and a bidiagonal SVD (at n = 32 a quarter of the cost).
  * With closed loops n here is spt_ndof(d), the problem that of the independent
- * directions, and the vectors have a component for every joint (see spt_add_loop).  A
- * root grows when
- * Re s > stability_tol · max(|s|, |Ω|) (complex) or s > √stability_tol · max(|s|, |Ω|)
- * (real: s² = -λ when Ĉ = 0, the undamped test).  Ĉ is the one of the linearization:
+ * directions, and the vectors have a component for every joint (see spt_add_loop).
+ * A root grows when Re s > stability_tol · max(|s|, |Ω|) (complex) or
+ * s > √stability_tol · max(|s|, |Ω|) (real: s² = -λ when Ĉ = 0, the undamped test).  Ĉ is the one of the linearization:
  * with the solve option gyro = 0 it is 0 and this is the undamped problem.  Overwrites
  * only the results below (valid until the next linearization); does not allocate.
  * SPT_OK, SPT_EINVAL (no linearization at spt_q(d)), SPT_ELAPACK. */
