@@ -14,6 +14,8 @@
  *                                         with joint dampers, so that Ĉ ≠ 0)
  *   bench_spintol point -1, full -1       the same for the Porter governor (closed
  *                                         loops, at 20 rad/s)
+ *   bench_spintol scale N [W]             the stages of one warm point of the chain of
+ *                                         N, each timed alone (the scaling table)
  *   bench_spintol paper MODEL P SAMPLES   the paper's sweep (0-6 rad/s, 601 speeds,
  *                                         P ±3 %): first order vs Monte Carlo on 1 and
  *                                         2 threads vs quadrature, times and errors
@@ -291,8 +293,61 @@ static int full_point(int N, int damped)
     return 0;
 }
 
+/* The median time of `reps` calls of one stage (at least 3, until 0.3 s). */
+#define STAGE(out, call)                                                                   \
+    do {                                                                                   \
+        double t_[200];                                                                    \
+        int r_ = 0;                                                                        \
+        double s_ = now();                                                                 \
+        while (r_ < 200 && (r_ < 3 || now() - s_ < 0.3)) {                                 \
+            double a_ = now();                                                             \
+            call;                                                                          \
+            t_[r_++] = now() - a_;                                                         \
+        }                                                                                  \
+        (out) = median(t_, r_);                                                            \
+    } while (0)
+
+/* The stages of one warm point of the chain of N (at W rad/s, the default problem):
+ * K̂, M̂, Ĉ, the undamped eigen-solve, the full one, the sensitivities of all modes for
+ * one length (undamped and full), and the whole point (equilibrium + full modes + full
+ * sensitivities), each a median of repeated calls at the same state. */
+static int scale(int N, double W)
+{
+    spt_model *m = fx_chain(N);
+    spt_data *d = spt_data_create(m);
+    int n = spt_nfree(m), iL = spt_param_index(m, "L");
+    double *out = malloc(4 * (size_t)n * sizeof *out);
+    spt_set_omega(d, W);
+    check(spt_equilibrium(d, NULL), d);
+    check(spt_full_modes(d), d);
+    double tK, tM, tC, tE, tF, tS, tU, tP;
+    STAGE(tK, spti_eval_stiffness(d, d->q, d->F, d->K));
+    STAGE(tM, spti_eval_mass(d, d->q, d->M));
+    STAGE(tC, spti_eval_gyro(d, d->q, d->C));
+    check(spt_equilibrium(d, NULL), d); /* the matrices of the linearization again */
+    STAGE(tE, check(spti_modes_solve(d, d->K, d->M, d->opts.stability_tol), d));
+    STAGE(tF, check(spt_full_modes(d), d));
+    STAGE(tS, check(spt_full_sensitivity(d, 1, &iL, NULL, out, out + n, out + 2 * n), d));
+    STAGE(tU, check(spt_sensitivity(d, 1, &iL, NULL, NULL, out), d));
+    int reps = 0;
+    STAGE(tP, {
+        spt_set_omega(d, W + (reps++ % 2 ? 1e-3 : 0));
+        check(spt_equilibrium(d, NULL), d);
+        check(spt_full_modes(d), d);
+        check(spt_full_sensitivity(d, 1, &iL, NULL, out, out + n, out + 2 * n), d);
+    });
+    printf("%d %d %.4g %.4g %.4g %.4g %.4g %.4g %.4g %.4g\n", N, n, tK, tM, tC, tE, tF, tS,
+           tU, tP);
+    free(out);
+    spt_data_free(d);
+    spt_model_free(m);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc >= 3 && strcmp(argv[1], "scale") == 0)
+        return scale(atoi(argv[2]), argc >= 4 ? atof(argv[3]) : 3.0);
     if (argc >= 3 && strcmp(argv[1], "full") == 0)
         return full_point(atoi(argv[2]), argc >= 4 && strcmp(argv[3], "damped") == 0);
     if (argc >= 5 && strcmp(argv[1], "paper") == 0)
@@ -349,6 +404,6 @@ int main(int argc, char **argv)
         return 0;
     }
     fprintf(stderr, "usage: bench_spintol residual real|dual|hdual N COUNT | point N | "
-                    "full N [damped] | paper MODEL P SAMPLES\n");
+                    "full N [damped] | scale N [W] | paper MODEL P SAMPLES\n");
     return 1;
 }

@@ -1134,13 +1134,13 @@ START_TEST(skew_eigen_vs_dgeev)
 {
     enum { NMAX = 40 };
     static double A[NMAX * NMAX], W[NMAX * NMAX], Z[NMAX * NMAX], UV[NMAX * NMAX / 2];
-    static double scratch[4 * NMAX], sigma[NMAX / 2], wr[NMAX], wi[NMAX], opt[1];
+    static double scratch[NMAX * NMAX], sigma[NMAX / 2], wr[NMAX], wi[NMAX], opt[1];
     static double work[64 * NMAX];
     unsigned long seed = 12345;
     const int sizes[] = {2, 4, 6, 10, 24, 40};
     for (size_t t = 0; t < 2 * sizeof sizes / sizeof *sizes; t++) {
         int N = sizes[t / 2], deficient = t % 2;
-        ck_assert_int_le(spti_skew_scratch(N), 4 * NMAX);
+        ck_assert_int_le(spti_skew_scratch(N), NMAX * NMAX);
         for (int j = 0; j < N; j++) {
             A[j + N * j] = 0;
             for (int i = j + 1; i < N; i++) {

@@ -31,9 +31,10 @@
 
 double spti_full_ws_bytes(int n)
 {
-    /* the sizes of spti_full_ws_alloc's two big blocks, in double */
+    /* the sizes of spti_full_ws_alloc's two big blocks and of the skew solver's work, in
+     * double */
     double nn = (double)n * n, N = 2.0 * n, n1 = n + 1.0;
-    return (3 * N * N + nn + 2 * N + 9 * n1) * sizeof(double) +
+    return (3 * N * N + nn + 2 * N + 9 * n1 + 3 * nn) * sizeof(double) +
            (7 * nn + 3 * n1) * sizeof(double _Complex);
 }
 
@@ -66,7 +67,9 @@ int spti_full_ws_alloc(spti_full_ws *w, int n)
     /* dgeev on 2n and zgeev on a cluster of at most n roots: optimal work, asked once */
     int Ni = 2 * n;
     double opt = 0;
-    w->lwork = 4 * Ni > 1 ? 4 * Ni : 1; /* also spti_skew_scratch(Ni) */
+    w->lwork = 4 * Ni > 1 ? 4 * Ni : 1;
+    if (spti_skew_scratch(Ni) > w->lwork) /* the skew solver's, 3n² + 12n */
+        w->lwork = (int)spti_skew_scratch(Ni);
     if (LAPACKE_dgeev_work(LAPACK_COL_MAJOR, 'V', 'V', Ni, w->A, Ni, w->wr, w->wi, w->VL, Ni,
                            w->VR, Ni, &opt, -1) == 0 &&
         opt > w->lwork)
@@ -258,7 +261,7 @@ static int skew_roots(spt_data *d)
 {
     int n = d->nd, N = 2 * n;
     spti_full_ws *w = &d->full;
-    int info = spti_skew_eigen(N, w->A, w->wr, w->VR, w->VL, w->work); /* lwork >= 4N */
+    int info = spti_skew_eigen(N, w->A, w->wr, w->VR, w->VL, w->work);
     if (info != 0)
         return spti_data_fail(d, SPT_ELAPACK,
                               "the bidiagonal SVD of the full problem failed (info %d)", info);
