@@ -38,6 +38,10 @@ deps:
 $(BUILD)/%.o: %.c $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
+# The skew solver's kernels (axpy and dot on long columns) are what -O2's very cheap
+# vectorizer leaves scalar; -O3 vectorizes the axpy loops (elementwise: the same
+# roundings; no reassociation of the dots without -ffast-math).
+$(BUILD)/src/base/skew.o: CFLAGS += -O3
 
 $(BUILD)/libspintol.a: $(LIB_OBJ)
 	rm -f $@ && ar rcs $@ $^

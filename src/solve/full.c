@@ -112,13 +112,18 @@ static void modal_gyro(spt_data *d)
     int n = d->nd;
     double *CP = d->full.A, *G = d->full.G;
     const double *P = d->kkt.m ? d->kkt.phir : d->phi, *C = d->C;
-    for (int j = 0; j < n; j++)
-        for (int i = 0; i < n; i++) {
-            double s = 0;
-            for (int k = 0; k < n; k++)
-                s += C[i + n * k] * P[k + n * j];
-            CP[i + n * j] = s;
+    /* CP = C P by columns (C's columns contiguous), then G = Pᵀ (CP) by dots */
+    for (int j = 0; j < n; j++) {
+        double *restrict cp = &CP[(size_t)n * j];
+        for (int i = 0; i < n; i++)
+            cp[i] = 0;
+        for (int k = 0; k < n; k++) {
+            const double *restrict c = &C[(size_t)n * k];
+            double p = P[k + (size_t)n * j];
+            for (int i = 0; i < n; i++)
+                cp[i] += c[i] * p;
         }
+    }
     for (int j = 0; j < n; j++)
         for (int i = 0; i < n; i++) {
             double s = 0;
@@ -211,17 +216,24 @@ static void normalize(int m, int n, double complex *u, double complex *x)
 }
 
 /* x = Φ u: the shapes of all n coordinates (with closed loops d->phi = N φ_r, n x nd,
- * so that the dependent joints move too). */
-static void physical(const spt_data *d, const double complex *u, double complex *x)
+ * so that the dependent joints move too); re, im: n doubles of scratch each.  Real
+ * column updates (Φ is real), which the compiler can keep in registers and vectorize. */
+static void physical(const spt_data *d, const double complex *u, double complex *x,
+                     double *restrict re, double *restrict im)
 {
     int n = d->n;
     for (int i = 0; i < n; i++)
-        x[i] = 0;
+        re[i] = im[i] = 0;
     for (int k = 0; k < d->nd; k++) {
-        const double *p = &d->phi[(size_t)n * k];
-        for (int i = 0; i < n; i++)
-            x[i] += p[i] * u[k];
+        const double *restrict p = &d->phi[(size_t)n * k];
+        double a = creal(u[k]), b = cimag(u[k]);
+        for (int i = 0; i < n; i++) {
+            re[i] += p[i] * a;
+            im[i] += p[i] * b;
+        }
     }
+    for (int i = 0; i < n; i++)
+        x[i] = CMPLX(re[i], im[i]);
 }
 
 /* A is skew-symmetric when Ĉ is (no joint has a damper: Ĉ is then gyroscopic, skew in
@@ -338,6 +350,33 @@ static double complex derivative_of_q(const spt_data *d, double complex s,
         r += conj(v[i]) * t;
     }
     return r;
+}
+
+/* den_j = v_jᴴ (2 s_j I + G) u_j for every mode, with G u formed by real columns in
+ * scratch: the same products as derivative_of_q, in an
+ * order that streams G's columns. */
+static void denominators(spt_data *d)
+{
+    int n = d->n, m = d->nd;
+    spti_full_ws *w = &d->full;
+    double *restrict re = w->dir_q, *restrict im = w->dir_v;
+    for (int j = 0; j < m; j++) {
+        const double complex *u = &w->U[(size_t)n * j], *v = &w->V[(size_t)n * j];
+        for (int i = 0; i < m; i++)
+            re[i] = im[i] = 0;
+        for (int k = 0; k < m; k++) {
+            const double *restrict g = &w->G[(size_t)m * k];
+            double a = creal(u[k]), b = cimag(u[k]);
+            for (int i = 0; i < m; i++) {
+                re[i] += g[i] * a;
+                im[i] += g[i] * b;
+            }
+        }
+        double complex r = 0;
+        for (int i = 0; i < m; i++)
+            r += conj(v[i]) * (2 * w->s[j] * u[i] + CMPLX(re[i], im[i]));
+        w->den[j] = r;
+    }
 }
 
 double spti_full_defect_scale(const spt_data *d)
@@ -459,15 +498,14 @@ int spt_full_modes(spt_data *d)
         double complex *u = &w->U[(size_t)n * j], *v = &w->V[(size_t)n * j];
         double complex *x = &w->X[(size_t)n * j], *y = &w->Y[(size_t)n * j];
         if (!undamped) {
-            physical(d, u, x);
-            physical(d, v, y);
+            physical(d, u, x, w->dir_q, w->dir_v);
+            physical(d, v, y, w->dir_q, w->dir_v);
             normalize(m, n, u, x);
             normalize(m, n, v, y);
         }
         w->sscale = fmax(w->sscale, cabs(w->s[j]));
     }
-    for (int j = 0; j < m; j++)
-        w->den[j] = derivative_of_q(d, w->s[j], &w->V[(size_t)n * j], &w->U[(size_t)n * j]);
+    denominators(d);
     for (int i = 0; i < n * m * 2; i++)
         if (!isfinite(((const double *)w->X)[i]) || !isfinite(((const double *)w->Y)[i]))
             return spti_data_fail(d, SPT_ELAPACK, "the full problem's vectors are not finite");
