@@ -14,6 +14,17 @@
  *                                         with joint dampers, so that Ĉ ≠ 0)
  *   bench_spintol point -1                the same for the Porter governor (closed
  *                                         loops, at 20 rad/s)
+ *   bench_spintol once N                  one warm-started point of the chain of N (N = 0:
+ *                                         the double pendulum) at 3 rad/s, for callgrind
+ *                                         (--toggle-collect=bench_once_*): the equilibrium
+ *                                         (Newton, M̂ K̂ Ĉ, undamped modes) and the
+ *                                         undamped sensitivities of all modes for a length
+ *   bench_spintol mc-sample SAMPLES       SAMPLES Monte-Carlo samples of the double
+ *                                         pendulum (examples/double_pendulum.yaml) at each
+ *                                         of 13 speeds 0..6 rad/s, for callgrind
+ *                                         (--toggle-collect=bench_mc_sample): parameters,
+ *                                         spt_equilibrium from the nominal q as
+ *                                         src/stats/montecarlo.c does, the modes
  *   bench_spintol paper MODEL P SAMPLES   the paper's sweep (0-6 rad/s, 601 speeds,
  *                                         P ±3 %): first order vs Monte Carlo on 1 and
  *                                         2 threads vs quadrature, times and errors
@@ -78,6 +89,50 @@ __attribute__((noinline)) void bench_residual_hdual(spt_data *d, long count)
         spti_mech_inverse_hdual(d->m, &d->ph_seed, d->sh.q, d->sh.qd, d->sh.qdd, 0, d->sh.fr,
                            d->sh.tau);
     }
+}
+
+/* One warm point and its sensitivities, what callgrind counts in `once`. */
+__attribute__((noinline)) void bench_once_point(spt_data *d)
+{
+    if (spt_equilibrium(d, NULL)) {
+        fprintf(stderr, "bench: %s\n", spt_data_error(d));
+        exit(1);
+    }
+}
+
+__attribute__((noinline)) void bench_once_sens(spt_data *d, int p, double *domega)
+{
+    if (spt_sensitivity(d, 1, &p, NULL, NULL, domega)) {
+        fprintf(stderr, "bench: %s\n", spt_data_error(d));
+        exit(1);
+    }
+}
+
+/* One Monte-Carlo sample as run_sample (src/stats/montecarlo.c) solves it: the drawn
+ * parameters, the branch continued from the nominal q (check_steady and Ĉ off), and the
+ * part's stable equilibrium from the nominal q when that one is not it; the modes come
+ * with the equilibrium.  Returns the status. */
+__attribute__((noinline)) int bench_mc_sample(spt_data *d, const spt_data *nom, int ntol,
+                                              const int *param, const double *value)
+{
+    memcpy(d->param, nom->param, (size_t)d->m->nparam * sizeof *d->param);
+    for (int i = 0; i < ntol; i++)
+        d->param[param[i]] = value[i];
+    memcpy(d->q, nom->q, (size_t)d->n * sizeof *d->q);
+    spt_solve_options plain, stable;
+    spt_solve_default_options(&stable);
+    stable.check_steady = 0;
+    stable.gyro = 0;
+    plain = stable;
+    plain.stable_branch = 0;
+    int status = spt_equilibrium(d, &plain), any = 0;
+    for (int j = 0; j < d->nd; j++)
+        any |= status == SPT_OK && d->lambda[j] < 0;
+    if (status != SPT_OK || any || d->n_unstable > 0) {
+        memcpy(d->q, nom->q, (size_t)d->n * sizeof *d->q);
+        status = spt_equilibrium(d, &stable);
+    }
+    return status;
 }
 
 static double now(void)
@@ -291,6 +346,69 @@ static int full_point(int N, int damped)
     return 0;
 }
 
+/* `once`: a solve at 3 rad/s, then the counted warm point at 3.001 rad/s (a small step
+ * from the previous solution, as in `point`); prints the iterations and ω₁. */
+static int once(int N)
+{
+    spt_model *m = chain(N);
+    spt_data *d = spt_data_create(m);
+    int iL = spt_param_index(m, N ? "L" : "L1");
+    double *dw = malloc((size_t)spt_nfree(m) * sizeof *dw);
+    spt_set_omega(d, 3.0);
+    check(spt_equilibrium(d, NULL), d);
+    spt_set_omega(d, 3.001);
+    bench_once_point(d);
+    bench_once_sens(d, iL, dw);
+    printf("%d %d %d %.17g %.17g\n", N, spt_nfree(m), spt_iterations(d), spt_omega_n(d)[0],
+           dw[0]);
+    free(dw);
+    spt_data_free(d);
+    spt_model_free(m);
+    return 0;
+}
+
+/* `mc-sample`: at each of 13 speeds 0, 0.5, .., 6 rad/s the nominal equilibrium
+ * (continued from the previous speed, not counted), then `samples` counted samples of
+ * the tolerances L1 ±3 % (normal) and L2 ±0.03 (uniform) of examples/double_pendulum.yaml,
+ * drawn from a fixed sequence; prints the samples solved and a checksum of ω. */
+static int mc_sample(long samples)
+{
+    spt_error err;
+    spt_model *m = spt_load_model("examples/double_pendulum.yaml", &err);
+    if (!m) {
+        fprintf(stderr, "bench: %s:%d:%d: %s\n", err.source, err.line, err.column, err.text);
+        return 1;
+    }
+    spt_data *nom = spt_data_create(m), *d = spt_data_create(m);
+    int param[2] = {spt_param_index(m, "L1"), spt_param_index(m, "L2")};
+    unsigned long long x = 88172645463325252ull; /* xorshift64: the same draws every run */
+    long ok = 0;
+    double sum = 0;
+    for (int k = 0; k <= 12; k++) {
+        spt_set_omega(nom, 0.5 * k);
+        check(spt_equilibrium(nom, NULL), nom);
+        for (long s = 0; s < samples; s++) {
+            double u[2];
+            for (int i = 0; i < 2; i++) {
+                x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+                u[i] = (double)(x >> 11) / 9007199254740992.0;
+            }
+            /* the sum of two uniforms: a bell-shaped draw in (-1, 1), scaled to ±3 σ */
+            double value[2] = {spt_get_param(nom, param[0]) * (1 + 0.03 * (u[0] + u[1] - 1)),
+                               spt_get_param(nom, param[1]) + 0.03 * (2 * u[1] - 1)};
+            if (bench_mc_sample(d, nom, 2, param, value) == SPT_OK) {
+                ok++;
+                sum += spt_omega_n(d)[0] + spt_omega_n(d)[1];
+            }
+        }
+    }
+    printf("%ld of %ld samples solved, sum of omega %.17g\n", ok, 13 * samples, sum);
+    spt_data_free(d);
+    spt_data_free(nom);
+    spt_model_free(m);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc >= 3 && strcmp(argv[1], "full") == 0)
@@ -317,6 +435,10 @@ int main(int argc, char **argv)
         spt_model_free(m);
         return 0;
     }
+    if (argc >= 3 && strcmp(argv[1], "once") == 0)
+        return once(atoi(argv[2]));
+    if (argc >= 3 && strcmp(argv[1], "mc-sample") == 0)
+        return mc_sample(atol(argv[2]));
     if (argc >= 3 && strcmp(argv[1], "point") == 0) {
         int N = atoi(argv[2]);
         spt_model *m = chain(N);
@@ -349,6 +471,6 @@ int main(int argc, char **argv)
         return 0;
     }
     fprintf(stderr, "usage: bench_spintol residual real|dual|hdual N COUNT | point N | "
-                    "full N [damped] | paper MODEL P SAMPLES\n");
+                    "full N [damped] | once N | mc-sample SAMPLES | paper MODEL P SAMPLES\n");
     return 1;
 }
