@@ -5,9 +5,10 @@
  *   dK̂/db = ∂K̂/∂b + Σ_k ∂K̂/∂q_k dq_k* / db,   dM̂/db likewise.
  * Along v = (dq* / db, 1) in (q_R, b) both totals are one directional derivative: a
  * hyper-dual pass with q = q* + φ ε₁ + v ε₂ and b = b₀ + ε₂ returns (dK̂/db) φ in its
- * ε₁ε₂ part, and a dual pass of the inertial inverse dynamics with q̈ = φ returns
- * (dM̂/db) φ.  So each mode and design variable costs two passes, and the third-order
- * tensor ∂K̂/∂q_R is never formed on this path. */
+ * ε₁ε₂ part.  τ = F + M̂ q̈ is linear in q̈, so seeding q̈ = -λ φ ε₁ in the same pass
+ * adds -λ (dM̂/db) φ to that part: (dK̂/db - λ dM̂/db) φ, what Eq. 18 needs, from one
+ * pass per mode and design variable, and the third-order tensor ∂K̂/∂q_R is never
+ * formed on this path. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -52,17 +53,19 @@ static int coord_of_free(const spt_model *m, int i)
     return m->bodies[m->free_body[i]].coord;
 }
 
-/* F along (e1, e2) at d->q with parameters P: out12 = ε₁ε₂ part, out1 = ε₁ part
- * (either may be NULL; e1, e2 NULL mean zero). */
+/* τ along (e1, e2) at d->q with parameters P, and q̈ = a1 ε₁: out12 = ε₁ε₂ part, out1 =
+ * ε₁ part (either may be NULL; e1, e2 NULL mean zero; a1 NULL: q̈ = 0, τ = F). */
 static void hdual_pass(spt_data *d, const params_hdual *P, const double *e1, const double *e2,
-                       double *out12, double *out1)
+                       const double *a1, double *out12, double *out1)
 {
     const spt_model *m = d->m;
     spti_mech_load_hdual(d->m, P, d->q, d->pres_value, &d->sh);
     for (int k = 0; k < d->n; k++) {
-        ad_hdual *x = &d->sh.q[coord_of_free(m, k)];
+        int c = coord_of_free(m, k);
+        ad_hdual *x = &d->sh.q[c];
         x->e1 = e1 ? e1[k] : 0;
         x->e2 = e2 ? e2[k] : 0;
+        d->sh.qdd[c].e1 = a1 ? a1[k] : 0;
     }
     spti_mech_inverse_hdual(m, P, d->sh.q, d->sh.qd, d->sh.qdd, 0, d->sh.fr, d->sh.tau);
     for (int i = 0; i < d->n; i++) {
@@ -202,22 +205,47 @@ static int cluster_moves_together(const double *D, int r, double tol)
     return off <= tol * big;
 }
 
+/* The mean eigenvalue of each mode's cluster of repeated ones (a mode alone: its own),
+ * into lam (nd). */
+static void cluster_means(const spt_data *d, double *lam)
+{
+    for (int j0 = 0; j0 < d->nd;) {
+        int r = 1;
+        while (j0 + r < d->nd && same_cluster(d, j0, j0 + r))
+            r++;
+        double mean = 0;
+        for (int k = 0; k < r; k++)
+            mean += d->lambda[j0 + k] / r;
+        for (int k = 0; k < r; k++)
+            lam[j0 + k] = mean;
+        j0 += r;
+    }
+}
+
 /* dλ/db for all modes and one parameter p, given dq* / db. */
 static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlambda)
 {
     /* with closed loops φ_j are the mode shapes x_j in the tree coordinates, and the KKT
      * residual and the moving null space enter (DESIGN Sec. 9, kkt_sens.c) */
     int n = d->n, nd = d->nd;
-    double *dKphi = d->sens.dKphi, *dMphi = d->sens.dMphi;
+    double *dKphi = d->sens.dKphi, *dMphi = d->sens.dMphi, *lam = d->sens.column;
+    double *acc = d->sens.unit_j;
+    cluster_means(d, lam);
     spti_data_seed_hdual(d, p);
-    spti_data_seed_dual(d, p);
+    if (d->kkt.m)
+        spti_data_seed_dual(d, p);
     for (int j = 0; j < nd; j++) {
         const double *phi = &d->phi[(size_t)n * j];
-        if (d->kkt.m)
+        if (d->kkt.m) {
             spti_kkt_mode_pass(d, j, dq, &dKphi[(size_t)n * j]);
-        else
-            hdual_pass(d, &d->ph_seed, phi, dq, &dKphi[(size_t)n * j], NULL);
-        mass_pass(d, &d->pd_seed, dq, phi, &dMphi[(size_t)n * j]);
+            mass_pass(d, &d->pd_seed, dq, phi, &dMphi[(size_t)n * j]);
+        } else {
+            /* a tree: q̈ = -λ φ ε₁ makes the column (dK̂/db - λ dM̂/db) φ_j, λ the mean of
+             * the mode's cluster */
+            for (int i = 0; i < n; i++)
+                acc[i] = -lam[j] * phi[i];
+            hdual_pass(d, &d->ph_seed, phi, dq, acc, &dKphi[(size_t)n * j], NULL);
+        }
     }
     /* Clusters of (numerically) repeated eigenvalues: the derivatives are the
      * eigenvalues of Φᵀ(dK̂/db - λ dM̂/db)Φ over the cluster (DESIGN Sec. 5). */
@@ -225,20 +253,21 @@ static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlamb
         int r = 1;
         while (j0 + r < nd && same_cluster(d, j0, j0 + r))
             r++;
-        double lam = 0;
-        for (int k = 0; k < r; k++)
-            lam += d->lambda[j0 + k] / r;
         double *D = d->sens.cluster;
         for (int b = 0; b < r; b++)
             for (int a = 0; a < r; a++) {
                 const double *pa = &d->phi[(size_t)n * (j0 + a)];
                 const double *dk = &dKphi[(size_t)n * (j0 + b)];
-                const double *dm = &dMphi[(size_t)n * (j0 + b)];
                 double s = 0;
-                for (int i = 0; i < n; i++)
-                    s += pa[i] * (dk[i] - lam * dm[i]);
-                if (d->kkt.m)
+                if (d->kkt.m) {
+                    const double *dm = &dMphi[(size_t)n * (j0 + b)];
+                    for (int i = 0; i < n; i++)
+                        s += pa[i] * (dk[i] - lam[j0] * dm[i]);
                     s += spti_kkt_pair(d, j0 + a, j0 + b);
+                } else {
+                    for (int i = 0; i < n; i++)
+                        s += pa[i] * dk[i];
+                }
                 D[a + r * b] = s;
             }
         if (r == 1) {
@@ -357,7 +386,7 @@ static void stiffness_derivative(spt_data *d, int p, const double *dq, double *d
     memset(e, 0, (size_t)n * sizeof *e);
     for (int k = 0; k < n; k++) {
         e[k] = 1;
-        hdual_pass(d, &d->ph_seed, e, dq, &dK[(size_t)n * k], NULL);
+        hdual_pass(d, &d->ph_seed, e, dq, NULL, &dK[(size_t)n * k], NULL);
         e[k] = 0;
     }
 }
@@ -472,7 +501,7 @@ int spt_partial_K_q(spt_data *d, double *T)
         ej[j] = 1;
         for (int k = j; k < n; k++) {
             ek[k] = 1;
-            hdual_pass(d, &d->ph_seed, ej, ek, col, NULL);
+            hdual_pass(d, &d->ph_seed, ej, ek, NULL, col, NULL);
             ek[k] = 0;
             for (int i = 0; i < n; i++)
                 T[i + (size_t)n * j + nn * k] = T[i + (size_t)n * k + nn * j] = col[i];
