@@ -18,6 +18,8 @@
  *   inverse    recursive Newton-Euler: the joint forces τ(q, q̇, q̈) - Q, all joints
  *   potential  the effective potential V - T(q̇ = prescribed speeds), whose gradient
  *              in q_R is the equilibrium residual F (used as the line-search merit)
+ *   mass       the joint-space mass matrix M̂(q) of the free coordinates by the
+ *              composite-rigid-body algorithm (one sweep, not one pass per column)
  *   loops      the closed loops' constraints Φ and forces Φ_qᵀμ (constraints_tpl.h)
  */
 #define MECH_CAT_(a, b) a##_##b
@@ -56,9 +58,17 @@ typedef struct {
     NUM gravity[3];
 } FN(params);
 
+/* The bodies of a subtree as one rigid body, world frame, about its root's origin. */
+typedef struct {
+    NUM mass;
+    NUM h[3];  /* first moment of mass */
+    NUM J[9];  /* inertia, column-major */
+} FN(composite);
+
 /* One evaluation's scratch: per-body frames and the full-coordinate vectors. */
 typedef struct {
     FN(frame) *fr;               /* nbody + 1 */
+    FN(composite) *cb;           /* nbody + 1: the subtrees (mass matrix) */
     NUM *q, *qd, *qdd, *tau;     /* ncoord each, one block */
 } FN(state);
 
@@ -80,6 +90,10 @@ void FN(spti_mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q
                       const NUM *qdd, int inertial_only, FN(frame) *fr, NUM *tau);
 NUM FN(spti_mech_potential)(const spt_model *m, const FN(params) *p, const NUM *q,
                        const NUM *qd, FN(frame) *fr);
+/* M̂ (n x n column-major, n = m->nfree) at the full coordinates q (their rates do not
+ * enter), by the composite-rigid-body algorithm; uses s->fr and s->cb. */
+void FN(spti_mech_mass_matrix)(const spt_model *m, const FN(params) *p, const NUM *q,
+                               FN(state) *s, NUM *M);
 
 #ifdef MECH_IMPL
 
@@ -102,8 +116,9 @@ int FN(spti_mech_state_alloc)(const spt_model *m, FN(state) *s)
 {
     size_t nc = (size_t)m->ncoord;
     s->fr = calloc((size_t)m->nbody + 1, sizeof *s->fr);
+    s->cb = calloc((size_t)m->nbody + 1, sizeof *s->cb);
     s->q = calloc(4 * nc + 1, sizeof *s->q);
-    if (!s->fr || !s->q)
+    if (!s->fr || !s->cb || !s->q)
         return -1;
     s->qd = s->q + nc, s->qdd = s->q + 2 * nc, s->tau = s->q + 3 * nc;
     return 0;
@@ -112,8 +127,10 @@ int FN(spti_mech_state_alloc)(const spt_model *m, FN(state) *s)
 void FN(spti_mech_state_free)(FN(state) *s)
 {
     free(s->fr);
+    free(s->cb);
     free(s->q);
     s->fr = NULL;
+    s->cb = NULL;
     s->q = s->qd = s->qdd = s->tau = NULL;
 }
 
@@ -466,6 +483,102 @@ NUM FN(spti_mech_potential)(const spt_model *m, const FN(params) *p, const NUM *
         }
     }
     return V;
+}
+
+/* Add subtree c, whose origin is at r from the parent's, into the parent's composite p:
+ * J_p += J_c + (2 r·h_c E - r h_cᵀ - h_c rᵀ) + m_c (|r|² E - r rᵀ), h_p += h_c + m_c r. */
+static void FN(composite_add)(FN(composite) *p, const FN(composite) *c, const NUM *r)
+{
+    NUM rh = FN(dot)(r, c->h), rr = FN(dot)(r, r);
+    for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 3; i++) {
+            NUM shift = ad_add(ad_mul(r[i], c->h[j]), ad_mul(c->h[i], r[j]));
+            shift = ad_add(shift, ad_mul(c->mass, ad_mul(r[i], r[j])));
+            if (i == j)
+                shift = ad_sub(shift, ad_add(ad_mul_real(rh, 2.0), ad_mul(c->mass, rr)));
+            p->J[i + 3 * j] = ad_sub(ad_add(p->J[i + 3 * j], c->J[i + 3 * j]), shift);
+        }
+    for (int k = 0; k < 3; k++)
+        p->h[k] = ad_add(p->h[k], ad_add(c->h[k], ad_mul(c->mass, r[k])));
+    p->mass = ad_add(p->mass, c->mass);
+}
+
+/* Composite rigid bodies (Featherstone's CRBA, in world coordinates): M̂_ji, j = i or an
+ * ancestor of i, is joint j's share of the force that moves subtree(i) at a unit q̈_i.
+ * A revolute joint about s through o_i accelerates the subtree's points by s × (x - o_i):
+ * force s × h_c, moment J_c s about o_i; a slide accelerates them all by s: force m_c s,
+ * moment h_c × s.  Walking to the root moves the moment to each ancestor's origin, as
+ * the inverse dynamics passes it on, so each entry is the number the inertial inverse
+ * dynamics at q̈ = e_i gives, to round-off, at O(n depth) instead of O(n²) work. */
+void FN(spti_mech_mass_matrix)(const spt_model *m, const FN(params) *p, const NUM *q,
+                               FN(state) *s, NUM *M)
+{
+    NUM zero[3] = {NUM_CONST(0), NUM_CONST(0), NUM_CONST(0)};
+    FN(frame) *fr = s->fr;
+    FN(composite) *cb = s->cb;
+    int n = m->nfree;
+    FN(forward)(m, p, q, NULL, NULL, zero, fr);
+    /* each body's own mass properties in the world: h = R h_b, J = R J_b Rᵀ */
+    for (int b = 1; b <= m->nbody; b++) {
+        const FN(geom) *g = &p->geom[b];
+        const NUM *R = fr[b].R;
+        NUM RJ[9];
+        cb[b].mass = g->mass;
+        FN(matvec)(R, g->moment, cb[b].h);
+        FN(matmul)(R, g->inertia, RJ);
+        for (int k = 0; k < 3; k++)
+            for (int i = 0; i < 3; i++)
+                cb[b].J[i + 3 * k] = ad_add(ad_add(ad_mul(RJ[i], R[k]), ad_mul(RJ[i + 3], R[k + 3])),
+                                            ad_mul(RJ[i + 6], R[k + 6]));
+    }
+    /* leaves to root (children follow their parents): each subtree into its parent's */
+    for (int b = m->nbody; b >= 1; b--) {
+        int parent = m->bodies[b].joint.parent;
+        if (parent > 0) {
+            NUM r[3];
+            for (int k = 0; k < 3; k++)
+                r[k] = ad_sub(fr[b].o[k], fr[parent].o[k]);
+            FN(composite_add)(&cb[parent], &cb[b], r);
+        }
+    }
+    for (int k = 0; k < n * n; k++)
+        M[k] = NUM_CONST(0);
+    for (int i = 1; i <= m->nbody; i++) {
+        const body_info *bi = &m->bodies[i];
+        int col = bi->free_index;
+        if (col < 0)
+            continue;
+        const FN(composite) *c = &cb[i];
+        const NUM *si = fr[i].s;
+        NUM f[3], mo[3];
+        if (bi->joint.type == SPT_REVOLUTE) {
+            FN(cross)(si, c->h, f);
+            FN(matvec)(c->J, si, mo);
+        } else {
+            for (int k = 0; k < 3; k++)
+                f[k] = ad_mul(c->mass, si[k]);
+            FN(cross)(c->h, si, mo);
+        }
+        for (int j = i; j > 0;) {
+            const body_info *bj = &m->bodies[j];
+            int row = bj->free_index;
+            if (row >= 0) {
+                NUM t = FN(dot)(fr[j].s, bj->joint.type == SPT_REVOLUTE ? mo : f);
+                M[row + (size_t)n * col] = t;
+                M[col + (size_t)n * row] = t;
+            }
+            int parent = bj->joint.parent;
+            if (parent <= 0)
+                break;
+            NUM r[3], rxf[3];
+            for (int k = 0; k < 3; k++)
+                r[k] = ad_sub(fr[j].o[k], fr[parent].o[k]);
+            FN(cross)(r, f, rxf);
+            for (int k = 0; k < 3; k++)
+                mo[k] = ad_add(mo[k], rxf[k]);
+            j = parent;
+        }
+    }
 }
 
 #endif /* MECH_IMPL */

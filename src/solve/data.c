@@ -34,7 +34,8 @@ double spt_workspace_bytes(const spt_model *m)
     double n = m->nfree, nc = m->ncoord, nb = m->nbody + 1.0;
     double per_node = sizeof(double) + 2 * sizeof(ad_dual) + sizeof(ad_hdual);
     double per_body = sizeof(geom_real) + 2 * sizeof(geom_dual) + sizeof(geom_hdual) +
-                      sizeof(frame_real) + sizeof(frame_dual) + sizeof(frame_hdual);
+                      sizeof(frame_real) + sizeof(frame_dual) + sizeof(frame_hdual) +
+                      sizeof(composite_real) + sizeof(composite_dual) + sizeof(composite_hdual);
     double per_coord = 4 * (sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual));
     double per_param = sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual);
     /* K, M, C, A, B, phi, small: n x n each; about 80 n-vectors with LAPACK's work; the

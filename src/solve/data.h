@@ -196,7 +196,7 @@ void spti_eval_residual(spt_data *d, const double *q, double *F);
 double spti_eval_potential(spt_data *d, const double *q);
 /* K̂ (n x n) and F at q; n dual passes. */
 void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K);
-/* M̂ at q; n passes of the inertial-only inverse dynamics. */
+/* M̂ at q, by the composite-rigid-body algorithm (one sweep). */
 void spti_eval_mass(spt_data *d, const double *q, double *M);
 /* One column's worth: K̂ v, M̂ v or Ĉ v at q (what = 'K', 'M', 'C'), one pass. */
 void spti_eval_times(spt_data *d, char what, const double *q, const double *v, double *out);

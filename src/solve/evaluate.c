@@ -1,6 +1,7 @@
-/* The evaluation layer: parameter-dependent values, and the residual F, K̂ = ∂F/∂q_R,
- * M̂ and Ĉ = ∂F/∂q̇_R from passes of the generic inverse dynamics (paper Eqs. 10, 14,
- * 15; DESIGN Sec. 2-3).  One column of a matrix costs one pass. */
+/* The evaluation layer: parameter-dependent values, and the residual F, K̂ = ∂F/∂q_R
+ * and Ĉ = ∂F/∂q̇_R from passes of the generic inverse dynamics (paper Eqs. 10, 14, 15;
+ * DESIGN Sec. 2-3), one column of a matrix per pass; M̂ from the composite rigid
+ * bodies. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -118,20 +119,9 @@ void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K)
 
 void spti_eval_mass(spt_data *d, const double *q, double *M)
 {
-    const spt_model *m = d->m;
-    int n = d->n;
+    /* one composite-rigid-body sweep, not n inverse-dynamics passes */
     spti_mech_load_real(d->m, &d->pr, q, d->pres_value, &d->sr);
-    /* M̂ e_k is the inverse dynamics at q̇ = 0 with no gravity, springs or loads. */
-    for (int c = 0; c < d->nc; c++)
-        d->sr.qd[c] = 0.0;
-    for (int k = 0; k < n; k++) {
-        int ck = coord_of_free(m, k);
-        d->sr.qdd[ck] = 1.0;
-        spti_mech_inverse_real(m, &d->pr, d->sr.q, d->sr.qd, d->sr.qdd, 1, d->sr.fr, d->sr.tau);
-        d->sr.qdd[ck] = 0.0;
-        for (int i = 0; i < n; i++)
-            M[i + n * k] = d->sr.tau[coord_of_free(m, i)];
-    }
+    spti_mech_mass_matrix_real(d->m, &d->pr, d->sr.q, &d->sr, M);
 }
 
 void spti_eval_times(spt_data *d, char what, const double *q, const double *v, double *out)
