@@ -52,5 +52,6 @@
 #define ad_asin(a) AD_DISPATCH_(a, asin)(a)
 #define ad_atan(a) AD_DISPATCH_(a, atan)(a)
 #define ad_value(a) AD_DISPATCH_(a, value)(a)
+#define ad_is_const(a) AD_DISPATCH_(a, is_const)(a)
 
 #endif /* SPINTOL_AD_AD_H */

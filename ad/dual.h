@@ -18,6 +18,8 @@ static inline ad_dual dual_seed(double v, double d)
 static inline ad_dual dual_const(double c) { return dual_seed(c, 0.0); }
 static inline double dual_value(ad_dual a) { return a.v; }
 static inline double dual_tangent(ad_dual a) { return a.d; }
+/* No derivative part: a product with it may take the mixed form dual_mul_real. */
+static inline int dual_is_const(ad_dual a) { return a.d == 0.0; }
 
 /* f(x) = f(v) + f'(v) d eps. A zero tangent contributes zero even where f'
  * is infinite (e.g. sqrt at 0): an unperturbed input must not yield NaN. */

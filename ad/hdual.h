@@ -17,6 +17,8 @@ static inline ad_hdual hdual_seed(double v, double e1, double e2, double e12)
 }
 static inline ad_hdual hdual_const(double c) { return hdual_seed(c, 0.0, 0.0, 0.0); }
 static inline double hdual_value(ad_hdual a) { return a.v; }
+/* No derivative part: a product with it may take the mixed form hdual_mul_real. */
+static inline int hdual_is_const(ad_hdual a) { return a.e1 == 0.0 && a.e2 == 0.0 && a.e12 == 0.0; }
 
 /* f * t, but 0 when the tangent t is 0, so an infinite f' or f'' (sqrt at 0,
  * acos at 1) does not turn an unperturbed part into NaN. */

@@ -7,6 +7,8 @@
 
 static inline double real_const(double c) { return c; }
 static inline double real_value(double a) { return a; }
+/* A double carries no derivative part: always constant. */
+static inline int real_is_const(double a) { return (void)a, 1; }
 
 static inline double real_add(double a, double b) { return a + b; }
 static inline double real_sub(double a, double b) { return a - b; }

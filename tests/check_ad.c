@@ -385,6 +385,18 @@ START_TEST(test_pow_real_zero)
 }
 END_TEST
 
+/* ad_is_const: no derivative part at all (what lets the mechanics take mixed products). */
+START_TEST(test_is_const)
+{
+    ck_assert(ad_is_const(2.385));
+    ck_assert(ad_is_const(dual_const(2.385)) && !ad_is_const(dual_seed(2.385, 1e-300)));
+    ck_assert(ad_is_const(hdual_const(-0.731)));
+    ck_assert(!ad_is_const(hdual_seed(-0.731, 1, 0, 0)));
+    ck_assert(!ad_is_const(hdual_seed(-0.731, 0, 1, 0)));
+    ck_assert(!ad_is_const(hdual_seed(-0.731, 0, 0, 1)));
+}
+END_TEST
+
 Suite *ad_suite(void);
 
 Suite *ad_suite(void)
@@ -398,6 +410,7 @@ Suite *ad_suite(void)
     tc = tcase_create("generic");
     tcase_add_test(tc, test_composite);
     tcase_add_test(tc, test_generic_values);
+    tcase_add_test(tc, test_is_const);
     suite_add_tcase(s, tc);
 
     tc = tcase_create("singular");

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "spintol.h"
+#include "src/solve/data.h"
 #include "suites.h"
 #include "tests/fdiff.h"
 #include "tests/fixtures.h"
@@ -91,6 +92,34 @@ START_TEST(mass_symmetric_positive_definite)
     }
     spt_data_free(d);
     spt_model_free(m);
+}
+END_TEST
+
+/* M̂ from the composite rigid bodies (spti_eval_mass) is, column by column, the inertial
+ * inverse dynamics at q̈ = e_k (spti_eval_times 'M'): the 3-D tree with its slide,
+ * placed joint and rigid bodies, with the shaft free and prescribed, and a chain. */
+START_TEST(mass_crba_is_inverse_dynamics)
+{
+    fx_model3d_options free_shaft = {.shaft_free = 1, .damping = 0};
+    spt_model *models[3] = {fx_model3d(NULL), fx_model3d(&free_shaft), fx_chain(7)};
+    for (int c = 0; c < 3; c++) {
+        spt_data *d = fx_data_at(models[c], FX_MODEL3D_OMEGA);
+        int n = spt_nfree(models[c]);
+        double q[8], M[64], e[8] = {0}, col[8];
+        for (int i = 0; i < n; i++)
+            q[i] = 0.387 - 0.291 * i + 0.0731 * i * i;
+        ck_assert_int_eq(spti_data_prepare(d), SPT_OK);
+        spti_eval_mass(d, q, M);
+        ck_assert_msg(M[0] > 0 && M[n + 1] > 0, "M not positive: model %d, %g %g", c, M[0], M[n + 1]);
+        for (int k = 0; k < n; k++) {
+            e[k] = 1;
+            spti_eval_times(d, 'M', q, e, col);
+            e[k] = 0;
+            ck_assert_array_rel("M column", &M[n * k], col, n, 1e-13);
+        }
+        spt_data_free(d);
+        spt_model_free(models[c]);
+    }
 }
 END_TEST
 
@@ -329,6 +358,7 @@ Suite *linearize_suite(void)
     tcase_add_test(tc, stiffness_vs_residual);
     tcase_add_test(tc, mass_symmetric_positive_definite);
     tcase_add_test(tc, mass_rod_pendulum_hand_value);
+    tcase_add_test(tc, mass_crba_is_inverse_dynamics);
     suite_add_tcase(s, tc);
 
     tc = tcase_create("gyro");

@@ -32,6 +32,7 @@ typedef struct {
     NUM place[9];  /* joint-frame orientation in the parent frame, column-major */
     int placed;    /* 0: place is the identity (no rotation), skipped in the kinematics */
     NUM axis[3];   /* unit joint axis in the joint frame */
+    NUM uu[9];     /* axis axisᵀ, column-major (the joint rotation's parameter part) */
     NUM mass;      /* total mass */
     NUM moment[3]; /* first moment of mass about the body origin, body frame */
     NUM inertia[9];/* inertia about the body origin, body frame */
@@ -56,6 +57,10 @@ typedef struct {
     NUM *tape;      /* nnodes */
     FN(geom) *geom; /* nbody + 1 (index 0 unused) */
     NUM gravity[3];
+    /* 1 when no value carries a derivative part (the passes of K̂ and Ĉ, which seed only
+     * q or q̇): products with them then take the mixed form (ad_mul_real), the same
+     * numbers for a fraction of the work.  Set by spti_mech_geometry. */
+    int constant;
 } FN(params);
 
 /* The bodies of a subtree as one rigid body, world frame, about its root's origin. */
@@ -177,6 +182,72 @@ static void FN(matmul)(const NUM *A, const NUM *B, NUM *C)
         FN(matvec)(A, &B[3 * j], &C[3 * j]);
 }
 
+/* c x for a parameter value c (mixed when p->constant). */
+static inline NUM FN(pmul)(const FN(params) *p, NUM c, NUM x)
+{
+    return p->constant ? ad_mul_real(x, ad_value(c)) : ad_mul(c, x);
+}
+
+/* x c, the same with the operands in this order (the hyper-dual product's terms are
+ * summed in operand order). */
+static inline NUM FN(mulp)(const FN(params) *p, NUM x, NUM c)
+{
+    return p->constant ? ad_mul_real(x, ad_value(c)) : ad_mul(x, c);
+}
+
+/* c = A b for parameter values b (mixed when p->constant). */
+static void FN(matvec_pb)(const FN(params) *p, const NUM *A, const NUM *b, NUM *c)
+{
+    if (!p->constant) {
+        FN(matvec)(A, b, c);
+        return;
+    }
+    double b0 = ad_value(b[0]), b1 = ad_value(b[1]), b2 = ad_value(b[2]);
+    for (int i = 0; i < 3; i++)
+        c[i] = ad_add(ad_add(ad_mul_real(A[i], b0), ad_mul_real(A[i + 3], b1)),
+                      ad_mul_real(A[i + 6], b2));
+}
+
+/* c = A b for a matrix A of parameter values (mixed when p->constant). */
+static void FN(matvec_pa)(const FN(params) *p, const NUM *A, const NUM *b, NUM *c)
+{
+    if (!p->constant) {
+        FN(matvec)(A, b, c);
+        return;
+    }
+    for (int i = 0; i < 3; i++)
+        c[i] = ad_add(ad_add(ad_mul_real(b[0], ad_value(A[i])), ad_mul_real(b[1], ad_value(A[i + 3]))),
+                      ad_mul_real(b[2], ad_value(A[i + 6])));
+}
+
+/* C = A B for a matrix B of parameter values. */
+static void FN(matmul_pb)(const FN(params) *p, const NUM *A, const NUM *B, NUM *C)
+{
+    for (int j = 0; j < 3; j++)
+        FN(matvec_pb)(p, A, &B[3 * j], &C[3 * j]);
+}
+
+/* v is exactly zero, derivative parts included (a body at rest, a joint that neither
+ * moves nor accelerates): the products with it are zeros and are skipped. */
+static int FN(zero3)(const NUM *v)
+{
+    for (int k = 0; k < 3; k++)
+        if (!ad_is_const(v[k]) || ad_value(v[k]) != 0)
+            return 0;
+    return 1;
+}
+
+static int FN(zero1)(NUM x)
+{
+    return ad_is_const(x) && ad_value(x) == 0;
+}
+
+static void FN(zeros3)(NUM *v)
+{
+    for (int k = 0; k < 3; k++)
+        v[k] = NUM_CONST(0);
+}
+
 static void FN(axpy3)(NUM alpha, const NUM *x, NUM *y)
 {
     for (int i = 0; i < 3; i++)
@@ -209,6 +280,25 @@ static void FN(rotation)(const NUM *u, NUM c, NUM s, NUM *R)
     for (int i = 0; i < 3; i++)
         R[i + 3 * i] = ad_add(R[i + 3 * i], c);
     NUM su[3] = {ad_mul(s, u[0]), ad_mul(s, u[1]), ad_mul(s, u[2])};
+    R[1 + 3 * 0] = ad_add(R[1 + 3 * 0], su[2]);
+    R[2 + 3 * 0] = ad_sub(R[2 + 3 * 0], su[1]);
+    R[0 + 3 * 1] = ad_sub(R[0 + 3 * 1], su[2]);
+    R[2 + 3 * 1] = ad_add(R[2 + 3 * 1], su[0]);
+    R[0 + 3 * 2] = ad_add(R[0 + 3 * 2], su[1]);
+    R[1 + 3 * 2] = ad_sub(R[1 + 3 * 2], su[0]);
+}
+
+/* The joint's rotation by q about its axis, as rotation() with the parameter part
+ * u uᵀ formed once in the geometry (g->uu) and mixed products when p->constant. */
+static void FN(joint_rotation)(const FN(params) *p, const FN(geom) *g, NUM c, NUM s, NUM *R)
+{
+    NUM one_c = ad_real_sub(1.0, c);
+    for (int k = 0; k < 9; k++)
+        R[k] = FN(mulp)(p, one_c, g->uu[k]);
+    for (int i = 0; i < 3; i++)
+        R[i + 3 * i] = ad_add(R[i + 3 * i], c);
+    const NUM *u = g->axis;
+    NUM su[3] = {FN(mulp)(p, s, u[0]), FN(mulp)(p, s, u[1]), FN(mulp)(p, s, u[2])};
     R[1 + 3 * 0] = ad_add(R[1 + 3 * 0], su[2]);
     R[2 + 3 * 0] = ad_sub(R[2 + 3 * 0], su[1]);
     R[0 + 3 * 1] = ad_sub(R[0 + 3 * 1], su[2]);
@@ -252,6 +342,9 @@ void FN(spti_mech_geometry)(const spt_model *m, FN(params) *p)
         }
         if (j->type != SPT_FIXED)
             FN(normalize)(g->axis);
+        for (int c = 0; c < 3; c++)
+            for (int r = 0; r < 3; r++)
+                g->uu[r + 3 * c] = ad_mul(g->axis[r], g->axis[c]);
         NUM angle = t[j->rotation_angle];
         g->placed = ad_value(angle) != 0;
         if (g->placed) {
@@ -302,6 +395,9 @@ void FN(spti_mech_geometry)(const spt_model *m, FN(params) *p)
             FN(add_mass)(g, mass, v, Jc);
         }
     }
+    p->constant = 1;
+    for (int k = 0; k < m->nnodes && p->constant; k++)
+        p->constant = ad_is_const(t[k]);
 }
 
 /* World-frame kinematics, root to leaves (qd, qdd NULL: zero).  a0 is the base
@@ -323,12 +419,12 @@ static void FN(forward)(const spt_model *m, const FN(params) *p, const NUM *q, c
         FN(frame) *f = &fr[b];
         NUM Rj[9], rho[3], wxr[3];
         if (g->placed)
-            FN(matmul)(pf->R, g->place, Rj);
+            FN(matmul_pb)(p, pf->R, g->place, Rj);
         else
             for (int k = 0; k < 9; k++)
                 Rj[k] = pf->R[k];
-        FN(matvec)(pf->R, g->at, rho);
-        FN(matvec)(Rj, g->axis, f->s);
+        FN(matvec_pb)(p, pf->R, g->at, rho);
+        FN(matvec_pb)(p, Rj, g->axis, f->s);
         int c = bi->coord;
         NUM qc = c >= 0 ? q[c] : NUM_CONST(0);
         NUM qdc = c >= 0 && qd ? qd[c] : NUM_CONST(0);
@@ -342,25 +438,41 @@ static void FN(forward)(const spt_model *m, const FN(params) *p, const NUM *q, c
             f->v[k] = pf->v[k];
             f->a[k] = pf->a[k];
         }
-        /* v = v_p + w_p x rho, a = a_p + dw_p x rho + w_p x (w_p x rho) */
-        FN(cross)(pf->w, rho, wxr);
+        /* v = v_p + w_p x rho, a = a_p + dw_p x rho + w_p x (w_p x rho); a parent at rest
+         * (w_p or dw_p exactly 0: the ground, the free joints of a steady state) skips
+         * its products, which are zeros */
+        int wz = FN(zero3)(pf->w), dwz = FN(zero3)(pf->dw);
+        int qdz = FN(zero1)(qdc), qddz = FN(zero1)(qddc);
         NUM t1[3], t2[3];
-        FN(cross)(pf->dw, rho, t1);
-        FN(cross)(pf->w, wxr, t2);
+        if (wz) {
+            FN(zeros3)(wxr);
+            FN(zeros3)(t2);
+        } else {
+            FN(cross)(pf->w, rho, wxr);
+            FN(cross)(pf->w, wxr, t2);
+        }
+        if (dwz)
+            FN(zeros3)(t1);
+        else
+            FN(cross)(pf->dw, rho, t1);
         for (int k = 0; k < 3; k++) {
             f->v[k] = ad_add(f->v[k], wxr[k]);
             f->a[k] = ad_add(f->a[k], ad_add(t1[k], t2[k]));
         }
         if (bi->joint.type == SPT_REVOLUTE) {
             NUM Rq[9];
-            FN(rotation)(g->axis, ad_cos(qc), ad_sin(qc), Rq);
+            FN(joint_rotation)(p, g, ad_cos(qc), ad_sin(qc), Rq);
             FN(matmul)(Rj, Rq, f->R);
             /* w = w_p + s q̇, dw = dw_p + s q̈ + w_p x s q̇ */
-            NUM wxs[3];
-            FN(cross)(pf->w, f->s, wxs);
-            FN(axpy3)(qdc, f->s, f->w);
-            FN(axpy3)(qddc, f->s, f->dw);
-            FN(axpy3)(qdc, wxs, f->dw);
+            if (!qdz)
+                FN(axpy3)(qdc, f->s, f->w);
+            if (!qddz)
+                FN(axpy3)(qddc, f->s, f->dw);
+            if (!qdz && !wz) {
+                NUM wxs[3];
+                FN(cross)(pf->w, f->s, wxs);
+                FN(axpy3)(qdc, wxs, f->dw);
+            }
         } else {
             for (int k = 0; k < 9; k++)
                 f->R[k] = Rj[k];
@@ -385,11 +497,12 @@ static void FN(matvec_t)(const NUM *R, const NUM *x, NUM *y)
 
 /* The body's inertia acts in its own frame, where it is constant: J_w x = R J_b Rᵀ x,
  * three matrix-vector products instead of forming R J_b Rᵀ. */
-static void FN(inertia_times)(const FN(geom) *g, const FN(frame) *f, const NUM *x, NUM *y)
+static void FN(inertia_times)(const FN(params) *p, const FN(geom) *g, const FN(frame) *f,
+                              const NUM *x, NUM *y)
 {
     NUM xb[3], yb[3];
     FN(matvec_t)(f->R, x, xb);
-    FN(matvec)(g->inertia, xb, yb);
+    FN(matvec_pa)(p, g->inertia, xb, yb);
     FN(matvec)(f->R, yb, y);
 }
 
@@ -407,16 +520,28 @@ void FN(spti_mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q
         FN(frame) *f = &fr[b];
         const FN(geom) *g = &p->geom[b];
         NUM h[3], dwxh[3], wxh[3], wxwxh[3], Jw[3], wxJw[3], hxa[3];
-        FN(matvec)(f->R, g->moment, h);
-        FN(cross)(f->dw, h, dwxh);
-        FN(cross)(f->w, h, wxh);
-        FN(cross)(f->w, wxh, wxwxh);
-        FN(inertia_times)(g, f, f->w, Jw);
-        FN(cross)(f->w, Jw, wxJw);
+        FN(matvec_pb)(p, f->R, g->moment, h);
+        /* the terms of a body that does not turn (w = 0) or turns steadily (dw = 0, every
+         * body of a steady state) are zeros: skipped */
+        if (FN(zero3)(f->w)) {
+            FN(zeros3)(wxwxh);
+            FN(zeros3)(wxJw);
+        } else {
+            FN(cross)(f->w, h, wxh);
+            FN(cross)(f->w, wxh, wxwxh);
+            FN(inertia_times)(p, g, f, f->w, Jw);
+            FN(cross)(f->w, Jw, wxJw);
+        }
+        if (FN(zero3)(f->dw)) {
+            FN(zeros3)(dwxh);
+            FN(zeros3)(f->n);
+        } else {
+            FN(cross)(f->dw, h, dwxh);
+            FN(inertia_times)(p, g, f, f->dw, f->n);
+        }
         FN(cross)(h, f->a, hxa);
-        FN(inertia_times)(g, f, f->dw, f->n);
         for (int k = 0; k < 3; k++) {
-            f->f[k] = ad_add(ad_mul(g->mass, f->a[k]), ad_add(dwxh[k], wxwxh[k]));
+            f->f[k] = ad_add(FN(pmul)(p, g->mass, f->a[k]), ad_add(dwxh[k], wxwxh[k]));
             f->n[k] = ad_add(f->n[k], ad_add(wxJw[k], hxa[k]));
         }
     }
@@ -429,9 +554,9 @@ void FN(spti_mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q
         if (c >= 0) {
             NUM t = bi->joint.type == SPT_REVOLUTE ? FN(dot)(f->s, f->n) : FN(dot)(f->s, f->f);
             if (!inertial_only) {
-                t = ad_add(t, ad_mul(g->stiffness, ad_sub(q[c], g->rest)));
+                t = ad_add(t, FN(pmul)(p, g->stiffness, ad_sub(q[c], g->rest)));
                 if (qd)
-                    t = ad_add(t, ad_mul(g->damping, qd[c]));
+                    t = ad_add(t, FN(pmul)(p, g->damping, qd[c]));
                 t = ad_sub(t, g->force);
             }
             tau[c] = t;
@@ -470,7 +595,7 @@ NUM FN(spti_mech_potential)(const spt_model *m, const FN(params) *p, const NUM *
             mo[k] = ad_add(ad_mul(g->mass, f->o[k]), h[k]);
         V = ad_sub(V, FN(dot)(p->gravity, mo));
         /* kinetic energy: ½ m v² + v·(w x h) + ½ wᵀ J w, subtracted */
-        FN(inertia_times)(g, f, f->w, Jw);
+        FN(inertia_times)(p, g, f, f->w, Jw);
         FN(cross)(f->w, h, wxh);
         NUM T = ad_add(ad_mul_real(ad_add(ad_mul(g->mass, FN(dot)(f->v, f->v)), FN(dot)(f->w, Jw)), 0.5),
                        FN(dot)(f->v, wxh));
