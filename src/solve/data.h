@@ -12,6 +12,9 @@ typedef struct {
     double *factor;          /* n x n: Cholesky or LU factor of K̂ */
     int *ipiv;               /* n: LU pivots */
     double *dq, *trial, *F_trial; /* n each: the step, the trial point and its residual */
+    double *F_full;          /* n: the residual at the full step (plain Newton) */
+    double V;                /* the potential at d->q when V_known (the accepted trial's) */
+    int V_known;
 } spti_newton_ws;
 
 /* The undamped eigenproblem K̂ φ = λ M̂ φ (modes.c, LAPACK dsygv). */
@@ -146,6 +149,8 @@ struct spt_data {
     double gyro_norm, gyro_ratio;
     int iterations;
     int linearized;   /* K, M, C, modes valid for the parameters and for q = q_lin */
+    int K_fresh;      /* K and F are K̂ and F at q as evaluated there (a plain Newton's
+                         accepted trial): the next iteration and the linearization use them */
     double *q_lin;    /* n: the q of the last linearization */
 
     /* the stages' scratch */

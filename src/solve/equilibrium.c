@@ -48,12 +48,13 @@ void spt_solve_default_options(spt_solve_options *o)
 
 int spti_newton_ws_alloc(spti_newton_ws *w, int n)
 {
-    w->factor = calloc((size_t)n * (size_t)n + 3 * (size_t)n + 1, sizeof *w->factor);
+    w->factor = calloc((size_t)n * (size_t)n + 4 * (size_t)n + 1, sizeof *w->factor);
     w->ipiv = calloc((size_t)n + 1, sizeof *w->ipiv);
     if (!w->factor || !w->ipiv)
         return -1;
     size_t nn = (size_t)n * (size_t)n;
     w->dq = w->factor + nn, w->trial = w->dq + n, w->F_trial = w->trial + n;
+    w->F_full = w->F_trial + n;
     return 0;
 }
 
@@ -152,13 +153,18 @@ static int direction(spt_data *d, const spt_solve_options *o, int *definite)
 /* The step length t along dq: the potential must fall (always, off the definite region,
  * so that no saddle can attract), or, near a minimum where V is flat to round-off, the
  * residual must.  A step that finds no descent is taken whole at round-off level and is
- * a failure otherwise. */
+ * a failure otherwise.  Plain Newton (no stable branch) tests the residual only, and at
+ * the full step forms it with K̂ (into the free factor space): that step is nearly
+ * always taken, and the next iteration or the linearization needs K̂ there, so the
+ * residual pass of the test is saved (d->K_fresh). */
 static int line_search(spt_data *d, const spt_solve_options *o, int definite, double *t_out)
 {
     int n = d->n;
     const double *q = d->q, *F = d->F, *dq = d->newton.dq;
     double *qt = d->newton.trial, *Ft = d->newton.F_trial;
-    double V = o->stable_branch ? spti_eval_potential(d, q) : 0;
+    /* V at q: the last accepted trial's (q is that trial, bit for bit), else evaluated */
+    double V = !o->stable_branch ? 0 : d->newton.V_known ? d->newton.V : spti_eval_potential(d, q);
+    double Vt = 0;
     double slope = spti_dot(F, dq, n), fnorm = sqrt(spti_dot(F, F, n));
     double t = 1;
     int accepted = 0;
@@ -166,26 +172,41 @@ static int line_search(spt_data *d, const spt_solve_options *o, int definite, do
         for (int i = 0; i < n; i++)
             qt[i] = q[i] + t * dq[i];
         if (o->stable_branch) {
-            double Vt = spti_eval_potential(d, qt);
+            Vt = spti_eval_potential(d, qt);
             if (isfinite(Vt) && Vt <= V + o->armijo * t * fmin(slope, 0)) {
                 accepted = 1;
                 break;
             }
             if (!definite)
                 continue;
+            spti_eval_residual(d, qt, Ft);
+        } else if (ls == 0) {
+            spti_eval_stiffness(d, qt, Ft, d->newton.factor);
+            memcpy(d->newton.F_full, Ft, (size_t)n * sizeof *Ft);
+        } else {
+            spti_eval_residual(d, qt, Ft);
         }
-        spti_eval_residual(d, qt, Ft);
         if (sqrt(spti_dot(Ft, Ft, n)) <= (1 - o->armijo * t) * fnorm) {
             accepted = 1;
             break;
         }
     }
+    d->newton.V_known = 0;
     if (!accepted) {
         if (spti_max_abs(dq, n) > ROUNDOFF_STEPS * o->step_tol * (1 + spti_max_abs(q, n)) && fnorm != 0)
             return spti_data_fail(d, SPT_ENOCONV,
                                   "Newton: the line search found no descent (max |F| = %g)",
                                   spti_max_abs(F, n));
         t = 1;
+    } else if (o->stable_branch && isfinite(Vt)) {
+        d->newton.V = Vt; /* q + t dq, the next q */
+        d->newton.V_known = 1;
+    }
+    /* the full step taken (accepted, or at round-off): K̂ and F there are known */
+    if (!o->stable_branch && t == 1) {
+        memcpy(d->K, d->newton.factor, (size_t)n * n * sizeof *d->K);
+        memcpy(d->F, d->newton.F_full, (size_t)n * sizeof *d->F);
+        d->K_fresh = 1;
     }
     *t_out = t;
     return SPT_OK;
@@ -213,7 +234,12 @@ typedef enum { NOT_YET, CONVERGED, FAILED } test_result;
 static test_result converged(spt_data *d, const spt_solve_options *o, double scale0,
                              int *status)
 {
+    /* the wrap may move q: then V and K̂ there are no longer known */
+    memcpy(d->newton.trial, d->q, (size_t)d->n * sizeof *d->q);
     spti_wrap_angles(d);
+    d->newton.V_known = 0;
+    if (memcmp(d->newton.trial, d->q, (size_t)d->n * sizeof *d->q) != 0)
+        d->K_fresh = 0;
     if ((*status = spti_linearize_prepared(d, o->gyro)))
         return FAILED;
     if (o->stable_branch && d->n_unstable > 0)
@@ -228,9 +254,19 @@ static test_result converged(spt_data *d, const spt_solve_options *o, double sca
 
 /* ---------------------------------------------------------------- solve ---- */
 
+static int newton(spt_data *d, const spt_solve_options *opts);
+
+int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
+{
+    int status = newton(d, opts);
+    if (d)
+        d->K_fresh = 0; /* what a failed solve left is nobody's to reuse */
+    return status;
+}
+
 /* set: prepare the parameters, F, K̂ and M̂ at the start, check a steady state exists;
  * then iterate (direction, line search, step) and test, as GSL's root finders. */
-int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
+static int newton(spt_data *d, const spt_solve_options *opts)
 {
     if (!d)
         return SPT_EINVAL;
@@ -247,6 +283,8 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
     int n = d->n;
     double *q = d->q, *dq = d->newton.dq;
     d->linearized = 0;
+    d->newton.V_known = 0;
+    d->K_fresh = 0;
     d->iterations = 0;
 
     spti_eval_stiffness(d, q, d->F, d->K);
@@ -260,11 +298,14 @@ int spt_equilibrium(spt_data *d, const spt_solve_options *opts)
 
     for (int it = 0; it < o->max_iter; it++) {
         d->iterations = it + 1;
-        if (it > 0)
+        if (it > 0 && !d->K_fresh)
             spti_eval_stiffness(d, q, d->F, d->K);
+        d->K_fresh = 0;
         int definite = 0;
         double t = 1;
-        if ((status = direction(d, o, &definite)) || (status = line_search(d, o, definite, &t)))
+        if ((status = direction(d, o, &definite)))
+            return status;
+        if ((status = line_search(d, o, definite, &t)))
             return status;
         for (int i = 0; i < n; i++)
             q[i] += t * dq[i];

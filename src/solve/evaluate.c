@@ -41,6 +41,7 @@ static int geometry_finite(spt_data *d)
 int spti_data_prepare(spt_data *d)
 {
     const spt_model *m = d->m;
+    d->K_fresh = 0; /* new parameter values: no K̂ of the old ones is reused */
     spti_tape_real(m, m->nnodes, d->param, d->pr.tape);
     spt_error e;
     if (spti_model_nonfinite(m, d->pr.tape, &e)) {

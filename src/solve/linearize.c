@@ -20,7 +20,10 @@ int spti_linearize_prepared(spt_data *d, int gyro)
         return spti_kkt_linearize(d, gyro);
     int n = d->n;
     d->full.solved = 0;
-    spti_eval_stiffness(d, d->q, d->F, d->K);
+    /* the plain Newton's last trial formed K̂ and F at this very q (the same bits) */
+    if (!d->K_fresh)
+        spti_eval_stiffness(d, d->q, d->F, d->K);
+    d->K_fresh = 0;
     spti_eval_mass(d, d->q, d->M);
     if (gyro)
         spti_eval_gyro(d, d->q, d->C);
