@@ -168,6 +168,9 @@ static int line_search(spt_data *d, const spt_solve_options *o, int definite, do
     double slope = spti_dot(F, dq, n), fnorm = sqrt(spti_dot(F, F, n));
     double t = 1;
     int accepted = 0;
+    double size = spti_max_abs(dq, n), qsize = 1 + spti_max_abs(q, n);
+    int roundoff = size <= ROUNDOFF_STEPS * o->step_tol * qsize;
+    int last = size <= o->step_tol * qsize; /* the step that ends the iteration */
     for (int ls = 0; ls < o->max_halvings && !accepted; ls++, t *= 0.5) {
         for (int i = 0; i < n; i++)
             qt[i] = q[i] + t * dq[i];
@@ -190,10 +193,14 @@ static int line_search(spt_data *d, const spt_solve_options *o, int definite, do
             accepted = 1;
             break;
         }
+        /* a full step below the step tolerance (the last one) that does not lower the
+         * residual: halving it only samples round-off, and the full step is taken */
+        if (ls == 0 && last)
+            break;
     }
     d->newton.V_known = 0;
     if (!accepted) {
-        if (spti_max_abs(dq, n) > ROUNDOFF_STEPS * o->step_tol * (1 + spti_max_abs(q, n)) && fnorm != 0)
+        if (!roundoff && fnorm != 0)
             return spti_data_fail(d, SPT_ENOCONV,
                                   "Newton: the line search found no descent (max |F| = %g)",
                                   spti_max_abs(F, n));
