@@ -351,6 +351,64 @@ START_TEST(massless_body_emass)
 }
 END_TEST
 
+/* a and b (count duals): the same value bits, and derivative parts both zero (one may be
+ * -0, the negation of a constant's +0). */
+static int same_constants(const ad_dual *a, const ad_dual *b, int count)
+{
+    for (int i = 0; i < count; i++)
+        if (memcmp(&a[i].v, &b[i].v, sizeof a[i].v) != 0 || a[i].d != 0 || b[i].d != 0)
+            return 0;
+    return 1;
+}
+
+/* The constant duals of K̂'s and Ĉ's passes, converted from the double evaluation
+ * (spti_mech_params_from_real), have the value bits of the dual tape and geometry of
+ * constant parameters: on every example, the 3-D tree and a chain, at parameters off
+ * their nominal values. */
+START_TEST(constant_duals_from_real)
+{
+    const char *files[] = {"examples/simple_pendulum.yaml", "examples/double_pendulum.yaml",
+                           "examples/rotor_blade.yaml",     "examples/rotor_blade_damped.yaml",
+                           "examples/gyroscopic_rotor.yaml", "examples/porter_governor.yaml",
+                           "examples/bifilar_absorber.yaml"};
+    int nmodels = (int)(sizeof files / sizeof *files) + 2;
+    for (int k = 0; k < nmodels; k++) {
+        spt_model *m = k < nmodels - 2 ? fx_load_file(files[k]) : k == nmodels - 2 ? fx_model3d(NULL)
+                                                                              : fx_chain(7);
+        spt_data *d = spt_data_create(m);
+        ck_assert_ptr_nonnull(d);
+        for (int p = 0; p < spt_nparam(m); p++)
+            ck_assert_int_eq(spt_set_param(d, p, spt_get_param(d, p) * 1.0137 + 0.011), SPT_OK);
+        ck_assert_int_eq(spti_data_prepare(d), SPT_OK);
+        params_dual ref;
+        ck_assert_int_eq(spti_mech_params_alloc_dual(m, &ref), 0);
+        spti_tape_dual(m, m->nnodes, d->param_d, ref.tape);
+        spti_mech_geometry_dual(m, &ref);
+        ck_assert_int_eq(ref.constant, d->pd.constant);
+        ck_assert_msg(same_constants(ref.tape, d->pd.tape, m->nnodes), "model %d: the tape", k);
+        ck_assert_msg(same_constants(ref.gravity, d->pd.gravity, 3), "model %d: gravity", k);
+        for (int b = 1; b <= m->nbody; b++) {
+            const geom_dual *x = &ref.geom[b], *y = &d->pd.geom[b];
+            int same = x->placed == y->placed && same_constants(x->at, y->at, 3) &&
+                       same_constants(x->place, y->place, 9) &&
+                       same_constants(x->axis, y->axis, 3) && same_constants(x->uu, y->uu, 9) &&
+                       same_constants(&x->mass, &y->mass, 1) &&
+                       same_constants(x->moment, y->moment, 3) &&
+                       same_constants(x->inertia, y->inertia, 9) &&
+                       same_constants(&x->stiffness, &y->stiffness, 1) &&
+                       same_constants(&x->rest, &y->rest, 1) &&
+                       same_constants(&x->damping, &y->damping, 1) &&
+                       same_constants(&x->force, &y->force, 1) &&
+                       same_constants(&x->speed, &y->speed, 1);
+            ck_assert_msg(same, "model %d body %d: the geometry differs", k, b);
+        }
+        spti_mech_params_free_dual(&ref);
+        spt_data_free(d);
+        spt_model_free(m);
+    }
+}
+END_TEST
+
 Suite *linearize_suite(void)
 {
     Suite *s = suite_create("linearize");
@@ -359,6 +417,7 @@ Suite *linearize_suite(void)
     tcase_add_test(tc, mass_symmetric_positive_definite);
     tcase_add_test(tc, mass_rod_pendulum_hand_value);
     tcase_add_test(tc, mass_crba_is_inverse_dynamics);
+    tcase_add_test(tc, constant_duals_from_real);
     suite_add_tcase(s, tc);
 
     tc = tcase_create("gyro");

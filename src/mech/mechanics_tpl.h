@@ -91,6 +91,10 @@ void FN(spti_mech_load)(const spt_model *m, const FN(params) *p, const double *q
                         const double *pres, FN(state) *s);
 
 void FN(spti_mech_geometry)(const spt_model *m, FN(params) *p);
+/* The same values as spti_mech_geometry of constant parameters (no derivative part),
+ * taken from those already evaluated in double: the tape and the geometry converted,
+ * not evaluated again (the dual values' real parts are the double operations). */
+void FN(spti_mech_params_from_real)(const spt_model *m, const params_real *r, FN(params) *p);
 void FN(spti_mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, const NUM *qd,
                       const NUM *qdd, int inertial_only, FN(frame) *fr, NUM *tau);
 NUM FN(spti_mech_potential)(const spt_model *m, const FN(params) *p, const NUM *q,
@@ -325,6 +329,36 @@ static void FN(add_mass)(FN(geom) *g, NUM mass, const NUM *c, const NUM *Jc)
             g->inertia[i + 3 * j] = ad_add(g->inertia[i + 3 * j], J);
         }
     }
+}
+
+void FN(spti_mech_params_from_real)(const spt_model *m, const params_real *r, FN(params) *p)
+{
+    for (int i = 0; i < m->nnodes; i++)
+        p->tape[i] = NUM_CONST(r->tape[i]);
+    for (int k = 0; k < 3; k++)
+        p->gravity[k] = NUM_CONST(r->gravity[k]);
+    for (int b = 1; b <= m->nbody; b++) {
+        const geom_real *a = &r->geom[b];
+        FN(geom) *g = &p->geom[b];
+        for (int k = 0; k < 3; k++) {
+            g->at[k] = NUM_CONST(a->at[k]);
+            g->axis[k] = NUM_CONST(a->axis[k]);
+            g->moment[k] = NUM_CONST(a->moment[k]);
+        }
+        for (int k = 0; k < 9; k++) {
+            g->place[k] = NUM_CONST(a->place[k]);
+            g->uu[k] = NUM_CONST(a->uu[k]);
+            g->inertia[k] = NUM_CONST(a->inertia[k]);
+        }
+        g->placed = a->placed;
+        g->mass = NUM_CONST(a->mass);
+        g->stiffness = NUM_CONST(a->stiffness);
+        g->rest = NUM_CONST(a->rest);
+        g->damping = NUM_CONST(a->damping);
+        g->force = NUM_CONST(a->force);
+        g->speed = NUM_CONST(a->speed);
+    }
+    p->constant = 1;
 }
 
 void FN(spti_mech_geometry)(const spt_model *m, FN(params) *p)

@@ -65,8 +65,8 @@ int spti_data_prepare(spt_data *d)
         d->param_d[i] = dual_const(d->param[i]);
         d->param_h[i] = hdual_const(d->param[i]);
     }
-    spti_tape_dual(m, m->nnodes, d->param_d, d->pd.tape);
-    spti_mech_geometry_dual(m, &d->pd);
+    /* the constant duals of K̂'s and Ĉ's passes: the double values, converted */
+    spti_mech_params_from_real_dual(m, &d->pr, &d->pd);
     return SPT_OK;
 }
 
