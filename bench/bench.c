@@ -435,7 +435,7 @@ static int mc_sample(long samples)
     spt_data *nom = spt_data_create(m), *d = spt_data_create(m);
     int param[2] = {spt_param_index(m, "L1"), spt_param_index(m, "L2")};
     unsigned long long x = 88172645463325252ull; /* xorshift64: the same draws every run */
-    long ok = 0;
+    long ok = 0, iterations = 0;
     double sum = 0;
     for (int k = 0; k <= 12; k++) {
         spt_set_omega(nom, 0.5 * k);
@@ -451,11 +451,13 @@ static int mc_sample(long samples)
                                spt_get_param(nom, param[1]) + 0.03 * (2 * u[1] - 1)};
             if (bench_mc_sample(d, nom, 2, param, value) == SPT_OK) {
                 ok++;
+                iterations += spt_iterations(d);
                 sum += spt_omega_n(d)[0] + spt_omega_n(d)[1];
             }
         }
     }
-    printf("%ld of %ld samples solved, sum of omega %.17g\n", ok, 13 * samples, sum);
+    printf("%ld of %ld samples solved, %ld Newton iterations (of the last solve), sum of omega "
+           "%.17g\n", ok, 13 * samples, iterations, sum);
     spt_data_free(d);
     spt_data_free(nom);
     spt_model_free(m);
