@@ -274,6 +274,17 @@ static void FN(normalize)(NUM *v)
         v[i] = ad_div(v[i], len);
 }
 
+/* R += [v]x, the cross-product matrix of v (column-major). */
+static void FN(add_skew)(const NUM *v, NUM *R)
+{
+    R[1 + 3 * 0] = ad_add(R[1 + 3 * 0], v[2]);
+    R[2 + 3 * 0] = ad_sub(R[2 + 3 * 0], v[1]);
+    R[0 + 3 * 1] = ad_sub(R[0 + 3 * 1], v[2]);
+    R[2 + 3 * 1] = ad_add(R[2 + 3 * 1], v[0]);
+    R[0 + 3 * 2] = ad_add(R[0 + 3 * 2], v[1]);
+    R[1 + 3 * 2] = ad_sub(R[1 + 3 * 2], v[0]);
+}
+
 /* Rotation by angle about the unit axis u: cos I + sin [u]x + (1 - cos) u uᵀ. */
 static void FN(rotation)(const NUM *u, NUM c, NUM s, NUM *R)
 {
@@ -284,12 +295,7 @@ static void FN(rotation)(const NUM *u, NUM c, NUM s, NUM *R)
     for (int i = 0; i < 3; i++)
         R[i + 3 * i] = ad_add(R[i + 3 * i], c);
     NUM su[3] = {ad_mul(s, u[0]), ad_mul(s, u[1]), ad_mul(s, u[2])};
-    R[1 + 3 * 0] = ad_add(R[1 + 3 * 0], su[2]);
-    R[2 + 3 * 0] = ad_sub(R[2 + 3 * 0], su[1]);
-    R[0 + 3 * 1] = ad_sub(R[0 + 3 * 1], su[2]);
-    R[2 + 3 * 1] = ad_add(R[2 + 3 * 1], su[0]);
-    R[0 + 3 * 2] = ad_add(R[0 + 3 * 2], su[1]);
-    R[1 + 3 * 2] = ad_sub(R[1 + 3 * 2], su[0]);
+    FN(add_skew)(su, R);
 }
 
 /* The joint's rotation by q about its axis, as rotation() with the parameter part
@@ -303,12 +309,7 @@ static void FN(joint_rotation)(const FN(params) *p, const FN(geom) *g, NUM c, NU
         R[i + 3 * i] = ad_add(R[i + 3 * i], c);
     const NUM *u = g->axis;
     NUM su[3] = {FN(mulp)(p, s, u[0]), FN(mulp)(p, s, u[1]), FN(mulp)(p, s, u[2])};
-    R[1 + 3 * 0] = ad_add(R[1 + 3 * 0], su[2]);
-    R[2 + 3 * 0] = ad_sub(R[2 + 3 * 0], su[1]);
-    R[0 + 3 * 1] = ad_sub(R[0 + 3 * 1], su[2]);
-    R[2 + 3 * 1] = ad_add(R[2 + 3 * 1], su[0]);
-    R[0 + 3 * 2] = ad_add(R[0 + 3 * 2], su[1]);
-    R[1 + 3 * 2] = ad_sub(R[1 + 3 * 2], su[0]);
+    FN(add_skew)(su, R);
 }
 
 /* Add a mass element's mass, first moment and inertia about the body origin:

@@ -174,34 +174,36 @@ static void dphi_q_times(spt_data *d, const double complex *z, int conj_z, const
         out[k] = CMPLX(w->c1[k], w->c2[k]);
 }
 
+/* r = (s² M + s C + H) z, or with its transpose (transposed), for the tree's matrices. */
+static void quadratic_times(const spt_data *d, double complex s, int transposed,
+                            const double complex *z, double complex *r)
+{
+    const spti_kkt_ws *w = &d->kkt;
+    int n = d->n;
+    for (int i = 0; i < n; i++) {
+        double complex t = 0;
+        for (int k = 0; k < n; k++) {
+            size_t at = transposed ? k + (size_t)n * i : i + (size_t)n * k;
+            t += (s * s * w->Mt[at] + s * w->Ct[at] + w->H[at]) * z[k];
+        }
+        r[i] = t;
+    }
+}
+
 void spti_kkt_full_mode(spt_data *d, int j, const double *dq)
 {
     spti_kkt_ws *w = &d->kkt;
     spti_full_ws *f = &d->full;
     int n = d->n, mc = w->m;
-    double complex s = f->s[j], sc = conj(s);
+    double complex s = f->s[j];
     const double complex *x = &f->X[(size_t)n * j], *y = &f->Y[(size_t)n * j];
     double complex *r = f->dQx + (size_t)n * d->nd; /* a free column past the modes' */
     double *re = w->v1, *im = w->v2;
     size_t at = (size_t)mc * j;
     /* Q(s) x and Q(s)ᴴ y with the tree's H, M, C */
-    for (int i = 0; i < n; i++) {
-        double complex t = 0;
-        for (int k = 0; k < n; k++) {
-            size_t ik = i + (size_t)n * k;
-            t += (s * s * w->Mt[ik] + s * w->Ct[ik] + w->H[ik]) * x[k];
-        }
-        r[i] = t;
-    }
+    quadratic_times(d, s, 0, x, r);
     pinv_t_complex(d, r, re, im, &w->nuR[at]);
-    for (int i = 0; i < n; i++) {
-        double complex t = 0;
-        for (int k = 0; k < n; k++) {
-            size_t ki = k + (size_t)n * i;
-            t += (sc * sc * w->Mt[ki] + sc * w->Ct[ki] + w->H[ki]) * y[k];
-        }
-        r[i] = t;
-    }
+    quadratic_times(d, conj(s), 1, y, r);
     pinv_t_complex(d, r, re, im, &w->nuL[at]);
     dphi_q_times(d, x, 0, dq, re, im, &w->Wx[at]);
     dphi_q_times(d, y, 1, dq, re, im, &w->Wy[at]);
