@@ -26,6 +26,33 @@ void spt_mc_default_options(spt_mc_options *o)
     o->problem = SPT_PROBLEM_UNDAMPED;
 }
 
+/* The start of a sample's solve from the nominal equilibrium q*: q* + Σ_i (dq* / db_i) Δb_i,
+ * nearer the part's equilibrium than q* itself; not where that first-order
+ * move is large (near a critical speed dq* / db grows without bound), where q* is kept. */
+static void predict(spt_data *d, const spt_data *nom, int ntol, const spt_tolerance *tol,
+                    const double *pred)
+{
+    int nq = d->n;
+    double *q = d->q, big = 0, size = 0;
+    for (int k = 0; k < nq; k++)
+        size = fmax(size, fabs(q[k]));
+    for (int k = 0; k < nq; k++) {
+        double dq = 0;
+        for (int i = 0; i < ntol; i++) {
+            int p = tol[i].param;
+            dq += pred[k + (size_t)nq * i] * (d->param[p] - nom->param[p]);
+        }
+        big = fmax(big, fabs(dq));
+    }
+    if (!(big <= 0.1 * (1 + size)))
+        return;
+    for (int k = 0; k < nq; k++)
+        for (int i = 0; i < ntol; i++) {
+            int p = tol[i].param;
+            q[k] += pred[k + (size_t)nq * i] * (d->param[p] - nom->param[p]);
+        }
+}
+
 /* One sample: the branch continued from branch_q tells whether mode j is past its own
  * critical speed (λ_j < 0 there); the stable equilibrium gives ω_j, or on the full
  * problem (full) Im s_j of spt_full_modes at it.  When neither
@@ -34,8 +61,9 @@ void spt_mc_default_options(spt_mc_options *o)
  * (the clutch shoe past √(k/m), whose spring no longer holds it): SPT_MC_LOST, crossed
  * for mode 1. */
 static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, int ntol,
-                      const spt_tolerance *tol, const double *F, uint64_t seed, long s,
-                      int full, double *xi, double *z, double *omega, unsigned char *crossed)
+                      const spt_tolerance *tol, const double *F, const double *pred,
+                      uint64_t seed, long s, int full, double *xi, double *z, double *omega,
+                      unsigned char *crossed)
 {
     int n = d->nd; /* the modes; q has d->n values */
     sampling_rng rng = spti_sampling_stream(seed, (uint64_t)s);
@@ -44,6 +72,8 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
     memcpy(d->param, nom->param, (size_t)d->m->nparam * sizeof *d->param);
     spti_sampling_apply(d, nom->param, ntol, tol, F, xi, z);
     memcpy(d->q, branch_q, (size_t)d->n * sizeof *d->q);
+    if (pred && branch_q == nom->q)
+        predict(d, nom, ntol, tol, pred);
 
     spt_solve_options plain, stable;
     spt_solve_default_options(&stable);
@@ -63,6 +93,8 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
      * solution already is it */
     if (status != SPT_OK || any || d->n_unstable > 0 || branch_q != nom->q) {
         memcpy(d->q, nom->q, (size_t)d->n * sizeof *d->q);
+        if (pred)
+            predict(d, nom, ntol, tol, pred);
         status = spt_equilibrium(d, &stable);
     }
     if (status == SPT_OK && full)
@@ -75,6 +107,26 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
         return SPT_MC_LOST;
     }
     return status;
+}
+
+/* dq* / db_i of the tolerances at the nominal equilibrium into w->predictor, in thread
+ * 0's workspace (nom is read-only): 1, or 0 where they do not exist (the samples then
+ * start from q*). */
+static int predictor(spt_stats *w, const spt_data *nom, int ntol, const spt_tolerance *tol)
+{
+    spt_data *d = w->data[0];
+    int nq = nom->n;
+    if (spt_data_copy_state(d, nom) != SPT_OK || spt_linearize(d) != SPT_OK)
+        return 0;
+    for (int i = 0; i < ntol; i++) {
+        double *col = &w->predictor[(size_t)nq * i];
+        if (spt_sensitivity(d, 1, &tol[i].param, col, NULL, NULL) != SPT_OK)
+            return 0;
+        for (int k = 0; k < nq; k++)
+            if (!isfinite(col[k]))
+                return 0;
+    }
+    return 1;
 }
 
 static int first_failure(const int *stat, long N)
@@ -97,6 +149,8 @@ static void sampling_loop(spt_stats *w, const spt_data *nom, int ntol,
     int n = nom->nd;
     long done_count = 0;
     const double *branch_q = o->branch_q ? o->branch_q : nom->q;
+    /* the solves that start at the nominal equilibrium start at its first-order move */
+    const double *pred = predictor(w, nom, ntol, tol) ? w->predictor : NULL;
 #pragma omp parallel num_threads(threads)
     {
         int t = 0;
@@ -108,9 +162,9 @@ static void sampling_loop(spt_stats *w, const spt_data *nom, int ntol,
 #pragma omp for schedule(dynamic, 8)
         for (long k = 0; k < count; k++) {
             double *omega = &values[(size_t)n * k];
-            status[k] = run_sample(d, nom, branch_q, ntol, tol, w->factor, o->seed, first + k,
-                                   o->problem == SPT_PROBLEM_FULL, xi, xi + ntol + 1, omega,
-                                   &crossed[(size_t)n * k]);
+            status[k] = run_sample(d, nom, branch_q, ntol, tol, w->factor, pred, o->seed,
+                                   first + k, o->problem == SPT_PROBLEM_FULL, xi, xi + ntol + 1,
+                                   omega, &crossed[(size_t)n * k]);
             if (status[k] != SPT_OK)
                 for (int j = 0; j < n; j++)
                     omega[j] = NAN;

@@ -20,6 +20,7 @@ struct spt_stats {
     long cap;
     double *moments;         /* 3 n: a reduction's mean, m2, m4 per mode */
     double *factor;          /* ntol x ntol: the correlation factor */
+    double *predictor;       /* nfree x ntol: dq* / db_i at the nominal (Monte Carlo) */
     int cap_factor;
 };
 

@@ -39,6 +39,7 @@ void spt_stats_free(spt_stats *w)
     free(w->crossed);
     free(w->status);
     free(w->factor);
+    free(w->predictor);
     free(w->moments);
     free(w);
 }
@@ -115,7 +116,8 @@ int spti_stats_reserve(spt_stats *w, int threads, int ntol, long count)
             w->cap = count;
     }
     if (!bad && ntol > w->cap_factor) {
-        bad = grow((void **)&w->factor, (size_t)ntol * ntol, sizeof *w->factor);
+        bad = grow((void **)&w->factor, (size_t)ntol * ntol, sizeof *w->factor) ||
+              grow((void **)&w->predictor, (size_t)ntol * n, sizeof *w->predictor);
         if (!bad)
             w->cap_factor = ntol;
     }
