@@ -7,6 +7,13 @@ OPT     ?= -O2 -g
 WARN     = -Wall -Wextra -Wpedantic -Wvla -Werror
 CFLAGS  += -std=c11 $(OPT) $(WARN) -fPIC -fopenmp -Iinclude -I. -D_POSIX_C_SOURCE=200809L
 LIBS     = -llapacke -llapack -lblas -lyaml -lm -fopenmp
+# The commands (build/spintol, build/spintol-mpi) take LAPACKE, LAPACK, BLAS and libyaml
+# from their static archives: resolving the shared ones' symbols was 3.5 M of the 4.5 M
+# instructions of `spintol check` (see make bench).  Reference LAPACK is Fortran, so the
+# Fortran runtime (libgfortran, whose dev link comes with Debian's gfortran) stays shared
+# with libc, libm and the OpenMP runtime: a fully static binary crashed at exit in
+# libgfortran.  libspintol.so and the suites link the shared libraries (LIBS).
+CLI_LIBS = -Wl,-Bstatic -llapacke -llapack -lblas -lyaml -Wl,-Bdynamic -lgfortran -lm -fopenmp
 CHECK_LIBS := $(shell pkg-config --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lpthread -lm)
 
 # The library's stages, bottom up (docs/architecture.md); make check-layout keeps the
@@ -29,7 +36,7 @@ all: $(BUILD)/libspintol.a $(BUILD)/libspintol.so $(BUILD)/spintol
 
 # Debian packages the build, the tests and the figures need (run as root, or with sudo).
 DEB_PACKAGES = build-essential pkg-config check liblapacke-dev liblapack-dev libblas-dev \
-	libyaml-dev gnuplot-nox valgrind clang libomp-dev openmpi-bin libopenmpi-dev
+	gfortran libyaml-dev gnuplot-nox valgrind clang libomp-dev openmpi-bin libopenmpi-dev
 deps:
 	@if dpkg -s $(DEB_PACKAGES) >/dev/null 2>&1; then echo "deps: all installed"; else \
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
@@ -46,7 +53,7 @@ $(BUILD)/libspintol.so: $(LIB_OBJ) src/spintol.map
 	$(CC) -shared -Wl,--version-script=src/spintol.map -Wl,-soname,libspintol.so -o $@ $(LIB_OBJ) $(LIBS)
 
 $(BUILD)/spintol: $(CLI_OBJ) $(BUILD)/libspintol.a
-	$(CC) $(CFLAGS) -o $@ $(CLI_OBJ) $(BUILD)/libspintol.a $(LIBS)
+	$(CC) $(CFLAGS) -o $@ $(CLI_OBJ) $(BUILD)/libspintol.a $(CLI_LIBS)
 
 # The suites also depend on the test headers (fixtures, helpers).
 $(TEST_OBJ): $(wildcard tests/*.h)
@@ -77,7 +84,7 @@ $(BUILD)/mpi/%.o: %.c $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(MPICC) $(CFLAGS) -DSPINTOL_MPI -c $< -o $@
 $(BUILD)/spintol-mpi: $(MPI_OBJ) $(BUILD)/libspintol.a
-	$(MPICC) $(CFLAGS) -o $@ $(MPI_OBJ) $(BUILD)/libspintol.a $(LIBS)
+	$(MPICC) $(CFLAGS) -o $@ $(MPI_OBJ) $(BUILD)/libspintol.a $(CLI_LIBS)
 # The sweep's CSV under mpirun -np 1, 2, 3 is byte-identical to build/spintol's
 # (tests/check_mpi.c).
 test-mpi: mpi $(BUILD)/check_spintol $(BUILD)/spintol
