@@ -58,8 +58,11 @@ $(BUILD)/spintol: $(CLI_OBJ) $(BUILD)/libspintol.a
 # The suites also depend on the test headers (fixtures, helpers).
 $(TEST_OBJ): $(wildcard tests/*.h)
 
-$(BUILD)/check_spintol: $(TEST_OBJ) $(BUILD)/libspintol.a
-	$(CC) $(CFLAGS) -o $@ $(TEST_OBJ) $(BUILD)/libspintol.a $(LIBS) $(CHECK_LIBS)
+# (and the command's number formatter, src/cli/number.c, which the cli suite checks
+# against printf)
+$(BUILD)/check_spintol: $(TEST_OBJ) $(BUILD)/src/cli/number.o $(BUILD)/libspintol.a
+	$(CC) $(CFLAGS) -o $@ $(TEST_OBJ) $(BUILD)/src/cli/number.o $(BUILD)/libspintol.a $(LIBS) \
+	$(CHECK_LIBS)
 
 # The tests run from the project root (they read examples/ and tests/data/).  The mpi
 # suite compares build/spintol-mpi with build/spintol when it has been built (make mpi):

@@ -4,6 +4,7 @@
 #include <dirent.h>
 #include <math.h>
 #include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,6 +13,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "src/cli/cli.h"
 #include "suites.h"
 #include "tests/csv.h"
 #include "tests/fixtures.h"
@@ -897,6 +899,73 @@ START_TEST(test_sweep_progress)
 }
 END_TEST
 
+/* cli_num's digits without printf (src/cli/number.c) are printf's "%.17g", byte for
+ * byte: the CSV of every command depends on it.  Tricky values (powers of 10 and of 2
+ * and their neighbours, the %g switch at 1e-5 and 1e17, ties of the 18th digit, which
+ * round to even), then pseudo-random ones: any bit pattern, log-uniform in the exact
+ * range, short binary fractions (ties), short decimals, integers. */
+static uint64_t xorshift(uint64_t *s)
+{
+    *s ^= *s << 13;
+    *s ^= *s >> 7;
+    *s ^= *s << 17;
+    return *s;
+}
+
+static void check_format(double v)
+{
+    char want[64], got[64];
+    if (!isfinite(v))
+        return;
+    snprintf(want, sizeof want, "%.17g", v);
+    int n = cli_format(v, got);
+    ck_assert_msg(strcmp(want, got) == 0 && n == (int)strlen(want),
+                  "%a: printf writes %s, cli_format %s (%d)", v, want, got, n);
+}
+
+START_TEST(test_number_format)
+{
+    const double fixed[] = {0.0, -0.0, 1, -1, 6, 0.1, 0.30000000000000004, 1e-5, 1e-4,
+                            9.99999999999999999e-5, 0.0001234, 1e16, 1e17, 123.456,
+                            9007199254740991.0, 9007199254740992.0, 4.9e-324,
+                            1.7976931348623157e308, 2.3967724381354265e-45,
+                            3.118207544809286e-307, 1234567890123.03125,
+                            1234567890124.03125, -2.5e-7};
+    for (size_t i = 0; i < sizeof fixed / sizeof *fixed; i++)
+        check_format(fixed[i]);
+    for (int e = -330; e <= 310; e++) {
+        double p = pow(10, e);
+        check_format(p);
+        check_format(nextafter(p, 0));
+        check_format(nextafter(p, INFINITY));
+        check_format(9.5 * p);
+    }
+    for (int e = -1075; e <= 1024; e++) {
+        double p = ldexp(1, e);
+        check_format(p);
+        check_format(nextafter(p, 0));
+        check_format(nextafter(p, INFINITY));
+    }
+    uint64_t s = 88172645463325252u;
+    for (int i = 0; i < 40000; i++) {
+        uint64_t u = xorshift(&s);
+        double v;
+        memcpy(&v, &u, sizeof v);
+        check_format(v);
+        v = ldexp((double)(xorshift(&s) >> 11), (int)(xorshift(&s) % 190) - 180);
+        check_format(-v);
+        int k = (int)(xorshift(&s) % 53);
+        check_format(ldexp((double)(xorshift(&s) >> (11 + k)), -(int)(xorshift(&s) % 60)));
+        check_format((double)((int64_t)(xorshift(&s) % 2000001) - 1000000) /
+                       pow(10, (int)(xorshift(&s) % 25)));
+        check_format((double)(xorshift(&s) >> (xorshift(&s) % 64)));
+        k = 1 + (int)(xorshift(&s) % 10);
+        check_format((double)(xorshift(&s) % 10000000000000u) +
+                       ldexp((double)(xorshift(&s) % (1u << k)), -k));
+    }
+}
+END_TEST
+
 Suite *cli_suite(void)
 {
     Suite *s = suite_create("cli");
@@ -937,6 +1006,10 @@ Suite *cli_suite(void)
     tcase_set_timeout(tc, 60);
     tcase_add_test(tc, test_answers);
     tcase_add_test(tc, test_answer_comparison);
+    suite_add_tcase(s, tc);
+
+    tc = tcase_create("number");
+    tcase_add_test(tc, test_number_format);
     suite_add_tcase(s, tc);
 
     tc = tcase_create("progress");

@@ -118,6 +118,10 @@ int cli_tolerances(const spt_model *m, const cli_opts *o, spt_tolerance **out, i
 /* A number at full precision (%.17g); non-finite values print as `bad` (e.g. "" in
  * CSV): never NaN or inf. */
 void cli_num(FILE *f, double v, const char *bad);
+/* v as printf's "%.17g" writes it, into buf (CLI_NUM_LEN bytes, some beyond the text
+ * written over); its length (src/cli/number.c: exact digits without printf). */
+#define CLI_NUM_LEN 48
+int cli_format(double v, char *buf);
 
 /* A whole number >= lo from option `what`.  EXIT_OK or EXIT_USAGE. */
 int cli_count(const char *text, const char *what, long lo, long *value);

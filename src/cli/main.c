@@ -423,10 +423,13 @@ int cli_tolerances(const spt_model *m, const cli_opts *o, spt_tolerance **out, i
 
 void cli_num(FILE *f, double v, const char *bad)
 {
-    if (!isfinite(v))
+    if (!isfinite(v)) {
         fputs(bad, f);
-    else
-        fprintf(f, "%.17g", v); /* full precision: reads back as the same double */
+        return;
+    }
+    /* full precision (%.17g): reads back as the same double */
+    char buf[CLI_NUM_LEN];
+    fwrite(buf, 1, (size_t)cli_format(v, buf), f);
 }
 
 void cli_show(FILE *f, double v, const char *bad)
