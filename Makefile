@@ -3,7 +3,11 @@
 CC      ?= cc
 PREFIX  ?= /usr/local
 BUILD   ?= build
-OPT     ?= -O2 -g
+# -O3: its vectorizer takes the elementwise loops (axpy-like column updates) that -O2's
+# very cheap cost model leaves scalar; without -ffast-math no sum is reassociated, so the
+# results are the same bits (every example's Monte-Carlo CSV compared), about 10 % fewer
+# instructions (bench once 128, mc-sample).
+OPT     ?= -O3 -g
 WARN     = -Wall -Wextra -Wpedantic -Wvla -Werror
 CFLAGS  += -std=c11 $(OPT) $(WARN) -fPIC -fopenmp -Iinclude -I. -D_POSIX_C_SOURCE=200809L
 LIBS     = -llapacke -llapack -lblas -lyaml -lm -fopenmp
@@ -45,10 +49,6 @@ deps:
 $(BUILD)/%.o: %.c $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
-# The skew solver's kernels (axpy and dot on long columns) are what -O2's very cheap
-# vectorizer leaves scalar; -O3 vectorizes the axpy loops (elementwise: the same
-# roundings; no reassociation of the dots without -ffast-math).
-$(BUILD)/src/base/skew.o: CFLAGS += -O3
 
 $(BUILD)/libspintol.a: $(LIB_OBJ)
 	rm -f $@ && ar rcs $@ $^

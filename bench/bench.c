@@ -19,8 +19,9 @@
  *   bench_spintol once N                  one warm-started point of the chain of N (N = 0:
  *                                         the double pendulum) at 3 rad/s, for callgrind
  *                                         (--toggle-collect=bench_once_*): the equilibrium
- *                                         (Newton, M̂ K̂ Ĉ, undamped modes) and the
- *                                         undamped sensitivities of all modes for a length
+ *                                         (Newton, M̂ K̂ Ĉ, undamped modes), the
+ *                                         undamped sensitivities of all modes for a length,
+ *                                         and the full modes with their sensitivities
  *   bench_spintol mc-sample SAMPLES       SAMPLES Monte-Carlo samples of the double
  *                                         pendulum (examples/double_pendulum.yaml) at each
  *                                         of 13 speeds 0..6 rad/s, for callgrind
@@ -105,6 +106,20 @@ __attribute__((noinline)) void bench_once_point(spt_data *d)
 __attribute__((noinline)) void bench_once_sens(spt_data *d, int p, double *domega)
 {
     if (spt_sensitivity(d, 1, &p, NULL, NULL, domega)) {
+        fprintf(stderr, "bench: %s\n", spt_data_error(d));
+        exit(1);
+    }
+}
+
+/* The default problem's rest of the point: the full modes and their sensitivities for
+ * one length (into three n-vectors of out). */
+__attribute__((noinline)) void bench_once_full(spt_data *d, int p, double *out)
+{
+    int n = spt_nfree(spt_data_model(d));
+    int status = spt_full_modes(d);
+    if (!status)
+        status = spt_full_sensitivity(d, 1, &p, NULL, out, out + n, out + 2 * n);
+    if (status && status != SPT_EDEFECTIVE) {
         fprintf(stderr, "bench: %s\n", spt_data_error(d));
         exit(1);
     }
@@ -406,12 +421,13 @@ static int once(int N)
     spt_model *m = chain(N);
     spt_data *d = spt_data_create(m);
     int iL = spt_param_index(m, N ? "L" : "L1");
-    double *dw = malloc((size_t)spt_nfree(m) * sizeof *dw);
+    double *dw = malloc(3 * (size_t)spt_nfree(m) * sizeof *dw);
     spt_set_omega(d, 3.0);
     check(spt_equilibrium(d, NULL), d);
     spt_set_omega(d, 3.001);
     bench_once_point(d);
     bench_once_sens(d, iL, dw);
+    bench_once_full(d, iL, dw);
     printf("%d %d %d %.17g %.17g\n", N, spt_nfree(m), spt_iterations(d), spt_omega_n(d)[0],
            dw[0]);
     free(dw);
