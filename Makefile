@@ -123,7 +123,7 @@ $(BUILD)/examples/%: examples/%.c $(BUILD)/libspintol.a $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -o $@ $< $(BUILD)/libspintol.a $(LIBS)
 
-bench: $(BUILD)/bench_spintol
+bench: $(BUILD)/bench_spintol $(BUILD)/spintol
 	bench/run $(BUILD)
 # bench/ builds its models from the tests' fixture catalogue (no Check needed).
 BENCH_FIXTURES = tests/fixtures.c tests/fixtures.h
