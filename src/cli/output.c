@@ -95,10 +95,16 @@ static FILE *open_temp(const char *path)
     if (!tmp_path)
         return NULL;
     snprintf(tmp_path, len, "%s.tmpXXXXXX", path);
+    /* no signal between the file's creation and tmp_live: the handler must know it */
+    sigset_t all, before;
+    sigfillset(&all);
+    sigprocmask(SIG_BLOCK, &all, &before);
     int fd = mkstemp(tmp_path);
+    if (fd >= 0)
+        tmp_live = 1;
+    sigprocmask(SIG_SETMASK, &before, NULL);
     if (fd < 0)
         return NULL;
-    tmp_live = 1;
     mode_t mask = umask(0);
     umask(mask);
     if (fchmod(fd, replaces ? old.st_mode & 07777 : 0666 & ~mask) != 0) {
