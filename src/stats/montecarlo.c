@@ -83,6 +83,8 @@ static int run_sample(spt_data *d, const spt_data *nom, const double *branch_q, 
     stable.gyro = full;
     plain = stable;
     plain.stable_branch = 0;
+    /* a branch that parted from the nominal only counts crossings (λ): no Ĉ there */
+    plain.gyro = full && branch_q == nom->q;
     int status = spt_equilibrium(d, &plain), plain_status = status;
     int any = 0;
     for (int j = 0; j < n; j++) {
