@@ -266,6 +266,12 @@ START_TEST(test_mpi_interrupted)
     ck_assert_int_eq(waitpid(pid, &st, 0), pid);
     ck_assert_msg(WIFSIGNALED(st) || (WIFEXITED(st) && WEXITSTATUS(st) != 0),
                   "the interrupted mpirun exited with 0");
+    /* mpirun may return before its ranks have run their signal handlers (it signals them
+     * and leaves): the temporary file goes within moments, not necessarily before */
+    for (int i = 0; i < 500 && entries(dir) != 1; i++) {
+        struct timespec ts = {0, 10 * 1000 * 1000};
+        nanosleep(&ts, NULL);
+    }
     ck_assert_int_eq(entries(dir), 1);
     char *now = fx_read_file(path);
     ck_assert_str_eq(now, "an older sweep\n");

@@ -67,12 +67,21 @@ void spti_newton_ws_free(spti_newton_ws *w)
 
 /* ------------------------------------------------------------ direction ---- */
 
+/* A = (K + Kᵀ) / 2: the steps factor K̂'s symmetric part and leave K̂ as evaluated, so
+ * that the linearization at the same q may reuse it (and test its symmetry). */
+static void symmetric_part(int n, const double *K, double *A)
+{
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i <= j; i++)
+            A[i + n * j] = A[j + n * i] = i == j ? K[i + n * j] : 0.5 * (K[i + n * j] + K[j + n * i]);
+}
+
 /* Newton step dq = -K⁻¹F by Cholesky; 0 if K is positive definite, else nonzero. */
 static int newton_step_spd(spt_data *d, const double *K, const double *F, double *dq)
 {
     int n = d->n;
     double *A = d->newton.factor;
-    memcpy(A, K, (size_t)n * n * sizeof *K);
+    symmetric_part(n, K, A);
     if (LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', n, A, n) != 0)
         return 1;
     for (int i = 0; i < n; i++)
@@ -85,7 +94,7 @@ static int newton_step_lu(spt_data *d, const double *K, const double *F, double 
 {
     int n = d->n;
     double *A = d->newton.factor;
-    memcpy(A, K, (size_t)n * n * sizeof *K);
+    symmetric_part(n, K, A);
     for (int i = 0; i < n; i++)
         dq[i] = -F[i];
     return LAPACKE_dgesv_work(LAPACK_COL_MAJOR, n, 1, A, n, d->newton.ipiv, dq, n);
@@ -126,13 +135,11 @@ static int direction(spt_data *d, const spt_solve_options *o, int *definite)
 {
     int n = d->n;
     double *dq = d->newton.dq;
-    for (int j = 0; j < n; j++)
-        for (int i = 0; i < j; i++)
-            d->K[i + n * j] = d->K[j + n * i] = 0.5 * (d->K[i + n * j] + d->K[j + n * i]);
     *definite = newton_step_spd(d, d->K, d->F, dq) == 0;
     if (*definite)
         return SPT_OK;
     if (o->stable_branch) {
+        symmetric_part(n, d->K, d->K); /* for the modes of the step */
         spti_eval_mass(d, d->q, d->M);
         return newton_step_modal(d, d->F, o->escape_step, dq);
     }
@@ -184,7 +191,14 @@ static int line_search(spt_data *d, const spt_solve_options *o, int definite, do
                 continue;
             spti_eval_residual(d, qt, Ft);
         } else if (ls == 0) {
-            spti_eval_stiffness(d, qt, Ft, d->newton.factor);
+            /* a zero step (F = 0 exactly: a symmetric configuration) stays at q, whose K̂
+             * and F are known */
+            if (memcmp(qt, q, (size_t)n * sizeof *q) == 0) {
+                memcpy(d->newton.factor, d->K, (size_t)n * n * sizeof *d->K);
+                memcpy(Ft, F, (size_t)n * sizeof *Ft);
+            } else {
+                spti_eval_stiffness(d, qt, Ft, d->newton.factor);
+            }
             memcpy(d->newton.F_full, Ft, (size_t)n * sizeof *Ft);
         } else {
             spti_eval_residual(d, qt, Ft);
