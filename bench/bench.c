@@ -28,6 +28,8 @@
  *                                         (--toggle-collect=bench_mc_sample): parameters,
  *                                         spt_equilibrium from the nominal q as
  *                                         src/stats/montecarlo.c does, the modes
+ *   bench_spintol mc-library SAMPLES      the same through spt_monte_carlo (what the
+ *                                         command runs; --toggle-collect=bench_mc_library)
  *   bench_spintol paper MODEL P SAMPLES   the paper's sweep (0-6 rad/s, 601 speeds,
  *                                         P ±3 %): first order vs Monte Carlo on 1 and
  *                                         2 threads vs quadrature, times and errors
@@ -480,8 +482,56 @@ static int mc_sample(long samples)
     return 0;
 }
 
+/* The library's Monte Carlo as the command runs it (spt_monte_carlo, one thread): the
+ * double pendulum's tolerances, `samples` samples at each of 13 speeds 0..6 rad/s, the
+ * nominal solved first (not counted: bench_mc_library is); prints the std of mode 1. */
+__attribute__((noinline)) int bench_mc_library(spt_stats *w, const spt_data *nom, int ntol,
+                                               const spt_tolerance *tol,
+                                               const spt_mc_options *o, double *mean,
+                                               double *std)
+{
+    double se[2], crossed[2];
+    long lost, failed;
+    return spt_monte_carlo(w, nom, ntol, tol, NULL, o, mean, std, se, crossed, &lost, &failed);
+}
+
+static int mc_library(long samples)
+{
+    spt_error err;
+    spt_model *m = spt_load_model("examples/double_pendulum.yaml", &err);
+    if (!m) {
+        fprintf(stderr, "bench: %s:%d:%d: %s\n", err.source, err.line, err.column, err.text);
+        return 1;
+    }
+    spt_data *nom = spt_data_create(m);
+    spt_stats *w = spt_stats_create(m);
+    int ntol = spt_ntolerance(m);
+    spt_tolerance tol[8];
+    for (int i = 0; i < ntol && i < 8; i++)
+        tol[i] = *spt_tolerance_at(m, i);
+    spt_mc_options o;
+    spt_mc_default_options(&o);
+    o.samples = samples;
+    o.threads = 1;
+    double sum = 0;
+    for (int k = 0; k <= 12; k++) {
+        double mean[2], std[2];
+        spt_set_omega(nom, 0.5 * k);
+        check(spt_equilibrium(nom, NULL), nom);
+        check_stats(bench_mc_library(w, nom, ntol, tol, &o, mean, std), w);
+        sum += std[0];
+    }
+    printf("13 speeds x %ld samples, sum of std1 %.17g\n", samples, sum);
+    spt_stats_free(w);
+    spt_data_free(nom);
+    spt_model_free(m);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc >= 3 && strcmp(argv[1], "mc-library") == 0)
+        return mc_library(atol(argv[2]));
     if (argc >= 3 && strcmp(argv[1], "scale") == 0)
         return scale(atoi(argv[2]), argc >= 4 ? atof(argv[3]) : 3.0);
     if (argc >= 3 && strcmp(argv[1], "full") == 0)
@@ -544,7 +594,7 @@ int main(int argc, char **argv)
         return 0;
     }
     fprintf(stderr, "usage: bench_spintol residual real|dual|hdual N COUNT | point N | "
-                    "full N [damped] | scale N [W] | once N | mc-sample SAMPLES | "
+                    "full N [damped] | scale N [W] | once N | mc-sample SAMPLES | mc-library SAMPLES | "
                     "paper MODEL P SAMPLES\n");
     return 1;
 }
