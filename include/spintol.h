@@ -456,6 +456,12 @@ int spt_full_mode_splits(const spt_data *d, int j);
  * scratch (the full modes stay valid); does not allocate. */
 int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
                          double *dgrowth, double *dfreq, double *dzeta);
+/* The same with dq* / db given (n x nvar, column i for params[i]: spt_sensitivity's dq
+ * at this linearization), not computed again: the same bits at less cost when both
+ * problems' sensitivities are wanted.  SPT_EINVAL also for dq NULL with nvar > 0.  With
+ * closed loops dq is computed all the same (the constraint forces' dμ/db come with it). */
+int spt_full_sensitivity_given(spt_data *d, int nvar, const int *params, const double *dq,
+                               double *dgrowth, double *dfreq, double *dzeta);
 
 /* ∂Ĉ/∂b at fixed q (n x n, caller's) at the current spt_q(d): a hyper-dual pass per
  * column.  SPT_OK, SPT_EINVAL (NULL, a bad index, a model with closed loops, whose

@@ -133,6 +133,7 @@ typedef struct {
      * whose root is defective at this speed (-1: none) */
     int full;
     double *dfr, *dgr, *dze; /* n x ntol: dfreq, dgrowth, dzeta */
+    double *dq;              /* nq x ntol: dq* / db of the point (both problems') */
     int defective;
     /* Monte Carlo and quadrature */
     spt_stats *stats;       /* Monte Carlo's and the quadrature's workspace, for every speed */
@@ -277,7 +278,7 @@ static int on_branch(const sweep *s)
 static int full_first_order(sweep *s)
 {
     int n = s->n, nv = s->ntol;
-    int status = spt_full_sensitivity(s->d, nv, s->params, NULL, s->dgr, s->dfr, s->dze);
+    int status = spt_full_sensitivity_given(s->d, nv, s->params, s->dq, s->dgr, s->dfr, s->dze);
     if (status == SPT_EDEFECTIVE)
         status = SPT_OK;
     if (status)
@@ -297,7 +298,7 @@ static int first_order(sweep *s)
 {
     int nv = s->ntol, full = s->full;
     s->fo_error.status = SPT_OK;
-    int status = spt_sensitivity(s->d, nv, s->params, NULL, s->dl, full ? NULL : s->dw);
+    int status = spt_sensitivity(s->d, nv, s->params, s->dq, s->dl, full ? NULL : s->dw);
     if (!status)
         status = spt_first_order_stats(s->d, nv, s->tol, s->R, s->dl, full ? NULL : s->mean,
                                        full ? NULL : s->std, s->lstd, s->pcross,
@@ -675,13 +676,13 @@ int cmd_sweep(int argc, char **argv)
         goto done;
     size_t n = (size_t)s.n, nv = (size_t)s.ntol;
     s.params = malloc((nv + 1) * sizeof *s.params);
-    s.block = malloc((7 * n * nv + 10 * n + 1) * sizeof *s.block);
+    s.block = malloc((7 * n * nv + 10 * n + (size_t)s.nq * nv + 1) * sizeof *s.block);
     if (!s.params || !s.block) {
         rc = cli_error(EXIT_NOMEM, "out of memory");
         goto done;
     }
-    /* one block: dl, dw, share (+ room for the branch's dl), dfreq, dgrowth, dzeta, then
-     * n-vectors */
+    /* one block: dl, dw, share (+ room for the branch's dl), dfreq, dgrowth, dzeta, the
+     * n-vectors, then dq (nq x ntol) */
     s.dl = s.block, s.dw = s.dl + n * nv, s.share = s.dw + n * nv;
     s.dfr = s.share + 2 * n * nv, s.dgr = s.dfr + n * nv, s.dze = s.dgr + n * nv;
     double *v = s.dze + n * nv;
@@ -689,6 +690,7 @@ int cmd_sweep(int argc, char **argv)
                        &s.mc_std, &s.mc_se, &s.mc_cross, &s.q_mean, &s.q_std};
     for (size_t k = 0; k < sizeof vecs / sizeof *vecs; k++, v += n)
         *vecs[k] = v;
+    s.dq = v;
     for (int i = 0; i < s.ntol; i++)
         s.params[i] = s.tol[i].param;
     rc = run(&s, &o, a, step, count);

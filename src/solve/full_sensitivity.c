@@ -207,8 +207,9 @@ static double zeta_derivative(double complex s, double complex ds)
     return -si * (si * creal(ds) - sr * cimag(ds)) / (a * a * a);
 }
 
-int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
-                         double *dgrowth, double *dfreq, double *dzeta)
+/* Both entries: given (n x nvar, a tree's dq* / db) or NULL to compute each shift. */
+static int full_sensitivity(spt_data *d, int nvar, const int *params, const double *given,
+                            double *dq, double *dgrowth, double *dfreq, double *dzeta)
 {
     if (!d || nvar < 0 || (nvar > 0 && !params))
         return SPT_EINVAL;
@@ -227,8 +228,10 @@ int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
         int p = params[i], status;
         if (p < 0 || p >= d->m->nparam)
             return spti_data_fail(d, SPT_EINVAL, "parameter index %d out of range", p);
-        status = d->kkt.m ? spti_kkt_shift(d, p, w->shift) : spti_sens_shift(d, p, w->shift);
-        if (status)
+        if (given && !d->kkt.m) /* loops: the shift also gives dμ, which the pass needs */
+            memcpy(w->shift, &given[(size_t)n * i], (size_t)n * sizeof *w->shift);
+        else if ((status = d->kkt.m ? spti_kkt_shift(d, p, w->shift)
+                                    : spti_sens_shift(d, p, w->shift)))
             return status;
         spti_data_seed_hdual(d, p);
         if ((status = root_derivatives(d, w->shift)))
@@ -255,6 +258,20 @@ int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
                               "a root of the full problem is defective (two roots meet): its "
                               "derivative does not exist (see spt_full_mode_defective)");
     return SPT_OK;
+}
+
+int spt_full_sensitivity(spt_data *d, int nvar, const int *params, double *dq,
+                         double *dgrowth, double *dfreq, double *dzeta)
+{
+    return full_sensitivity(d, nvar, params, NULL, dq, dgrowth, dfreq, dzeta);
+}
+
+int spt_full_sensitivity_given(spt_data *d, int nvar, const int *params, const double *dq,
+                               double *dgrowth, double *dfreq, double *dzeta)
+{
+    if (nvar > 0 && !dq)
+        return SPT_EINVAL;
+    return full_sensitivity(d, nvar, params, dq, NULL, dgrowth, dfreq, dzeta);
 }
 
 /* ------------------------------------------- the derivatives, for inspection ---- */
