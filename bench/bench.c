@@ -438,18 +438,25 @@ static int once(int N)
     return 0;
 }
 
+/* A model file of the project, or NULL with the loader's message on stderr. */
+static spt_model *load_example(const char *path)
+{
+    spt_error err;
+    spt_model *m = spt_load_model(path, &err);
+    if (!m)
+        fprintf(stderr, "bench: %s:%d:%d: %s\n", err.source, err.line, err.column, err.text);
+    return m;
+}
+
 /* `mc-sample`: at each of 13 speeds 0, 0.5, .., 6 rad/s the nominal equilibrium
  * (continued from the previous speed, not counted), then `samples` counted samples of
  * the tolerances L1 ±3 % (normal) and L2 ±0.03 (uniform) of examples/double_pendulum.yaml,
  * drawn from a fixed sequence; prints the samples solved and a checksum of ω. */
 static int mc_sample(long samples)
 {
-    spt_error err;
-    spt_model *m = spt_load_model("examples/double_pendulum.yaml", &err);
-    if (!m) {
-        fprintf(stderr, "bench: %s:%d:%d: %s\n", err.source, err.line, err.column, err.text);
+    spt_model *m = load_example("examples/double_pendulum.yaml");
+    if (!m)
         return 1;
-    }
     spt_data *nom = spt_data_create(m), *d = spt_data_create(m);
     int param[2] = {spt_param_index(m, "L1"), spt_param_index(m, "L2")};
     unsigned long long x = 88172645463325252ull; /* xorshift64: the same draws every run */
@@ -497,12 +504,9 @@ __attribute__((noinline)) int bench_mc_library(spt_stats *w, const spt_data *nom
 
 static int mc_library(long samples)
 {
-    spt_error err;
-    spt_model *m = spt_load_model("examples/double_pendulum.yaml", &err);
-    if (!m) {
-        fprintf(stderr, "bench: %s:%d:%d: %s\n", err.source, err.line, err.column, err.text);
+    spt_model *m = load_example("examples/double_pendulum.yaml");
+    if (!m)
         return 1;
-    }
     spt_data *nom = spt_data_create(m);
     spt_stats *w = spt_stats_create(m);
     int ntol = spt_ntolerance(m);
