@@ -174,7 +174,7 @@ static int line_search(spt_data *d, const spt_solve_options *o, int definite, do
     double Vt = 0;
     double slope = spti_dot(F, dq, n), fnorm = sqrt(spti_dot(F, F, n));
     double t = 1;
-    int accepted = 0;
+    int accepted = 0, full_known = 0; /* K̂ and F at the full step formed */
     double size = spti_max_abs(dq, n), qsize = 1 + spti_max_abs(q, n);
     int roundoff = size <= ROUNDOFF_STEPS * o->step_tol * qsize;
     int last = size <= o->step_tol * qsize; /* the step that ends the iteration */
@@ -200,6 +200,7 @@ static int line_search(spt_data *d, const spt_solve_options *o, int definite, do
                 spti_eval_stiffness(d, qt, Ft, d->newton.factor);
             }
             memcpy(d->newton.F_full, Ft, (size_t)n * sizeof *Ft);
+            full_known = 1;
         } else {
             spti_eval_residual(d, qt, Ft);
         }
@@ -224,7 +225,7 @@ static int line_search(spt_data *d, const spt_solve_options *o, int definite, do
         d->newton.V_known = 1;
     }
     /* the full step taken (accepted, or at round-off): K̂ and F there are known */
-    if (!o->stable_branch && t == 1) {
+    if (full_known && t == 1) {
         memcpy(d->K, d->newton.factor, (size_t)n * n * sizeof *d->K);
         memcpy(d->F, d->newton.F_full, (size_t)n * sizeof *d->F);
         d->K_fresh = 1;
