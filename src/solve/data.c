@@ -72,7 +72,7 @@ spt_data *spt_data_create(const spt_model *m)
              spti_sens_ws_alloc(&d->sens, n) == 0 && spti_steady_ws_alloc(&d->steady, n) == 0 &&
              spti_full_ws_alloc(&d->full, n) == 0 &&
              spti_kkt_ws_alloc(&d->kkt, n, m->ncon) == 0;
-    d->param = malloc(2 * (size_t)m->nparam * sizeof *d->param);
+    d->param = malloc((size_t)m->nparam * sizeof *d->param);
     d->param_d = malloc((size_t)m->nparam * sizeof *d->param_d);
     d->param_h = malloc((size_t)m->nparam * sizeof *d->param_h);
     d->q = calloc(2 * (size_t)n, sizeof *d->q);
@@ -90,7 +90,6 @@ spt_data *spt_data_create(const spt_model *m)
         return NULL;
     }
     d->q_lin = d->q + n;
-    d->param_prepared = d->param + m->nparam;
     memcpy(d->param, m->param_nominal, (size_t)m->nparam * sizeof *d->param);
     spt_reset_q(d);
     spti_kkt_setup(d); /* the degrees of freedom, with closed loops */
@@ -186,7 +185,6 @@ void spt_reset_q(spt_data *d)
      * tape for all joints (pr.tape is scratch until the next data_prepare) */
     double *param = malloc((size_t)m->nparam * sizeof *param);
     int whole = param != NULL;
-    d->prepared = 0; /* pr.tape is scratch here */
     if (whole) {
         memcpy(param, m->param_nominal, (size_t)m->nparam * sizeof *param);
         param[0] = d->param[0];

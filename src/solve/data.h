@@ -124,8 +124,6 @@ struct spt_data {
                      closed loops (the linearized matrices are nd x nd, phi n x nd) */
     int nc;       /* all coordinates */
     double *param;    /* nparam; 0 = Omega */
-    double *param_prepared; /* nparam: the values the parameter-dependent values are of, */
-    int prepared;           /* when 1 (spti_data_prepare skips the same values again) */
     double *q;        /* n: q_R */
     double *pres_value;   /* npres: the prescribed coordinates' values in a pass (0) */
     spt_solve_options opts; /* of the last spt_equilibrium (the defaults before it) */

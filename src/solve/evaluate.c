@@ -42,12 +42,6 @@ int spti_data_prepare(spt_data *d)
 {
     const spt_model *m = d->m;
     d->K_fresh = 0; /* new parameter values: no K̂ of the old ones is reused */
-    /* the same values as the last successful preparation: nothing to evaluate (a Monte-
-     * Carlo sample solves twice at its parameters) */
-    size_t bytes = (size_t)m->nparam * sizeof *d->param;
-    if (d->prepared && memcmp(d->param, d->param_prepared, bytes) == 0)
-        return SPT_OK;
-    d->prepared = 0;
     spti_tape_real(m, m->nnodes, d->param, d->pr.tape);
     spt_error e;
     if (spti_model_nonfinite(m, d->pr.tape, &e)) {
@@ -73,8 +67,6 @@ int spti_data_prepare(spt_data *d)
     }
     /* the constant duals of K̂'s and Ĉ's passes: the double values, converted */
     spti_mech_params_from_real_dual(m, &d->pr, &d->pd);
-    memcpy(d->param_prepared, d->param, bytes);
-    d->prepared = 1;
     return SPT_OK;
 }
 
@@ -196,7 +188,6 @@ int spt_validate(spt_data *d)
     if (!d)
         return SPT_EINVAL;
     const spt_model *m = d->m;
-    d->prepared = 0; /* pr is written here */
     spti_tape_real(m, m->nnodes, d->param, d->pr.tape);
     int status = spti_model_validate_tape(m, d->pr.tape, &d->error);
     if (status)
