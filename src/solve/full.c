@@ -342,41 +342,18 @@ static double complex derivative_of_q(const spt_data *d, double complex s,
 {
     int n = d->nd;
     const double *G = d->full.G;
+    /* vᴴ G u as Σ_k u_k (vᴴ G_k) over G's columns, which streams them */
     double complex r = 0;
-    for (int i = 0; i < n; i++) {
-        double complex t = 2 * s * u[i];
-        for (int k = 0; k < n; k++)
-            t += G[i + n * k] * u[k];
-        r += conj(v[i]) * t;
+    for (int i = 0; i < n; i++)
+        r += conj(v[i]) * (2 * s * u[i]);
+    for (int k = 0; k < n; k++) {
+        const double *g = &G[(size_t)n * k];
+        double re = 0, im = 0;
+        for (int i = 0; i < n; i++)
+            re += g[i] * creal(v[i]), im -= g[i] * cimag(v[i]);
+        r += CMPLX(re, im) * u[k];
     }
     return r;
-}
-
-/* den_j = v_jᴴ (2 s_j I + G) u_j for every mode, with G u formed by real columns in
- * scratch: the same products as derivative_of_q, in an
- * order that streams G's columns. */
-static void denominators(spt_data *d)
-{
-    int n = d->n, m = d->nd;
-    spti_full_ws *w = &d->full;
-    double *restrict re = w->dir_q, *restrict im = w->dir_v;
-    for (int j = 0; j < m; j++) {
-        const double complex *u = &w->U[(size_t)n * j], *v = &w->V[(size_t)n * j];
-        for (int i = 0; i < m; i++)
-            re[i] = im[i] = 0;
-        for (int k = 0; k < m; k++) {
-            const double *restrict g = &w->G[(size_t)m * k];
-            double a = creal(u[k]), b = cimag(u[k]);
-            for (int i = 0; i < m; i++) {
-                re[i] += g[i] * a;
-                im[i] += g[i] * b;
-            }
-        }
-        double complex r = 0;
-        for (int i = 0; i < m; i++)
-            r += conj(v[i]) * (2 * w->s[j] * u[i] + CMPLX(re[i], im[i]));
-        w->den[j] = r;
-    }
 }
 
 double spti_full_defect_scale(const spt_data *d)
@@ -505,7 +482,8 @@ int spt_full_modes(spt_data *d)
         }
         w->sscale = fmax(w->sscale, cabs(w->s[j]));
     }
-    denominators(d);
+    for (int j = 0; j < m; j++)
+        w->den[j] = derivative_of_q(d, w->s[j], &w->V[(size_t)n * j], &w->U[(size_t)n * j]);
     for (int i = 0; i < n * m * 2; i++)
         if (!isfinite(((const double *)w->X)[i]) || !isfinite(((const double *)w->Y)[i]))
             return spti_data_fail(d, SPT_ELAPACK, "the full problem's vectors are not finite");
