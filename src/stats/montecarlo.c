@@ -29,28 +29,30 @@ void spt_mc_default_options(spt_mc_options *o)
 /* The start of a sample's solve from the nominal equilibrium q*: q* + Σ_i (dq* / db_i) Δb_i,
  * nearer the part's equilibrium than q* itself; not where that first-order
  * move is large (near a critical speed dq* / db grows without bound), where q* is kept. */
+static double move_of(const spt_data *d, const spt_data *nom, int ntol,
+                      const spt_tolerance *tol, const double *pred, int k)
+{
+    double dq = 0;
+    for (int i = 0; i < ntol; i++) {
+        int p = tol[i].param;
+        dq += pred[k + (size_t)d->n * i] * (d->param[p] - nom->param[p]);
+    }
+    return dq;
+}
+
 static void predict(spt_data *d, const spt_data *nom, int ntol, const spt_tolerance *tol,
                     const double *pred)
 {
     int nq = d->n;
     double *q = d->q, big = 0, size = 0;
-    for (int k = 0; k < nq; k++)
-        size = fmax(size, fabs(q[k]));
     for (int k = 0; k < nq; k++) {
-        double dq = 0;
-        for (int i = 0; i < ntol; i++) {
-            int p = tol[i].param;
-            dq += pred[k + (size_t)nq * i] * (d->param[p] - nom->param[p]);
-        }
-        big = fmax(big, fabs(dq));
+        size = fmax(size, fabs(q[k]));
+        big = fmax(big, fabs(move_of(d, nom, ntol, tol, pred, k)));
     }
     if (!(big <= 0.1 * (1 + size)))
         return;
     for (int k = 0; k < nq; k++)
-        for (int i = 0; i < ntol; i++) {
-            int p = tol[i].param;
-            q[k] += pred[k + (size_t)nq * i] * (d->param[p] - nom->param[p]);
-        }
+        q[k] += move_of(d, nom, ntol, tol, pred, k);
 }
 
 /* One sample: the branch continued from branch_q tells whether mode j is past its own
