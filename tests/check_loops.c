@@ -331,6 +331,43 @@ START_TEST(gyroscopic_loop_is_the_tree)
 }
 END_TEST
 
+/* Tracking the same gimbal with the ring tied by the loop and with the ring's inertia on
+ * the gimbal: the loop model's shapes are compared in its three joints with the tree's M,
+ * the tree's in two with its M̂, and the matched MACs and refinements must agree (a
+ * wrong mass or shape length in the loop's match would change them), from rest, where
+ * the disk's two tilts are nearly one frequency, to past the first resonance. */
+START_TEST(gyroscopic_loop_tracks_as_the_tree)
+{
+    char text[2][2048];
+    snprintf(text[0], sizeof text[0], gimbal_loop, "0", "", ring_tied);
+    snprintf(text[1], sizeof text[1], gimbal_loop, "0", ring_on_gimbal, "");
+    spt_model *m[2] = {fx_load_text(text[0]), fx_load_text(text[1])};
+    spt_data *d[2] = {spt_data_create(m[0]), spt_data_create(m[1])};
+    spt_tracker *t[2] = {spt_tracker_create(m[0]), spt_tracker_create(m[1])};
+    for (double W = 0; W <= 120; W += 7.5) {
+        for (int k = 0; k < 2; k++) {
+            solve(d[k], W);
+            ck_assert_int_eq(spt_full_modes(d[k]), SPT_OK);
+            ck_assert_msg(spt_tracker_step(t[k], d[k]) == SPT_OK, "W %g: %s", W,
+                          spt_tracker_error(t[k]));
+        }
+        ck_assert_int_eq(spt_tracker_refinements(t[0]), spt_tracker_refinements(t[1]));
+        for (int j = 0; j < 2; j++) {
+            ck_assert_int_eq(spt_tracker_perm(t[0])[j], spt_tracker_perm(t[1])[j]);
+            ck_assert_int_eq(spt_tracker_flags(t[0], j), spt_tracker_flags(t[1], j));
+            ck_assert_msg(fabs(spt_tracker_mac(t[0], j) - spt_tracker_mac(t[1], j)) <= 1e-9,
+                          "W %g mode %d: MAC %.17g (loop) vs %.17g (tree)", W, j,
+                          spt_tracker_mac(t[0], j), spt_tracker_mac(t[1], j));
+        }
+    }
+    for (int k = 0; k < 2; k++) {
+        spt_tracker_free(t[k]);
+        spt_data_free(d[k]);
+        spt_model_free(m[k]);
+    }
+}
+END_TEST
+
 /* ------------------------------------------------- a spatial closed loop ---- */
 
 /* A non-planar chain on the spinning shaft (gravity -z): revolute A, B, C about tilted
@@ -1018,6 +1055,7 @@ Suite *loops_suite(void)
     tcase_add_test(cf, bifilar_order);
     tcase_add_test(cf, redundant_loops_are_the_tree);
     tcase_add_test(cf, gyroscopic_loop_is_the_tree);
+    tcase_add_test(cf, gyroscopic_loop_tracks_as_the_tree);
     suite_add_tcase(s, cf);
     TCase *fd = tcase_create("derivatives");
     tcase_set_timeout(fd, 60);
