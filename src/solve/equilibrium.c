@@ -7,6 +7,7 @@
  * the step is taken along |λ| instead of λ in the mode basis, with at least
  * escape_step along each unstable mode, and the line search asks the potential to
  * fall: the iteration cannot settle back on the unstable branch. */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -44,6 +45,10 @@ void spt_solve_default_options(spt_solve_options *o)
  * RUNAWAY_SCALE times over the solve (a mechanism running away to infinity, M̂ ~ q²,
  * would otherwise accept any residual). */
 #define ROUNDOFF_STEPS 1e3
+/* A Newton step within ROUNDOFF_STEP of q (relative) changes only its last bits: the
+ * solve stops at q without taking it (the step tolerance is far looser: a 1e-12 step
+ * near a critical speed still moves the answer). */
+#define ROUNDOFF_STEP (64 * DBL_EPSILON)
 #define RUNAWAY_SCALE 1e3
 
 int spti_newton_ws_alloc(spti_newton_ws *w, int n)
@@ -327,6 +332,19 @@ static int newton(spt_data *d, const spt_solve_options *opts)
         double t = 1;
         if ((status = direction(d, o, &definite)))
             return status;
+        /* A step at round-off: q already is the answer, and K̂ and F here are known (the
+         * modal step symmetrized K̂ in place: not that one), so the linearization reuses
+         * them instead of forming K̂ once more at q + dq. */
+        if (!(o->stable_branch && !definite) &&
+            spti_max_abs(dq, n) <= ROUNDOFF_STEP * (1 + spti_max_abs(q, n))) {
+            d->K_fresh = 1;
+            test_result r = converged(d, o, scale0, &status);
+            if (r == CONVERGED)
+                return SPT_OK;
+            if (r == FAILED)
+                return status;
+            /* not yet (the residual is not small): take the step as before */
+        }
         if ((status = line_search(d, o, definite, &t)))
             return status;
         for (int i = 0; i < n; i++)
