@@ -84,8 +84,8 @@ typedef struct {
                                           100,000 bodies has about 3 million) */
 #define SPT_MAX_CORRELATED 1000        /* tolerances linked into one group by
                                           correlations (its check is cubic in it) */
-#define SPT_MAX_WORKSPACE (4LL << 30)  /* bytes of one spt_data: 4 GiB, about 3800 free
-                                          joints (296 n² bytes: its dense n x n matrices
+#define SPT_MAX_WORKSPACE (4LL << 30)  /* bytes of one spt_data: 4 GiB, about 3750 free
+                                          joints (304 n² bytes: its dense n x n matrices
                                           and the full problem's 2n x 2n ones) */
 #define SPT_MAX_THREADS 1024           /* spt_mc_options.threads */
 

@@ -13,7 +13,7 @@ static const char help[] =
     "equations' rank at the initial configuration (closed from the joints' initial\n"
     "values) and the degrees of freedom left.  A malformed model gets FILE:LINE:COL:\n"
     "message on stderr and exit status 2, as does a model too large for the dense solvers\n"
-    "(more than 4 GiB of workspace: about 3800 free joints), a file beyond the limits of\n"
+    "(more than 4 GiB of workspace: about 3750 free joints), a file beyond the limits of\n"
     "docs/model-format.md (16 MiB, 64 levels of nesting, ...) and a model with no\n"
     "steady state (F, M^, K^ or C^ depending on the angle of a prescribed joint, tested\n"
     "at Omega = 1 rad/s, the nominal parameters and the initial values).\n"

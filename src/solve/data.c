@@ -38,9 +38,9 @@ double spt_workspace_bytes(const spt_model *m)
                       sizeof(composite_real) + sizeof(composite_dual) + sizeof(composite_hdual);
     double per_coord = 4 * (sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual));
     double per_param = sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual);
-    /* K, M, C, A, B, phi, small: n x n each; about 80 n-vectors with LAPACK's work; the
-     * full problem's (2n)^2 companion matrices and complex modes */
-    return 7 * n * n * sizeof(double) + 80 * n * sizeof(double) +
+    /* K, M, C, A, B, phi, small, the reduced K̂ of dsyevr: n x n each; about 80 n-vectors
+     * with LAPACK's work; the full problem's (2n)^2 companion matrices and complex modes */
+    return 8 * n * n * sizeof(double) + 80 * n * sizeof(double) +
            spti_full_ws_bytes(m->nfree) + m->nnodes * per_node +
            nb * per_body + nc * per_coord + m->nparam * per_param + sizeof(spt_data);
 }

@@ -17,11 +17,15 @@ typedef struct {
     int V_known;
 } spti_newton_ws;
 
-/* The undamped eigenproblem K̂ φ = λ M̂ φ (modes.c, LAPACK dsygv). */
+/* The undamped eigenproblem K̂ φ = λ M̂ φ (modes.c, LAPACK dsygv, or from MRRR_FROM
+ * joints on dsyevr). */
 typedef struct {
     double *B;               /* n x n: M̂, overwritten by its Cholesky factor */
-    double *work;            /* lwork: dsygv's optimal work space */
+    double *A;               /* n x n: K̂ reduced to the standard problem (dsyevr) */
+    double *work;            /* lwork: dsygv's or dsyevr's optimal work space */
     int lwork;
+    int *iwork;              /* liwork: dsyevr's, and its 2n support indices */
+    int liwork;
 } spti_modes_ws;
 
 /* The sensitivities (sensitivity.c). */
