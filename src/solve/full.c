@@ -105,31 +105,32 @@ static int gyro_is_zero(const spt_data *d)
     return 1;
 }
 
-/* G = Φᵀ Ĉ Φ (m x m for m modes; scratch: A, at least m x m).  With closed loops Ĉ and
- * the undamped modes Φ are those of the independent directions (kkt.c). */
+/* G = Φᵀ Ĉ Φ (m x m for m modes; scratch: A, at least 2 m x m).  With closed loops Ĉ
+ * and the undamped modes Φ are those of the independent directions (kkt.c). */
 static void modal_gyro(spt_data *d)
 {
     int n = d->nd;
-    double *CP = d->full.A, *G = d->full.G;
+    double *CP = d->full.A, *Pt = d->full.A + (size_t)n * n, *G = d->full.G;
     const double *P = d->kkt.m ? d->kkt.phir : d->phi, *C = d->C;
-    /* CP = C P by columns (C's columns contiguous), then G = Pᵀ (CP) by dots */
-    for (int j = 0; j < n; j++) {
-        double *restrict cp = &CP[(size_t)n * j];
-        for (int i = 0; i < n; i++)
-            cp[i] = 0;
-        for (int k = 0; k < n; k++) {
-            const double *restrict c = &C[(size_t)n * k];
-            double p = P[k + (size_t)n * j];
-            for (int i = 0; i < n; i++)
-                cp[i] += c[i] * p;
-        }
-    }
+    /* Both products by column updates (axpy), which the compiler vectorizes: CP = C P,
+     * then G = Pᵀ (CP) with Pᵀ stored; each G_ij still sums over k in order, as a dot
+     * would. */
     for (int j = 0; j < n; j++)
-        for (int i = 0; i < n; i++) {
-            double s = 0;
-            for (int k = 0; k < n; k++)
-                s += P[k + n * i] * CP[k + n * j];
-            G[i + n * j] = s;
+        for (int i = 0; i < n; i++)
+            Pt[j + (size_t)n * i] = P[i + (size_t)n * j];
+    const double *A[2] = {C, Pt}, *B[2] = {P, CP};
+    double *out[2] = {CP, G};
+    for (int pass = 0; pass < 2; pass++)
+        for (int j = 0; j < n; j++) {
+            double *restrict o = &out[pass][(size_t)n * j];
+            for (int i = 0; i < n; i++)
+                o[i] = 0;
+            for (int k = 0; k < n; k++) {
+                const double *restrict a = &A[pass][(size_t)n * k];
+                double b = B[pass][k + (size_t)n * j];
+                for (int i = 0; i < n; i++)
+                    o[i] += a[i] * b;
+            }
         }
 }
 
@@ -224,7 +225,20 @@ static void physical(const spt_data *d, const double complex *u, double complex 
     int n = d->n;
     for (int i = 0; i < n; i++)
         re[i] = im[i] = 0;
-    for (int k = 0; k < d->nd; k++) {
+    /* four columns per sweep of re and im (each sum still in order of k): a quarter of
+     * the loads and stores */
+    int k = 0;
+    for (; k + 4 <= d->nd; k += 4) {
+        const double *restrict p0 = &d->phi[(size_t)n * k], *restrict p1 = p0 + n;
+        const double *restrict p2 = p1 + n, *restrict p3 = p2 + n;
+        double a0 = creal(u[k]), a1 = creal(u[k + 1]), a2 = creal(u[k + 2]), a3 = creal(u[k + 3]);
+        double b0 = cimag(u[k]), b1 = cimag(u[k + 1]), b2 = cimag(u[k + 2]), b3 = cimag(u[k + 3]);
+        for (int i = 0; i < n; i++) {
+            re[i] = re[i] + p0[i] * a0 + p1[i] * a1 + p2[i] * a2 + p3[i] * a3;
+            im[i] = im[i] + p0[i] * b0 + p1[i] * b1 + p2[i] * b2 + p3[i] * b3;
+        }
+    }
+    for (; k < d->nd; k++) {
         const double *restrict p = &d->phi[(size_t)n * k];
         double a = creal(u[k]), b = cimag(u[k]);
         for (int i = 0; i < n; i++) {
