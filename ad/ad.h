@@ -8,7 +8,8 @@
  * Use: each macro dispatches on the static type of its first number argument
  * (the second for ad_real_sub / ad_real_div), which must be exactly double,
  * ad_dual or ad_hdual (not float or int). Plain-double operands go through
- * the *_real variants, e.g. ad_mul_real(x, 2.0), ad_real_sub(1.0, x).
+ * the *_real variants, e.g. ad_mul_real(x, 2.0), ad_real_sub(1.0, x).  ad_hdualv
+ * (hdualv.h) is the hyper-dual with several e1 lanes: several modes' passes in one.
  *
  * Constants: _Generic cannot dispatch on a type name, so a generic template
  * defines its own pair of macros for the number type it instantiates, e.g.
@@ -22,8 +23,11 @@
 #include "real.h"
 #include "dual.h"
 #include "hdual.h"
+#include "hdualv.h"
 
-#define AD_DISPATCH_(x, op) _Generic((x), double: real_##op, ad_dual: dual_##op, ad_hdual: hdual_##op)
+#define AD_DISPATCH_(x, op)                                                               \
+    _Generic((x), double: real_##op, ad_dual: dual_##op, ad_hdual: hdual_##op,            \
+             ad_hdualv: hdualv_##op)
 
 #define ad_add(a, b) AD_DISPATCH_(a, add)(a, b)
 #define ad_sub(a, b) AD_DISPATCH_(a, sub)(a, b)

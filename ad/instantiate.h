@@ -2,8 +2,8 @@
  *
  * The includer defines AD_TEMPLATE as the template's path (a string) and includes this
  * file; the template is then read three times with
- *   NUM        the number type: double, ad_dual or ad_hdual
- *   SUFFIX     its name suffix: real, dual or hdual
+ *   NUM        the number type: double, ad_dual, ad_hdual or ad_hdualv
+ *   SUFFIX     its name suffix: real, dual, hdual or hdualv
  *   NUM_CONST  the constructor of a constant NUM from a double
  * This is the one list of the number types: a template never keeps a copy per type.
  * No include guard: each template includes it once for its declarations and once more
@@ -33,6 +33,14 @@
 #define NUM ad_hdual
 #define SUFFIX hdual
 #define NUM_CONST hdual_const
+#include AD_TEMPLATE
+#undef NUM
+#undef SUFFIX
+#undef NUM_CONST
+
+#define NUM ad_hdualv
+#define SUFFIX hdualv
+#define NUM_CONST hdualv_const
 #include AD_TEMPLATE
 #undef NUM
 #undef SUFFIX

@@ -648,7 +648,7 @@ START_TEST(test_workspace_refused_cli)
         snprintf(args, sizeof args, cmds[c], path);
         ck_assert_int_eq(run(args, &out, &err), 2);
         ck_assert_msg(strstr(err, "too large for the dense solvers: 9000 free joints need a "
-                              "workspace of about 23.0 GiB"), "%s", err);
+                              "workspace of about 23.1 GiB"), "%s", err);
         ck_assert_str_eq(out, "");
         free(out);
         free(err);

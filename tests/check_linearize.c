@@ -409,6 +409,65 @@ START_TEST(constant_duals_from_real)
 }
 END_TEST
 
+/* ------------------------------------------ 4. the lanes' hyper-dual pass ---- */
+
+/* Lane k of spti_lanes_pass is, bit for bit, the scalar hyper-dual pass seeded as lane k
+ * (ε₁ along q, q̇, q̈; ε₂ along q and a parameter): every lane of a full and of a partial
+ * pass, on a spatial model with a damper, a free shaft and a chain, for a parameter of
+ * the geometry. */
+START_TEST(lanes_are_scalar_passes)
+{
+    fx_model3d_options damped = {.damping = 0.3}, free_shaft = {.shaft_free = 1};
+    spt_model *models[3] = {fx_model3d(&damped), fx_model3d(&free_shaft), fx_chain(7)};
+    for (int c = 0; c < 3; c++) {
+        spt_model *m = models[c];
+        spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA);
+        ck_assert_int_eq(spti_data_prepare(d), SPT_OK);
+        int n = d->n, p = m->nparam - 1;
+        for (int i = 0; i < n; i++)
+            d->q[i] = 0.1 + 0.05 * i;
+        double e2[64], out[64];
+        ck_assert_int_le(n, 64);
+        for (int i = 0; i < n; i++)
+            e2[i] = sin(1.0 + i);
+        for (int lanes = AD_HDUALV_W; lanes >= AD_HDUALV_W - 1; lanes--) {
+            for (int k = 0; k < lanes; k++)
+                for (int i = 0; i < n; i++) {
+                    size_t at = i + (size_t)n * k;
+                    d->lane_q[at] = cos(0.3 * i + k);
+                    d->lane_v[at] = sin(0.7 * i - k);
+                    d->lane_a[at] = cos(1.1 * i * k);
+                }
+            spti_data_seed_hdualv(d, p);
+            spti_lanes_pass(d, lanes, 1, 1, e2);
+            spti_data_seed_hdual(d, p);
+            for (int k = 0; k < lanes; k++) {
+                spti_mech_load_hdual(m, &d->ph_seed, d->q, d->pres_value, &d->sh);
+                for (int i = 0; i < n; i++) {
+                    int at = m->bodies[m->free_body[i]].coord;
+                    d->sh.q[at].e1 = d->lane_q[i + (size_t)n * k];
+                    d->sh.q[at].e2 = e2[i];
+                    d->sh.qd[at].e1 = d->lane_v[i + (size_t)n * k];
+                    d->sh.qdd[at].e1 = d->lane_a[i + (size_t)n * k];
+                }
+                spti_mech_inverse_hdual(m, &d->ph_seed, d->sh.q, d->sh.qd, d->sh.qdd, 0,
+                                        d->sh.fr, d->sh.tau);
+                for (int i = 0; i < n; i++)
+                    out[i] = d->sh.tau[m->bodies[m->free_body[i]].coord].e12;
+                ck_assert_msg(memcmp(out, &d->lane_out[(size_t)n * k], n * sizeof *out) == 0,
+                              "model %d, lane %d of %d", c, k, lanes);
+                double size = 0;
+                for (int i = 0; i < n; i++)
+                    size += fabs(out[i]);
+                ck_assert(size > 0); /* a lane that carries something */
+            }
+        }
+        spt_data_free(d);
+        spt_model_free(m);
+    }
+}
+END_TEST
+
 Suite *linearize_suite(void)
 {
     Suite *s = suite_create("linearize");
@@ -418,6 +477,7 @@ Suite *linearize_suite(void)
     tcase_add_test(tc, mass_rod_pendulum_hand_value);
     tcase_add_test(tc, mass_crba_is_inverse_dynamics);
     tcase_add_test(tc, constant_duals_from_real);
+    tcase_add_test(tc, lanes_are_scalar_passes);
     suite_add_tcase(s, tc);
 
     tc = tcase_create("gyro");

@@ -1,8 +1,8 @@
 /* The model's mechanics, written once for every number type (include-template).
  *
  * The includer (src/mech/mechanics_all.h, once per type) defines
- *   NUM        the number type: double, ad_dual or ad_hdual
- *   SUFFIX     its name suffix: real, dual or hdual
+ *   NUM        the number type: double, ad_dual, ad_hdual or ad_hdualv
+ *   SUFFIX     its name suffix: real, dual, hdual or hdualv
  *   NUM_CONST  the constructor of a constant NUM from a double
  * and MECH_IMPL to get the function bodies (src/mech/mechanics.c); without it the
  * file declares the types and prototypes (src/mech/mechanics.h).

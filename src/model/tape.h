@@ -1,5 +1,5 @@
 /* The expression tape in double, dual and hyper-dual: spti_tape_real, spti_tape_dual,
- * spti_tape_hdual (src/model/tape_tpl.h).  No include guard: src/model/tape.c includes
+ * spti_tape_hdual, spti_tape_hdualv (src/model/tape_tpl.h).  No include guard: src/model/tape.c includes
  * it once more with TAPE_IMPL. */
 #include "src/model/model.h"
 

@@ -32,12 +32,14 @@ double spt_workspace_bytes(const spt_model *m)
         return 0;
     /* in double: the estimate of an absurd model must not wrap around */
     double n = m->nfree, nc = m->ncoord, nb = m->nbody + 1.0;
-    double per_node = sizeof(double) + 2 * sizeof(ad_dual) + sizeof(ad_hdual);
+    double per_node = sizeof(double) + 2 * sizeof(ad_dual) + sizeof(ad_hdual) + sizeof(ad_hdualv);
     double per_body = sizeof(geom_real) + 2 * sizeof(geom_dual) + sizeof(geom_hdual) +
-                      sizeof(frame_real) + sizeof(frame_dual) + sizeof(frame_hdual) +
-                      sizeof(composite_real) + sizeof(composite_dual) + sizeof(composite_hdual);
-    double per_coord = 4 * (sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual));
-    double per_param = sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual);
+                      sizeof(geom_hdualv) + sizeof(frame_real) + sizeof(frame_dual) +
+                      sizeof(frame_hdual) + sizeof(frame_hdualv) + sizeof(composite_real) +
+                      sizeof(composite_dual) + sizeof(composite_hdual) + sizeof(composite_hdualv);
+    double per_coord = 4 * (sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual) +
+                            sizeof(ad_hdualv) + AD_HDUALV_W * sizeof(double));
+    double per_param = sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual) + sizeof(ad_hdualv);
     /* K, M, C, A, B, phi, small, the reduced K̂ of dsyevr: n x n each; about 80 n-vectors
      * with LAPACK's work; the full problem's (2n)^2 companion matrices and complex modes */
     return 8 * n * n * sizeof(double) + 80 * n * sizeof(double) +
@@ -65,9 +67,11 @@ spt_data *spt_data_create(const spt_model *m)
              spti_mech_params_alloc_dual(m, &d->pd) == 0 &&
              spti_mech_params_alloc_dual(m, &d->pd_seed) == 0 &&
              spti_mech_params_alloc_hdual(m, &d->ph_seed) == 0 &&
+             spti_mech_params_alloc_hdualv(m, &d->phv_seed) == 0 &&
              spti_mech_state_alloc_real(m, &d->sr) == 0 &&
              spti_mech_state_alloc_dual(m, &d->sd) == 0 &&
              spti_mech_state_alloc_hdual(m, &d->sh) == 0 &&
+             spti_mech_state_alloc_hdualv(m, &d->shv) == 0 &&
              spti_newton_ws_alloc(&d->newton, n) == 0 && spti_modes_ws_alloc(&d->modes, n) == 0 &&
              spti_sens_ws_alloc(&d->sens, n) == 0 && spti_steady_ws_alloc(&d->steady, n) == 0 &&
              spti_full_ws_alloc(&d->full, n) == 0 &&
@@ -75,6 +79,8 @@ spt_data *spt_data_create(const spt_model *m)
     d->param = malloc((size_t)m->nparam * sizeof *d->param);
     d->param_d = malloc((size_t)m->nparam * sizeof *d->param_d);
     d->param_h = malloc((size_t)m->nparam * sizeof *d->param_h);
+    d->param_hv = malloc((size_t)m->nparam * sizeof *d->param_hv);
+    d->lane_q = calloc(4 * (size_t)AD_HDUALV_W * (size_t)n + 1, sizeof *d->lane_q);
     d->q = calloc(2 * (size_t)n, sizeof *d->q);
     d->F = calloc((size_t)n, sizeof *d->F);
     d->K = calloc(nn, sizeof *d->K);
@@ -84,12 +90,15 @@ spt_data *spt_data_create(const spt_model *m)
     d->lambda = calloc((size_t)n, sizeof *d->lambda);
     d->omega = calloc((size_t)n, sizeof *d->omega);
     d->pres_value = calloc((size_t)m->npres + 1, sizeof *d->pres_value);
-    if (!ok || !d->param || !d->param_d || !d->param_h || !d->q || !d->F || !d->K || !d->M ||
+    if (!ok || !d->param || !d->param_d || !d->param_h || !d->param_hv || !d->lane_q || !d->q || !d->F || !d->K || !d->M ||
         !d->C || !d->phi || !d->lambda || !d->omega || !d->pres_value) {
         spt_data_free(d);
         return NULL;
     }
     d->q_lin = d->q + n;
+    d->lane_v = d->lane_q + AD_HDUALV_W * (size_t)n;
+    d->lane_a = d->lane_v + AD_HDUALV_W * (size_t)n;
+    d->lane_out = d->lane_a + AD_HDUALV_W * (size_t)n;
     memcpy(d->param, m->param_nominal, (size_t)m->nparam * sizeof *d->param);
     spt_reset_q(d);
     spti_kkt_setup(d); /* the degrees of freedom, with closed loops */
@@ -104,16 +113,18 @@ void spt_data_free(spt_data *d)
     spti_mech_params_free_dual(&d->pd);
     spti_mech_params_free_dual(&d->pd_seed);
     spti_mech_params_free_hdual(&d->ph_seed);
+    spti_mech_params_free_hdualv(&d->phv_seed);
     spti_mech_state_free_real(&d->sr);
     spti_mech_state_free_dual(&d->sd);
     spti_mech_state_free_hdual(&d->sh);
+    spti_mech_state_free_hdualv(&d->shv);
     spti_newton_ws_free(&d->newton);
     spti_modes_ws_free(&d->modes);
     spti_sens_ws_free(&d->sens);
     spti_steady_ws_free(&d->steady);
     spti_full_ws_free(&d->full);
     spti_kkt_ws_free(&d->kkt);
-    void *blocks[] = {d->param, d->param_d, d->param_h, d->q, d->F, d->K, d->M, d->C,
+    void *blocks[] = {d->param, d->param_d, d->param_h, d->param_hv, d->lane_q, d->q, d->F, d->K, d->M, d->C,
                       d->phi, d->lambda, d->omega, d->pres_value};
     for (size_t i = 0; i < sizeof blocks / sizeof *blocks; i++)
         free(blocks[i]);

@@ -138,13 +138,18 @@ struct spt_data {
     params_dual pd;
     params_dual pd_seed;
     params_hdual ph_seed;
+    params_hdualv phv_seed; /* as ph_seed, for the lanes' passes */
     ad_dual *param_d;     /* nparam, scratch for seeding */
     ad_hdual *param_h;
+    ad_hdualv *param_hv;
 
     /* one evaluation's frames and full-coordinate vectors, per number type */
     state_real sr;
     state_dual sd;
     state_hdual sh;
+    state_hdualv shv;
+    /* the lanes' passes (spti_lanes_pass): AD_HDUALV_W n-vectors each, lane k at k n */
+    double *lane_q, *lane_v, *lane_a, *lane_out;
 
     /* results of the last linearization, n x n column-major */
     double *F, *K, *M, *C;
@@ -201,6 +206,19 @@ int spti_data_prepare(spt_data *d);
  * 1) into d->pd_seed, or as a hyper-dual along ε2 into d->ph_seed. */
 void spti_data_seed_dual(spt_data *d, int p);
 void spti_data_seed_hdual(spt_data *d, int p);
+/* The same into d->phv_seed, for spti_lanes_pass. */
+void spti_data_seed_hdualv(spt_data *d, int p);
+
+/* Up to AD_HDUALV_W hyper-dual passes of a tree at d->q in one (ad/hdualv.h): lane k < lanes
+ * has ε₁ along d->lane_q, lane_v, lane_a + k n in (q_R, q̇_R, q̈_R) (v, a: whether those
+ * are seeded at all), every lane ε₂ along e2 in q_R (NULL: zero) and the parameter seeded
+ * by spti_data_seed_hdualv; τ_R's ε₁ε₂ parts into d->lane_out + k n.  Lane k is bit for
+ * bit the scalar hyper-dual pass with the same seeds. */
+void spti_lanes_pass(spt_data *d, int lanes, int v, int a, const double *e2);
+/* A pass of four lanes costs two scalar hyper-dual passes and its seeding twice a scalar
+ * seeding (callgrind, the double pendulum: 26.6 k and 12 k against 13.2 k and 5.7 k
+ * instructions): the lanes pay from three passes on. */
+#define SPTI_LANES_FROM 3
 
 /* F (n) at the free coordinates q, double. */
 void spti_eval_residual(spt_data *d, const double *q, double *F);

@@ -64,6 +64,7 @@ int spti_data_prepare(spt_data *d)
     for (int i = 0; i < m->nparam; i++) {
         d->param_d[i] = dual_const(d->param[i]);
         d->param_h[i] = hdual_const(d->param[i]);
+        d->param_hv[i] = hdualv_const(d->param[i]);
     }
     /* the constant duals of K̂'s and Ĉ's passes: the double values, converted */
     spti_mech_params_from_real_dual(m, &d->pr, &d->pd);
@@ -84,6 +85,39 @@ void spti_data_seed_hdual(spt_data *d, int p)
     spti_tape_hdual(d->m, d->m->nnodes, d->param_h, d->ph_seed.tape);
     spti_mech_geometry_hdual(d->m, &d->ph_seed);
     d->param_h[p] = hdual_const(d->param[p]);
+}
+
+void spti_data_seed_hdualv(spt_data *d, int p)
+{
+    ad_hdualv *x = &d->param_hv[p];
+    x->e2 = 1.0;
+    spti_tape_hdualv(d->m, d->m->nnodes, d->param_hv, d->phv_seed.tape);
+    spti_mech_geometry_hdualv(d->m, &d->phv_seed);
+    x->e2 = 0.0;
+}
+
+void spti_lanes_pass(spt_data *d, int lanes, int v, int a, const double *e2)
+{
+    const spt_model *m = d->m;
+    int n = d->n;
+    state_hdualv *s = &d->shv;
+    spti_mech_load_hdualv(m, &d->phv_seed, d->q, d->pres_value, s);
+    for (int i = 0; i < n; i++) {
+        int c = coord_of_free(m, i);
+        s->q[c].e2 = e2 ? e2[i] : 0;
+        for (int k = 0; k < lanes; k++) {
+            size_t at = i + (size_t)n * k;
+            s->q[c].e1[k] = d->lane_q[at];
+            s->qd[c].e1[k] = v ? d->lane_v[at] : 0;
+            s->qdd[c].e1[k] = a ? d->lane_a[at] : 0;
+        }
+    }
+    spti_mech_inverse_hdualv(m, &d->phv_seed, s->q, s->qd, s->qdd, 0, s->fr, s->tau);
+    for (int i = 0; i < n; i++) {
+        ad_hdualv t = s->tau[coord_of_free(m, i)];
+        for (int k = 0; k < lanes; k++)
+            d->lane_out[i + (size_t)n * k] = t.e12[k];
+    }
 }
 
 void spti_eval_residual(spt_data *d, const double *q, double *F)

@@ -62,6 +62,17 @@ static void pass(spt_data *d, const params_hdual *P, const double *aq, const dou
     }
 }
 
+/* The passes of mode j: one for a real root with a real shape, else two (the real and
+ * the imaginary part of x). */
+static int passes_of(const spt_data *d, int j)
+{
+    const double complex *x = &d->full.X[(size_t)d->n * j];
+    int real = cimag(d->full.s[j]) == 0;
+    for (int i = 0; i < d->n && real; i++)
+        real = cimag(x[i]) == 0;
+    return real ? 1 : 2;
+}
+
 /* (s² M̂' + s Ĉ' + K̂') x for mode j along (dq, b = p seeded in d->ph_seed), into dQx
  * (with closed loops the tree's matrices with the μ term, before the reduction). */
 static void derivative_times_x(spt_data *d, int j, const double *dq, double complex *dQx)
@@ -70,10 +81,7 @@ static void derivative_times_x(spt_data *d, int j, const double *dq, double comp
     spti_full_ws *w = &d->full;
     double complex s = w->s[j];
     const double complex *x = &w->X[(size_t)n * j];
-    int real = cimag(s) == 0;
-    for (int i = 0; i < n && real; i++)
-        real = cimag(x[i]) == 0;
-    for (int part = 0; part < (real ? 1 : 2); part++) {
+    for (int part = 0, parts = passes_of(d, j); part < parts; part++) {
         for (int i = 0; i < n; i++) {
             double complex a = x[i], b = s * x[i], c = s * s * x[i];
             w->dir_q[i] = part ? cimag(a) : creal(a);
@@ -167,16 +175,66 @@ static int cluster_derivatives(spt_data *d, int j0, int r, double complex *mu)
     return SPT_OK;
 }
 
-/* ds_j/db for every mode at one parameter (seeded), given dq* / db; NaN for defective
- * roots. */
-static int root_derivatives(spt_data *d, const double *dq)
+/* A tree's (s² M̂' + s Ĉ' + K̂') x for every mode, AD_HDUALV_W passes of
+ * derivative_times_x (a real and an imaginary part of a root, or the one of a real
+ * root) in each pass of spti_lanes_pass. */
+static void derivatives_times_x(spt_data *d, const double *dq)
+{
+    int n = d->n, nm = d->nd, lanes = 0;
+    spti_full_ws *w = &d->full;
+    int root[AD_HDUALV_W], imag[AD_HDUALV_W];
+    for (int j = 0; j < nm; j++) {
+        double complex s = w->s[j];
+        const double complex *x = &w->X[(size_t)n * j];
+        int parts = passes_of(d, j);
+        for (int part = 0; part < parts; part++) {
+            double *q = &d->lane_q[(size_t)n * lanes], *v = &d->lane_v[(size_t)n * lanes];
+            double *a = &d->lane_a[(size_t)n * lanes];
+            for (int i = 0; i < n; i++) {
+                double complex b = s * x[i], c = s * s * x[i];
+                q[i] = part ? cimag(x[i]) : creal(x[i]);
+                v[i] = part ? cimag(b) : creal(b);
+                a[i] = part ? cimag(c) : creal(c);
+            }
+            root[lanes] = j;
+            imag[lanes++] = part;
+            if (lanes < AD_HDUALV_W && !(j == nm - 1 && part == parts - 1))
+                continue;
+            spti_lanes_pass(d, lanes, 1, 1, dq);
+            for (int k = 0; k < lanes; k++) {
+                double complex *dQx = &w->dQx[(size_t)n * root[k]];
+                const double *out = &d->lane_out[(size_t)n * k];
+                for (int i = 0; i < n; i++)
+                    dQx[i] = imag[k] ? dQx[i] + CMPLX(0, out[i]) : CMPLX(out[i], 0);
+            }
+            lanes = 0;
+        }
+    }
+}
+
+/* Whether a tree's passes go in lanes (spti_lanes_pass): from SPTI_LANES_FROM passes. */
+static int in_lanes(const spt_data *d)
+{
+    int passes = 0;
+    for (int j = 0; j < d->nd && !d->kkt.m; j++)
+        passes += passes_of(d, j);
+    return !d->kkt.m && passes >= SPTI_LANES_FROM;
+}
+
+/* ds_j/db for every mode at one parameter (seeded as in_lanes says), given dq* / db; NaN
+ * for defective roots. */
+static int root_derivatives(spt_data *d, const double *dq, int lanes)
 {
     int n = d->n, nm = d->nd;
     spti_full_ws *w = &d->full;
-    for (int j = 0; j < nm; j++) {
-        derivative_times_x(d, j, dq, &w->dQx[(size_t)n * j]);
-        if (d->kkt.m)
-            spti_kkt_full_mode(d, j, dq);
+    if (lanes) {
+        derivatives_times_x(d, dq);
+    } else {
+        for (int j = 0; j < nm; j++) {
+            derivative_times_x(d, j, dq, &w->dQx[(size_t)n * j]);
+            if (d->kkt.m)
+                spti_kkt_full_mode(d, j, dq);
+        }
     }
     for (int j0 = 0; j0 < nm;) {
         int r = 1;
@@ -224,6 +282,7 @@ static int full_sensitivity(spt_data *d, int nvar, const int *params, const doub
         defective |= w->defective[j];
     memset(w->splits, 0, (size_t)nm);
     w->splits_known = 0;
+    int lanes = in_lanes(d);
     for (int i = 0; i < nvar; i++) {
         int p = params[i], status;
         if (p < 0 || p >= d->m->nparam)
@@ -233,8 +292,11 @@ static int full_sensitivity(spt_data *d, int nvar, const int *params, const doub
         else if ((status = d->kkt.m ? spti_kkt_shift(d, p, w->shift)
                                     : spti_sens_shift(d, p, w->shift)))
             return status;
-        spti_data_seed_hdual(d, p);
-        if ((status = root_derivatives(d, w->shift)))
+        if (lanes)
+            spti_data_seed_hdualv(d, p);
+        else
+            spti_data_seed_hdual(d, p);
+        if ((status = root_derivatives(d, w->shift, lanes)))
             return status;
         for (int j = 0; j < n && dq; j++)
             dq[j + (size_t)n * i] = w->shift[j];

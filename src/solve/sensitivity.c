@@ -229,22 +229,40 @@ static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlamb
      * residual and the moving null space enter (DESIGN Sec. 9, kkt_sens.c) */
     int n = d->n, nd = d->nd;
     double *dKphi = d->sens.dKphi, *dMphi = d->sens.dMphi, *lam = d->sens.column;
-    double *acc = d->sens.unit_j;
     cluster_means(d, lam);
-    spti_data_seed_hdual(d, p);
-    if (d->kkt.m)
+    if (d->kkt.m) {
+        spti_data_seed_hdual(d, p);
         spti_data_seed_dual(d, p);
-    for (int j = 0; j < nd; j++) {
-        const double *phi = &d->phi[(size_t)n * j];
-        if (d->kkt.m) {
+        for (int j = 0; j < nd; j++) {
             spti_kkt_mode_pass(d, j, dq, &dKphi[(size_t)n * j]);
-            mass_pass(d, &d->pd_seed, dq, phi, &dMphi[(size_t)n * j]);
-        } else {
-            /* a tree: q̈ = -λ φ ε₁ makes the column (dK̂/db - λ dM̂/db) φ_j, λ the mean of
-             * the mode's cluster */
+            mass_pass(d, &d->pd_seed, dq, &d->phi[(size_t)n * j], &dMphi[(size_t)n * j]);
+        }
+    } else if (nd < SPTI_LANES_FROM) {
+        /* a tree: q̈ = -λ φ ε₁ makes the column (dK̂/db - λ dM̂/db) φ_j, λ the mean of the
+         * mode's cluster */
+        double *acc = d->sens.unit_j;
+        spti_data_seed_hdual(d, p);
+        for (int j = 0; j < nd; j++) {
+            const double *phi = &d->phi[(size_t)n * j];
             for (int i = 0; i < n; i++)
                 acc[i] = -lam[j] * phi[i];
             hdual_pass(d, &d->ph_seed, phi, dq, acc, &dKphi[(size_t)n * j], NULL);
+        }
+    } else {
+        /* the same, AD_HDUALV_W modes per pass (the same bits) */
+        spti_data_seed_hdualv(d, p);
+        for (int j0 = 0; j0 < nd; j0 += AD_HDUALV_W) {
+            int lanes = nd - j0 < AD_HDUALV_W ? nd - j0 : AD_HDUALV_W;
+            for (int k = 0; k < lanes; k++) {
+                const double *phi = &d->phi[(size_t)n * (j0 + k)];
+                double *e1 = &d->lane_q[(size_t)n * k], *a1 = &d->lane_a[(size_t)n * k];
+                for (int i = 0; i < n; i++) {
+                    e1[i] = phi[i];
+                    a1[i] = -lam[j0 + k] * phi[i];
+                }
+            }
+            spti_lanes_pass(d, lanes, 0, 1, dq);
+            memcpy(&dKphi[(size_t)n * j0], d->lane_out, (size_t)n * lanes * sizeof *dKphi);
         }
     }
     /* Clusters of (numerically) repeated eigenvalues: the derivatives are the
