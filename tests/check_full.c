@@ -7,7 +7,9 @@
  * (with a step study), ∂Ĉ/∂b and dĈ/db against finite differences, the left/right
  * vector identities (damped, gyroscopic only, overdamped), a chain of 12 links, the
  * paper's pendulums (Ĉ = 0: exactly the undamped modes; a zero root at the critical
- * speed is defective), and bad input.  The models are built here, from text. */
+ * speed is defective; the roots' derivatives from the undamped record, the same bits as
+ * without it, never from a stale one or for another shift, and not where a damper moves
+ * or Ĉ' splits a cluster), and bad input.  The models are built here, from text. */
 #include <complex.h>
 #include <math.h>
 #include <stdio.h>
@@ -1003,6 +1005,222 @@ START_TEST(pendulum_critical_speed_is_defective)
 }
 END_TEST
 
+/* ------------------------- Ĉ = 0: the roots' derivatives from the undamped ones ---- */
+
+/* Where Ĉ = 0 a simple root's ds/db is -dλ/db / 2s (full_sensitivity.c, from the last
+ * spt_sensitivity when it matches, else from one pass of its own): the same bits either
+ * way, whichever call came first. */
+static void full_derivatives(spt_data *d, int np, const int *p, int undamped_first,
+                             double *dg, double *df, double *dz)
+{
+    double dq[MAXN * 3], dl[MAXN * 3];
+    ck_assert_int_le(np, 3);
+    ck_assert_int_eq(spt_full_modes(d), SPT_OK);
+    if (undamped_first)
+        ck_assert_int_eq(spt_sensitivity(d, np, p, dq, dl, NULL), SPT_OK);
+    if (undamped_first == 2) /* the sweep's call: the undamped dq* / db given */
+        ck_assert_int_eq(spt_full_sensitivity_given(d, np, p, dq, dg, df, dz), SPT_OK);
+    else
+        ck_assert_int_eq(spt_full_sensitivity(d, np, p, NULL, dg, df, dz), SPT_OK);
+}
+
+START_TEST(undamped_roots_same_bits_either_order)
+{
+    spt_error err;
+    spt_model *m = spt_load_model("examples/double_pendulum.yaml", &err);
+    ck_assert_msg(m != NULL, "%s", err.text);
+    int p[3] = {param(m, "L1"), param(m, "L2"), 0};
+    const double speeds[] = {0.5, 2.5, 3.5, 5.0}; /* below and past the chain's bifurcation */
+    for (size_t t = 0; t < sizeof speeds / sizeof *speeds; t++) {
+        double g[3][6], f[3][6], z[3][6];
+        for (int order = 0; order < 3; order++) {
+            spt_data *d = spt_data_create(m);
+            ck_assert_ptr_nonnull(d);
+            ck_assert_int_eq(spt_set_omega(d, speeds[t]), SPT_OK);
+            ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+            ck_assert_double_eq(spt_gyro_norm(d), 0);
+            full_derivatives(d, 3, p, order, g[order], f[order], z[order]);
+            spt_data_free(d);
+        }
+        for (int k = 0; k < 6; k++)
+            for (int order = 1; order < 3; order++) {
+                ck_assert_msg(memcmp(&f[order][k], &f[0][k], sizeof(double)) == 0,
+                              "dfreq at Omega = %g: %.17g against %.17g", speeds[t],
+                              f[order][k], f[0][k]);
+                ck_assert(memcmp(&g[order][k], &g[0][k], sizeof(double)) == 0);
+                ck_assert(memcmp(&z[order][k], &z[0][k], sizeof(double)) == 0);
+                ck_assert_double_eq(g[order][k], 0);
+            }
+    }
+    spt_model_free(m);
+}
+END_TEST
+
+/* The record is of spt_sensitivity's own dq* / db: a caller's other shift (here twice
+ * it) gets the derivative along that one, as without a record. */
+START_TEST(undamped_record_only_for_its_shift)
+{
+    spt_error err;
+    spt_model *m = spt_load_model("examples/double_pendulum.yaml", &err);
+    ck_assert_msg(m != NULL, "%s", err.text);
+    int p = param(m, "L1");
+    double f[2][2], g[2][2], dq[2], dl[2];
+    for (int recorded = 0; recorded < 2; recorded++) {
+        spt_data *d = full_at(m, 3.5);
+        ck_assert_int_eq(spt_sensitivity(d, 1, &p, dq, recorded ? dl : NULL, NULL), SPT_OK);
+        ck_assert_double_gt(fabs(dq[0]), 1e-3);
+        dq[0] *= 2, dq[1] *= 2;
+        ck_assert_int_eq(spt_full_sensitivity_given(d, 1, &p, dq, g[recorded], f[recorded], NULL),
+                         SPT_OK);
+        spt_data_free(d);
+    }
+    for (int j = 0; j < 2; j++)
+        ck_assert_msg(f[1][j] == f[0][j] && g[1][j] == g[0][j],
+                      "dfreq%d along 2 dq*/dL1: %.17g, without the record %.17g", j + 1,
+                      f[1][j], f[0][j]);
+    spt_model_free(m);
+}
+END_TEST
+
+/* The record of a spt_sensitivity belongs to its linearization.  A bob with its own
+ * inertia hangs straight down below its critical speed (about 3.3 rad/s), where dq* / dl
+ * is 0 at every speed while dλ/dl is not the same (the centrifugal stiffness is not
+ * proportional to M̂, as it is for slender rods): only the linearization's serial number
+ * tells an old record from the new state (a re-solve, or the sweep pair's copy of the
+ * branch's point), and the full derivatives must be those of a fresh workspace, bit for
+ * bit. */
+static const char BOB[] =
+    "parameters: {m: 2.385, l: 0.913}\n"
+    "bodies:\n" FX_YAML_SHAFT
+    "  - name: bob\n"
+    "    joint: {name: theta, parent: shaft, axis: [0, 1, 0]}\n"
+    "    inertia: {mass: m, com: [0, 0, -l], I: [0.0517, 0.0433, 0.0291, 0, 0, 0]}\n";
+
+/* d's full dfreq / dl (its record from another state, if any) against a fresh
+ * workspace's at d's speed; returns it. */
+static double check_fresh(const spt_model *m, spt_data *d, int p)
+{
+    double g0, f0, g1, f1, dq = 1;
+    ck_assert_int_eq(spt_full_modes(d), SPT_OK);
+    ck_assert_int_eq(spt_full_sensitivity(d, 1, &p, &dq, &g0, &f0, NULL), SPT_OK);
+    ck_assert_double_eq(dq, 0);
+    ck_assert(!signbit(dq));
+    spt_data *e = spt_data_create(m);
+    ck_assert_ptr_nonnull(e);
+    ck_assert_int_eq(spt_set_omega(e, spt_get_param(d, 0)), SPT_OK);
+    ck_assert_int_eq(spt_equilibrium(e, NULL), SPT_OK);
+    ck_assert_int_eq(spt_full_modes(e), SPT_OK);
+    ck_assert_int_eq(spt_full_sensitivity(e, 1, &p, NULL, &g1, &f1, NULL), SPT_OK);
+    ck_assert_msg(f0 == f1 && g0 == g1, "Omega = %g: dfreq %.17g, fresh %.17g",
+                  spt_get_param(d, 0), f0, f1);
+    spt_data_free(e);
+    return f0;
+}
+
+/* spt_sensitivity along l at the speed: its dq* / dl (0) and dλ/dl. */
+static double record(spt_data *d, int p)
+{
+    double dq = 1, dl;
+    ck_assert_int_eq(spt_sensitivity(d, 1, &p, &dq, &dl, NULL), SPT_OK);
+    ck_assert_double_eq(dq, 0);
+    ck_assert(!signbit(dq));
+    return dl;
+}
+
+START_TEST(undamped_record_is_not_stale)
+{
+    spt_model *m = load(BOB, "bob");
+    int p = param(m, "l");
+    /* a re-solve at another speed */
+    spt_data *d = spt_data_create(m);
+    ck_assert_ptr_nonnull(d);
+    ck_assert_int_eq(spt_set_omega(d, 1.0), SPT_OK);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    double dl1 = record(d, p);
+    ck_assert_int_eq(spt_set_omega(d, 2.0), SPT_OK);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    double dl2 = record(d, p), w2 = spt_omega_n(d)[0];
+    ck_assert_int_eq(spt_set_omega(d, 1.0), SPT_OK);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    record(d, p);
+    ck_assert_int_eq(spt_set_omega(d, 2.0), SPT_OK);
+    ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+    /* the test can tell: the record at 1 rad/s would give another dfreq at 2 */
+    ck_assert_double_gt(fabs(dl1 - dl2), 1e-3 * fabs(dl2));
+    ck_assert_double_rel(check_fresh(m, d, p), dl2 / (2 * w2), 1e-14);
+    /* the sweep pair: below the critical speed the stable point is a copy of the
+     * branch's, linearization included */
+    spt_branch *b = spt_branch_create(m);
+    ck_assert_ptr_nonnull(b);
+    ck_assert_int_eq(spt_branch_sweep_point(b, d, 1.0), SPT_OK);
+    record(d, p);
+    ck_assert_int_eq(spt_branch_sweep_point(b, d, 2.0), SPT_OK);
+    ck_assert_int_eq(spt_branch_parted(b), 0);
+    ck_assert_double_rel(check_fresh(m, d, p), dl2 / (2 * w2), 1e-14);
+    spt_branch_free(b);
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
+/* Ĉ = 0 but Ĉ' is not skew: a damper whose coefficient c is 0 at the nominal part moves
+ * with c.  The hanging rod's root s = iω then moves by ds/dc = -φᵀ(∂Ĉ/∂c)φ / 2 =
+ * -1 / (2 M̂), M̂ = m L² / 3 (a damping rate; the frequency does not move), which the
+ * undamped derivative (0) would miss; with the damper's coefficient a constant 0 the
+ * same root's growth stays 0 and its dfreq is the undamped dω/dc. */
+static const char PENDULUM_ZERO_DAMPER[] =
+    "parameters: {m: 2.385, L: 0.913, c: 0}\n"
+    "bodies:\n" FX_YAML_SHAFT
+    "  - name: bar\n"
+    "    joint: {name: theta, parent: shaft, axis: [0, 1, 0], damping: c}\n"
+    "    rod: {mass: m, length: L, direction: [0, 0, -1]}\n";
+
+START_TEST(zero_damper_moving_with_a_parameter)
+{
+    spt_model *m = load(PENDULUM_ZERO_DAMPER, "pendulum_zero_damper");
+    int p[2] = {param(m, "c"), param(m, "L")};
+    double mass = 2.385, L = 0.913;
+    for (int undamped_first = 0; undamped_first < 2; undamped_first++) {
+        spt_data *d = full_at(m, 2.0);
+        ck_assert_double_eq(spt_gyro_norm(d), 0);
+        double g[2], f[2], z[2], dl[2], dw[2];
+        if (undamped_first)
+            ck_assert_int_eq(spt_sensitivity(d, 2, p, NULL, dl, dw), SPT_OK);
+        ck_assert_int_eq(spt_full_sensitivity(d, 2, p, NULL, g, f, z), SPT_OK);
+        ck_assert_double_rel(g[0], -3 / (2 * mass * L * L), 1e-12);
+        ck_assert_double_le(fabs(f[0]), 1e-12);
+        ck_assert_double_rel(z[0], 3 / (2 * mass * L * L) / spt_full_freq(d)[0], 1e-12);
+        /* and along L, which moves no damper, the root's growth rate stays 0 */
+        ck_assert_double_le(fabs(g[1]), 1e-12 * fabs(f[1]));
+        spt_data_free(d);
+    }
+    spt_model_free(m);
+}
+END_TEST
+
+/* Ĉ = 0 and a cluster that Ĉ' splits: the gimbal-mounted disk at rest has one repeated
+ * pair, and its slopes along Omega are ±Ip / 2Id (+1 and -1 of the spinning frame: the
+ * Campbell diagram's whirl split), which no undamped derivative has: with the undamped
+ * record present the cluster keeps its own passes. */
+START_TEST(cluster_split_by_gyroscopic_derivative)
+{
+    spt_model *m = load(DISK_SPINNING, "disk_spinning");
+    spt_data *d = full_at(m, 0);
+    ck_assert_double_eq(spt_gyro_norm(d), 0);
+    ck_assert_int_eq(spt_full_mode_repeated(d, 1), 1);
+    int p = 0;
+    double dl[2], g[2], f[2];
+    ck_assert_int_eq(spt_sensitivity(d, 1, &p, NULL, dl, NULL), SPT_OK);
+    ck_assert_int_eq(spt_full_sensitivity(d, 1, &p, NULL, g, f, NULL), SPT_OK);
+    whirl w = whirl_of(0);
+    ck_assert_double_rel(f[0], w.f_W - 1, 1e-9);
+    ck_assert_double_rel(f[1], w.b_W + 1, 1e-9);
+    ck_assert_double_gt(fabs(f[1] - f[0]), 0.3); /* 2 - 2 Ip / 2Id apart */
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
 /* ------------------------------------------------------------ bad input ---- */
 
 START_TEST(full_errors)
@@ -1293,6 +1511,11 @@ Suite *full_suite(void)
     tc = tcase_create("undamped");
     tcase_add_test(tc, paper_pendulums_exact);
     tcase_add_test(tc, pendulum_critical_speed_is_defective);
+    tcase_add_test(tc, undamped_roots_same_bits_either_order);
+    tcase_add_test(tc, undamped_record_is_not_stale);
+    tcase_add_test(tc, undamped_record_only_for_its_shift);
+    tcase_add_test(tc, zero_damper_moving_with_a_parameter);
+    tcase_add_test(tc, cluster_split_by_gyroscopic_derivative);
     suite_add_tcase(s, tc);
     tc = tcase_create("skew");
     tcase_add_test(tc, skew_eigen_vs_dgeev);

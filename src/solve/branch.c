@@ -323,7 +323,9 @@ static void copy_solution(spt_data *dst, const spt_data *src)
     /* the parameter-dependent values the sensitivities evaluate with (defined: src's) */
     spti_data_prepare(dst);
     dst->linearized = src->linearized;
-    /* a new linearization: dst's full modes and cluster splits are no longer its own */
+    /* a new linearization: dst's full modes, cluster splits and past sensitivities are no
+     * longer its own */
+    dst->linearization++;
     dst->full.solved = 0;
     dst->sens.splits_known = 0;
 }

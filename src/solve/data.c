@@ -37,7 +37,9 @@ double spt_workspace_bytes(const spt_model *m)
                       sizeof(frame_real) + sizeof(frame_dual) + sizeof(frame_hdual) +
                       sizeof(composite_real) + sizeof(composite_dual) + sizeof(composite_hdual);
     double per_coord = 4 * (sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual));
-    double per_param = sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual);
+    /* the value, the seeds, the sensitivities' last dq* / db and dλ / db along it */
+    double per_param = (1 + 2 * n) * sizeof(double) + sizeof(unsigned long) + sizeof(ad_dual) +
+                       sizeof(ad_hdual);
     /* K, M, C, A, B, phi, small: n x n each; about 80 n-vectors with LAPACK's work; the
      * full problem's (2n)^2 companion matrices and complex modes */
     return 7 * n * n * sizeof(double) + 80 * n * sizeof(double) +
@@ -69,7 +71,7 @@ spt_data *spt_data_create(const spt_model *m)
              spti_mech_state_alloc_dual(m, &d->sd) == 0 &&
              spti_mech_state_alloc_hdual(m, &d->sh) == 0 &&
              spti_newton_ws_alloc(&d->newton, n) == 0 && spti_modes_ws_alloc(&d->modes, n) == 0 &&
-             spti_sens_ws_alloc(&d->sens, n) == 0 && spti_steady_ws_alloc(&d->steady, n) == 0 &&
+             spti_sens_ws_alloc(&d->sens, n, m->nparam) == 0 && spti_steady_ws_alloc(&d->steady, n) == 0 &&
              spti_full_ws_alloc(&d->full, n) == 0 &&
              spti_kkt_ws_alloc(&d->kkt, n, m->ncon) == 0;
     d->param = malloc((size_t)m->nparam * sizeof *d->param);

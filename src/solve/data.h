@@ -36,6 +36,14 @@ typedef struct {
      * splits_known): its cluster of repeated eigenvalues splits for some variable */
     unsigned char *splits;
     int splits_known;
+    /* per parameter p (nparam), what the last spt_sensitivity along p found on a tree:
+     * the linearization it was at (past_at[p], 0: none; valid while it equals
+     * spt_data.linearization), its dq* / db (past_dq, n x nparam) and each mode's
+     * φ_jᵀ(dK̂/db - λ_j dM̂/db)φ_j (past_dlam, n x nparam; NaN for a mode in a cluster of
+     * repeated eigenvalues).  The full problem's simple roots take it where Ĉ = 0
+     * (spti_sens_simple_derivative), instead of passes of their own. */
+    unsigned long *past_at;
+    double *past_dq, *past_dlam;
 } spti_sens_ws;
 
 /* The full eigenproblem Q(s) x = (s² M̂ + s Ĉ + K̂) x = 0 (full.c: LAPACK dgeev on the
@@ -66,6 +74,7 @@ typedef struct {
     int splits_known;
     int n_unstable;
     double sscale;            /* max(|s_j|, |Ω|): the scale of the roots */
+    int undamped;             /* Ĉ = 0 exactly: s_j = iω_j (or √(-λ_j)), x_j = y_j = φ_j */
     int solved;               /* 1 after spt_full_modes, 0 after a new linearization */
     /* sensitivity scratch */
     double _Complex *dQx;     /* n x n: (s_j² M̂' + s_j Ĉ' + K̂') x_j, a column per mode */
@@ -149,6 +158,9 @@ struct spt_data {
     double gyro_norm, gyro_ratio;
     int iterations;
     int linearized;   /* K, M, C, modes valid for the parameters and for q = q_lin */
+    unsigned long linearization; /* the serial number of the linearization in K, M, C and
+                                    the modes, bumped by each (and by a copied one): what
+                                    was derived from an older one is stale */
     int K_fresh;      /* K and F are K̂ and F at q as evaluated there (a plain Newton's
                          accepted trial): the next iteration and the linearization use them */
     double *q_lin;    /* n: the q of the last linearization */
@@ -170,7 +182,7 @@ int spti_newton_ws_alloc(spti_newton_ws *w, int n);
 void spti_newton_ws_free(spti_newton_ws *w);
 int spti_modes_ws_alloc(spti_modes_ws *w, int n);
 void spti_modes_ws_free(spti_modes_ws *w);
-int spti_sens_ws_alloc(spti_sens_ws *w, int n);
+int spti_sens_ws_alloc(spti_sens_ws *w, int n, int nparam);
 void spti_sens_ws_free(spti_sens_ws *w);
 int spti_steady_ws_alloc(spti_steady_ws *w, int n);
 void spti_steady_ws_free(spti_steady_ws *w);
@@ -236,6 +248,11 @@ void spti_wrap_angles(spt_data *d);
 int spti_sens_shift(spt_data *d, int p, double *dq);
 /* dq given, or (NULL) the shift from a fresh linearization at d->q, into *out. */
 int spti_sens_shift_for(spt_data *d, int p, const double *dq, const double **out);
+/* φ_jᵀ(dK̂/db - λ_j dM̂/db)φ_j along v = (dq, b = parameter p) at the current linearization of a
+ * tree: dλ_j/db of a mode alone in its cluster.  The last spt_sensitivity's value when it
+ * was along p at this linearization and with these very dq (bit for bit), else one
+ * hyper-dual pass (*seeded: p is seeded in d->ph_seed; seeds it first if 0). */
+double spti_sens_simple_derivative(spt_data *d, int p, int j, const double *dq, int *seeded);
 
 /* The full problem's helpers shared with its sensitivities (full.c): the scale of the
  * defectiveness test, and a cluster's r x r matrix R_ab = y_aᴴ (2 s M̂ + Ĉ) x_b at the

@@ -462,7 +462,7 @@ int spt_full_modes(spt_data *d)
     double lscale = d->param[0] * d->param[0];
     for (int j = 0; j < m; j++)
         lscale = fmax(lscale, fabs(d->lambda[j]));
-    int undamped = gyro_is_zero(d);
+    int undamped = w->undamped = gyro_is_zero(d);
     if (undamped) {
         undamped_roots(d);
     } else {

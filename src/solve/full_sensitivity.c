@@ -10,7 +10,9 @@
  * hyper-dual pass with ε₁ along (a, s a, s² a) in (q, q̇, q̈) and ε₂ along v (q along
  * dq* / db, b seeded) returns (K̂' + s Ĉ' + s² M̂') a in its ε₁ε₂ part, for real s and a.
  * A complex x and s take two passes, the real and imaginary parts of (x, s x, s² x):
- * the matrices are real.  A real root takes one.  The ε₁ part is Q(s) x (≈ 0).
+ * the matrices are real.  A real root takes one.  The ε₁ part is Q(s) x (≈ 0).  Where
+ * Ĉ = 0 exactly (planar mechanisms) a simple root's numerator is the undamped dλ/db and
+ * takes no pass of its own after spt_sensitivity (undamped_simple).
  *
  * A cluster of r semi-simple repeated roots (a symmetric rotor at rest, identical
  * arms) with bases X, Y: Yᴴ(Q' + μ Q_s)X c = 0, so the r derivatives μ are the
@@ -167,17 +169,31 @@ static int cluster_derivatives(spt_data *d, int j0, int r, double complex *mu)
     return SPT_OK;
 }
 
-/* ds_j/db for every mode at one parameter (seeded), given dq* / db; NaN for defective
- * roots. */
-static int root_derivatives(spt_data *d, const double *dq)
+/* No joint's damper moves with any parameter (each coefficient a constant): Ĉ' is then
+ * the gyroscopic terms' alone, skew like them. */
+static int dampers_constant(const spt_model *m)
 {
-    int n = d->n, nm = d->nd;
+    for (int b = 1; b <= m->nbody; b++)
+        if (m->nodes[m->bodies[b].joint.damping].kind != NODE_CONST)
+            return 0;
+    return 1;
+}
+
+/* A simple root of a tree whose Ĉ is exactly 0 and whose dampers are constant: x = y = φ
+ * real, s² = -λ, and φᵀĈ'φ = 0 (Ĉ' skew), so yᴴ Q' x = φᵀ(K̂' - λ M̂')φ, the undamped
+ * derivative of λ, and ds = -dλ / (2s): no pass of its own (the last spt_sensitivity's
+ * value, when it is along the same dq* / db at this linearization), at most one.  A
+ * cluster keeps its passes: Ĉ' can split it (a symmetric rotor at rest). */
+static int undamped_simple(const spt_data *d, int r)
+{
+    return r == 1 && !d->kkt.m && d->full.undamped && dampers_constant(d->m);
+}
+
+/* ds_j/db for every mode at parameter p, given dq* / db; NaN for defective roots. */
+static int root_derivatives(spt_data *d, int p, const double *dq)
+{
+    int n = d->n, nm = d->nd, seeded = 0;
     spti_full_ws *w = &d->full;
-    for (int j = 0; j < nm; j++) {
-        derivative_times_x(d, j, dq, &w->dQx[(size_t)n * j]);
-        if (d->kkt.m)
-            spti_kkt_full_mode(d, j, dq);
-    }
     for (int j0 = 0; j0 < nm;) {
         int r = 1;
         while (j0 + r < nm && w->cluster[j0 + r] == j0)
@@ -185,12 +201,25 @@ static int root_derivatives(spt_data *d, const double *dq)
         if (w->defective[j0]) {
             for (int k = 0; k < r; k++)
                 w->ds[j0 + k] = CMPLX(NAN, NAN);
-        } else if (r == 1) {
-            w->ds[j0] = -projection(d, j0, j0) / w->den[j0];
+        } else if (undamped_simple(d, r)) {
+            double D = spti_sens_simple_derivative(d, p, j0, dq, &seeded);
+            w->ds[j0] = -CMPLX(D, 0) / w->den[j0];
         } else {
-            int status = cluster_derivatives(d, j0, r, &w->ds[j0]);
-            if (status)
-                return status;
+            if (!seeded)
+                spti_data_seed_hdual(d, p);
+            seeded = 1;
+            for (int j = j0; j < j0 + r; j++) {
+                derivative_times_x(d, j, dq, &w->dQx[(size_t)n * j]);
+                if (d->kkt.m)
+                    spti_kkt_full_mode(d, j, dq);
+            }
+            if (r == 1) {
+                w->ds[j0] = -projection(d, j0, j0) / w->den[j0];
+            } else {
+                int status = cluster_derivatives(d, j0, r, &w->ds[j0]);
+                if (status)
+                    return status;
+            }
         }
         j0 += r;
     }
@@ -233,8 +262,7 @@ static int full_sensitivity(spt_data *d, int nvar, const int *params, const doub
         else if ((status = d->kkt.m ? spti_kkt_shift(d, p, w->shift)
                                     : spti_sens_shift(d, p, w->shift)))
             return status;
-        spti_data_seed_hdual(d, p);
-        if ((status = root_derivatives(d, w->shift)))
+        if ((status = root_derivatives(d, p, w->shift)))
             return status;
         for (int j = 0; j < n && dq; j++)
             dq[j + (size_t)n * i] = w->shift[j];

@@ -578,6 +578,7 @@ int spti_kkt_linearize(spt_data *d, int gyro)
 {
     spti_kkt_ws *w = &d->kkt;
     int nd = d->nd, r = 0, status;
+    d->linearization++; /* K, M, C and the modes are new from here on (linearize.c) */
     if (nd <= 0)
         return spti_data_fail(d, SPT_EMODEL, "the loops leave the mechanism no degree of "
                                              "freedom: nothing to solve for");

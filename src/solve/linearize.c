@@ -18,6 +18,9 @@ int spti_linearize_prepared(spt_data *d, int gyro)
 {
     if (d->kkt.m) /* closed loops: on the independent directions (DESIGN Sec. 9) */
         return spti_kkt_linearize(d, gyro);
+    /* from here on K, M, C and the modes are new (or, after a failure, half new): what
+     * was derived from the old ones is stale */
+    d->linearization++;
     int n = d->n;
     d->full.solved = 0;
     /* the plain Newton's last trial formed K̂ and F at this very q (the same bits) */

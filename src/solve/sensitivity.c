@@ -17,9 +17,9 @@
 
 #include "src/solve/kkt.h"
 
-int spti_sens_ws_alloc(spti_sens_ws *w, int n)
+int spti_sens_ws_alloc(spti_sens_ws *w, int n, int nparam)
 {
-    size_t nn = (size_t)n * (size_t)n;
+    size_t nn = (size_t)n * (size_t)n, np = (size_t)nparam;
     w->dKphi = calloc(3 * nn + 6 * (size_t)n + 1, sizeof *w->dKphi);
     if (!w->dKphi)
         return -1;
@@ -37,7 +37,11 @@ int spti_sens_ws_alloc(spti_sens_ws *w, int n)
         w->lwork = (int)opt;
     w->work = malloc((size_t)w->lwork * sizeof *w->work);
     w->splits = calloc((size_t)n + 1, 1);
-    return w->work && w->splits ? 0 : -1;
+    w->past_at = calloc(np + 1, sizeof *w->past_at);
+    w->past_dq = calloc(2 * (size_t)n * np + 1, sizeof *w->past_dq);
+    if (w->past_dq)
+        w->past_dlam = w->past_dq + (size_t)n * np;
+    return w->work && w->splits && w->past_at && w->past_dq ? 0 : -1;
 }
 
 void spti_sens_ws_free(spti_sens_ws *w)
@@ -45,6 +49,8 @@ void spti_sens_ws_free(spti_sens_ws *w)
     free(w->dKphi);
     free(w->work);
     free(w->splits);
+    free(w->past_at);
+    free(w->past_dq);
     memset(w, 0, sizeof *w);
 }
 
@@ -270,6 +276,10 @@ static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlamb
                 }
                 D[a + r * b] = s;
             }
+        /* a tree's mode alone in its cluster: φ_jᵀ(dK̂/db - λ_j dM̂/db)φ_j, kept for the
+         * full problem's simple roots (spti_sens_simple_derivative) */
+        for (int k = 0; k < r && !d->kkt.m; k++)
+            d->sens.past_dlam[j0 + k + (size_t)n * p] = r == 1 ? D[0] : NAN;
         if (r == 1) {
             dlambda[j0] = D[0];
         } else if (cluster_moves_together(D, r, d->opts.cluster_tol)) {
@@ -314,6 +324,7 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
         int p = params[i];
         if ((status = check_param(d, p)))
             return status;
+        d->sens.past_at[p] = 0; /* its record is rewritten below */
         if (d->kkt.m) { /* closed loops: the KKT system (kkt_sens.c) */
             if ((status = spti_kkt_shift(d, p, v)))
                 return status;
@@ -323,7 +334,8 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
                 return status;
         }
         /* dq* / db alone (the tangent of a branch continuation) needs no mode passes */
-        if (!dlambda && !domega)
+        int modes = dlambda || domega;
+        if (!modes)
             memset(dl, 0, (size_t)n * sizeof *dl);
         else if ((status = eigen_derivatives(d, p, v, dl)))
             return status;
@@ -332,6 +344,10 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
                 return spti_data_fail(d, SPT_EDOMAIN, "a sensitivity is not finite");
             if (dq)
                 dq[j + (size_t)n * i] = v[j];
+        }
+        if (modes && !d->kkt.m) { /* the record of p at this linearization */
+            memcpy(&d->sens.past_dq[(size_t)n * p], v, (size_t)n * sizeof *v);
+            d->sens.past_at[p] = d->linearization;
         }
         for (int j = 0; j < nd; j++) {
             if (dlambda)
@@ -422,6 +438,28 @@ int spt_partial_M(spt_data *d, int param, double *dM)
     if (!status)
         mass_derivative(d, param, NULL, dM);
     return status;
+}
+
+double spti_sens_simple_derivative(spt_data *d, int p, int j, const double *dq, int *seeded)
+{
+    int n = d->n;
+    const spti_sens_ws *w = &d->sens;
+    if (w->past_at[p] != 0 && w->past_at[p] == d->linearization &&
+        memcmp(&w->past_dq[(size_t)n * p], dq, (size_t)n * sizeof *dq) == 0 &&
+        !isnan(w->past_dlam[j + (size_t)n * p]))
+        return w->past_dlam[j + (size_t)n * p];
+    /* the pass of eigen_derivatives for a mode alone, bit for bit */
+    if (!*seeded)
+        spti_data_seed_hdual(d, p);
+    *seeded = 1;
+    const double *phi = &d->phi[(size_t)n * j];
+    double *acc = d->sens.unit_j, *col = d->sens.column, D = 0;
+    for (int i = 0; i < n; i++)
+        acc[i] = -d->lambda[j] * phi[i];
+    hdual_pass(d, &d->ph_seed, phi, dq, acc, col, NULL);
+    for (int i = 0; i < n; i++)
+        D += phi[i] * col[i];
+    return D;
 }
 
 int spti_sens_shift(spt_data *d, int p, double *dq)
