@@ -181,8 +181,9 @@ static void tangent(spt_branch *b)
 }
 
 /* Is the model defined at the speed?  Checked before stepping, so that a speed where
- * an expression is not finite fails at once instead of after every halving.  w's
- * prepared values are restored. */
+ * an expression is not finite fails at once instead of after every halving.  On a
+ * failure w's prepared values are restored; else they are the speed's, which the first
+ * trial prepares anyway (the tangent at the branch's point is taken before). */
 static int defined_at(spt_branch *b, double omega)
 {
     spt_data *w = b->w;
@@ -190,7 +191,8 @@ static int defined_at(spt_branch *b, double omega)
     w->param[0] = omega;
     int status = spti_data_prepare(w);
     w->param[0] = keep;
-    spti_data_prepare(w);
+    if (status)
+        spti_data_prepare(w);
     return status;
 }
 
@@ -261,6 +263,10 @@ int spt_branch_step_to(spt_branch *b, double omega)
                                           "(spt_branch_set or spt_branch_set_rest)");
     if (omega == b->omega && b->valid)
         return b->status = SPT_OK;
+    /* the tangent with the branch's own prepared values, before defined_at leaves the
+     * speed's */
+    if (!b->t_ok)
+        tangent(b);
     int status = defined_at(b, omega);
     if (status)
         return b->status = status;
