@@ -443,7 +443,9 @@ int spt_full_mode_splits(const spt_data *d, int j);
  * at this linearization, with respect to nvar parameters (indices; 0 = Omega):
  *     ds_j/db = -y_jᴴ (s_j² M̂' + s_j Ĉ' + K̂') x_j / y_jᴴ (2 s_j M̂ + Ĉ) x_j,
  * the primes total derivatives through the moving equilibrium (dq* / db as in
- * spt_sensitivity), each product one or two hyper-dual passes of the inverse dynamics.
+ * spt_sensitivity), each product one or two hyper-dual passes of the inverse dynamics
+ * (where Ĉ = 0 and no damper moves, a simple root's is the undamped dλ/db: none after
+ * spt_sensitivity along the same parameters at this linearization, the same bits).
  * Outputs n x nvar column-major, or NULL: dq (dq* / db_i), dgrowth (d Re s_j / db_i),
  * dfreq (d Im s_j / db_i), dzeta (dζ_j / db_i; 0 for a real root); with closed loops dq
  * is spt_nfree x nvar and the others spt_ndof x nvar, and the derivatives include the
