@@ -10,7 +10,9 @@
  * hyper-dual pass with ε₁ along (a, s a, s² a) in (q, q̇, q̈) and ε₂ along v (q along
  * dq* / db, b seeded) returns (K̂' + s Ĉ' + s² M̂') a in its ε₁ε₂ part, for real s and a.
  * A complex x and s take two passes, the real and imaginary parts of (x, s x, s² x):
- * the matrices are real.  A real root takes one.  The ε₁ part is Q(s) x (≈ 0).
+ * the matrices are real.  A real root takes one.  The ε₁ part is Q(s) x (≈ 0).  Where
+ * Ĉ = 0 exactly (planar mechanisms) a simple root's numerator is the undamped dλ/db and
+ * takes no pass of its own after spt_sensitivity (undamped_simple).
  *
  * A cluster of r semi-simple repeated roots (a symmetric rotor at rest, identical
  * arms) with bases X, Y: Yᴴ(Q' + μ Q_s)X c = 0, so the r derivatives μ are the
@@ -175,39 +177,82 @@ static int cluster_derivatives(spt_data *d, int j0, int r, double complex *mu)
     return SPT_OK;
 }
 
-/* A tree's (s² M̂' + s Ĉ' + K̂') x for every mode, AD_HDUALV_W passes of
- * derivative_times_x (a real and an imaginary part of a root, or the one of a real
- * root) in each pass of spti_lanes_pass. */
+/* No joint's damper moves with any parameter (each coefficient a constant): Ĉ' is then
+ * the gyroscopic terms' alone, skew like them. */
+static int dampers_constant(const spt_model *m)
+{
+    for (int b = 1; b <= m->nbody; b++)
+        if (m->nodes[m->bodies[b].joint.damping].kind != NODE_CONST)
+            return 0;
+    return 1;
+}
+
+/* A simple root of a tree whose Ĉ is exactly 0 and whose dampers are constant: x = y = φ
+ * real, s² = -λ, and φᵀĈ'φ = 0 (Ĉ' skew), so yᴴ Q' x = φᵀ(K̂' - λ M̂')φ, the undamped
+ * derivative of λ, and ds = -dλ / (2s): no pass of its own (the last spt_sensitivity's
+ * value, when it is along the same dq* / db at this linearization), at most one.  A
+ * cluster keeps its passes: Ĉ' can split it (a symmetric rotor at rest). */
+static int undamped_simple(const spt_data *d, int r)
+{
+    return r == 1 && !d->kkt.m && d->full.undamped && dampers_constant(d->m);
+}
+
+/* The size of the cluster that starts at root j0. */
+static int cluster_size(const spt_data *d, int j0)
+{
+    int r = 1;
+    while (j0 + r < d->nd && d->full.cluster[j0 + r] == j0)
+        r++;
+    return r;
+}
+
+/* The cluster at j0 of r roots takes the passes of derivative_times_x. */
+static int takes_passes(const spt_data *d, int j0, int r)
+{
+    return !d->full.defective[j0] && !undamped_simple(d, r);
+}
+
+/* A tree's (s² M̂' + s Ĉ' + K̂') x for every root that takes passes, AD_HDUALV_W passes
+ * of derivative_times_x (a real and an imaginary part of a root, or the one of a real
+ * root) in each pass of spti_lanes_pass; the parameter seeded by spti_data_seed_hdualv. */
 static void derivatives_times_x(spt_data *d, const double *dq)
 {
-    int n = d->n, nm = d->nd, lanes = 0;
+    int n = d->n, nm = d->nd, lanes = 0, last = -1;
     spti_full_ws *w = &d->full;
+    for (int j0 = 0; j0 < nm; j0 += cluster_size(d, j0))
+        if (takes_passes(d, j0, cluster_size(d, j0)))
+            last = j0 + cluster_size(d, j0) - 1;
     int root[AD_HDUALV_W], imag[AD_HDUALV_W];
-    for (int j = 0; j < nm; j++) {
-        double complex s = w->s[j];
-        const double complex *x = &w->X[(size_t)n * j];
-        int parts = passes_of(d, j);
-        for (int part = 0; part < parts; part++) {
-            double *q = &d->lane_q[(size_t)n * lanes], *v = &d->lane_v[(size_t)n * lanes];
-            double *a = &d->lane_a[(size_t)n * lanes];
-            for (int i = 0; i < n; i++) {
-                double complex b = s * x[i], c = s * s * x[i];
-                q[i] = part ? cimag(x[i]) : creal(x[i]);
-                v[i] = part ? cimag(b) : creal(b);
-                a[i] = part ? cimag(c) : creal(c);
+    for (int j0 = 0, r; j0 < nm; j0 += r) {
+        r = cluster_size(d, j0);
+        if (!takes_passes(d, j0, r))
+            continue;
+        for (int j = j0; j < j0 + r; j++) {
+            double complex s = w->s[j];
+            const double complex *x = &w->X[(size_t)n * j];
+            int parts = passes_of(d, j);
+            for (int part = 0; part < parts; part++) {
+                double *q = &d->lane_q[(size_t)n * lanes], *v = &d->lane_v[(size_t)n * lanes];
+                double *a = &d->lane_a[(size_t)n * lanes];
+                for (int i = 0; i < n; i++) {
+                    double complex b = s * x[i], c = s * s * x[i];
+                    q[i] = part ? cimag(x[i]) : creal(x[i]);
+                    v[i] = part ? cimag(b) : creal(b);
+                    a[i] = part ? cimag(c) : creal(c);
+                }
+                root[lanes] = j;
+                imag[lanes++] = part;
+                if (lanes < AD_HDUALV_W && !(j == last && part == parts - 1))
+                    continue;
+                spti_lanes_pass(d, lanes, 1, 1, dq);
+                for (int k = 0; k < lanes; k++) {
+                    double complex *dQx = &w->dQx[(size_t)n * root[k]];
+                    const double *out = &d->lane_out[(size_t)n * k];
+                    for (int i = 0; i < n; i++)
+                        dQx[i] = imag[k] ? dQx[i] + CMPLX(0, out[i]) : CMPLX(out[i], 0);
+                }
+                lanes = 0;
             }
-            root[lanes] = j;
-            imag[lanes++] = part;
-            if (lanes < AD_HDUALV_W && !(j == nm - 1 && part == parts - 1))
-                continue;
-            spti_lanes_pass(d, lanes, 1, 1, dq);
-            for (int k = 0; k < lanes; k++) {
-                double complex *dQx = &w->dQx[(size_t)n * root[k]];
-                const double *out = &d->lane_out[(size_t)n * k];
-                for (int i = 0; i < n; i++)
-                    dQx[i] = imag[k] ? dQx[i] + CMPLX(0, out[i]) : CMPLX(out[i], 0);
-            }
-            lanes = 0;
         }
     }
 }
@@ -216,41 +261,49 @@ static void derivatives_times_x(spt_data *d, const double *dq)
 static int in_lanes(const spt_data *d)
 {
     int passes = 0;
-    for (int j = 0; j < d->nd && !d->kkt.m; j++)
-        passes += passes_of(d, j);
+    for (int j0 = 0, r; j0 < d->nd && !d->kkt.m; j0 += r) {
+        r = cluster_size(d, j0);
+        for (int j = j0; j < j0 + r && takes_passes(d, j0, r); j++)
+            passes += passes_of(d, j);
+    }
     return !d->kkt.m && passes >= SPTI_LANES_FROM;
 }
 
-/* ds_j/db for every mode at one parameter (seeded as in_lanes says), given dq* / db; NaN
- * for defective roots. */
-static int root_derivatives(spt_data *d, const double *dq, int lanes)
+/* ds_j/db for every mode at parameter p, given dq* / db; NaN for defective roots. */
+static int root_derivatives(spt_data *d, int p, const double *dq)
 {
-    int n = d->n, nm = d->nd;
+    int n = d->n, nm = d->nd, seeded = 0;
     spti_full_ws *w = &d->full;
+    int lanes = in_lanes(d);
     if (lanes) {
+        spti_data_seed_hdualv(d, p);
         derivatives_times_x(d, dq);
-    } else {
-        for (int j = 0; j < nm; j++) {
-            derivative_times_x(d, j, dq, &w->dQx[(size_t)n * j]);
-            if (d->kkt.m)
-                spti_kkt_full_mode(d, j, dq);
-        }
     }
-    for (int j0 = 0; j0 < nm;) {
-        int r = 1;
-        while (j0 + r < nm && w->cluster[j0 + r] == j0)
-            r++;
+    for (int j0 = 0, r; j0 < nm; j0 += r) {
+        r = cluster_size(d, j0);
         if (w->defective[j0]) {
             for (int k = 0; k < r; k++)
                 w->ds[j0 + k] = CMPLX(NAN, NAN);
-        } else if (r == 1) {
-            w->ds[j0] = -projection(d, j0, j0) / w->den[j0];
+        } else if (undamped_simple(d, r)) {
+            double D = spti_sens_simple_derivative(d, p, j0, dq, &seeded);
+            w->ds[j0] = -CMPLX(D, 0) / w->den[j0];
         } else {
-            int status = cluster_derivatives(d, j0, r, &w->ds[j0]);
-            if (status)
-                return status;
+            if (!seeded && !lanes)
+                spti_data_seed_hdual(d, p);
+            seeded |= !lanes;
+            for (int j = j0; j < j0 + r && !lanes; j++) {
+                derivative_times_x(d, j, dq, &w->dQx[(size_t)n * j]);
+                if (d->kkt.m)
+                    spti_kkt_full_mode(d, j, dq);
+            }
+            if (r == 1) {
+                w->ds[j0] = -projection(d, j0, j0) / w->den[j0];
+            } else {
+                int status = cluster_derivatives(d, j0, r, &w->ds[j0]);
+                if (status)
+                    return status;
+            }
         }
-        j0 += r;
     }
     return SPT_OK;
 }
@@ -282,7 +335,6 @@ static int full_sensitivity(spt_data *d, int nvar, const int *params, const doub
         defective |= w->defective[j];
     memset(w->splits, 0, (size_t)nm);
     w->splits_known = 0;
-    int lanes = in_lanes(d);
     for (int i = 0; i < nvar; i++) {
         int p = params[i], status;
         if (p < 0 || p >= d->m->nparam)
@@ -292,11 +344,7 @@ static int full_sensitivity(spt_data *d, int nvar, const int *params, const doub
         else if ((status = d->kkt.m ? spti_kkt_shift(d, p, w->shift)
                                     : spti_sens_shift(d, p, w->shift)))
             return status;
-        if (lanes)
-            spti_data_seed_hdualv(d, p);
-        else
-            spti_data_seed_hdual(d, p);
-        if ((status = root_derivatives(d, w->shift, lanes)))
+        if ((status = root_derivatives(d, p, w->shift)))
             return status;
         for (int j = 0; j < n && dq; j++)
             dq[j + (size_t)n * i] = w->shift[j];
