@@ -1,23 +1,22 @@
-/* Hyper-dual numbers with AD_HDUALV_W lanes in e1: x + Σ_k x1_k e1_k + x2 e2 +
- * Σ_k x12_k e1_k e2, every e squared zero and e1_k e1_l = 0.  One pass carries W
- * hyper-dual passes that share their value and e2 part: the sensitivities seed a mode
- * per lane in e1 and the design variable in e2, and so compute the value and dF/db once
- * for W modes instead of once per mode.
+/* Hyper-dual numbers in AD_HDUALV_W lanes that share their value: lane k is
+ * v + x1_k e1 + x2_k e2 + x12_k e1e2 (e1² = e2² = 0).  One pass carries W hyper-dual
+ * passes and computes the value once: the sensitivities seed a mode per lane in e1 and
+ * a design variable per lane in e2 (its shift in q, the parameter in the geometry).
  *
- * Lane k is computed by exactly the operations of ad/hdual.h on (v, e1_k, e2, e12_k), in
- * the same order, so it is bit for bit the scalar hyper-dual pass seeded as lane k is;
- * where the scalar type branches on a part (hdual_zmul_'s zero guard), each lane takes
- * its own branch.  Constant (hdualv_is_const) means every part but the value is zero:
- * only then may model code treat the number as a double for all lanes at once; a lane
- * that is zero while another is not gets products the scalar pass skipped, products
- * with exact zeros that add zeros. */
+ * Lane k is computed by exactly the operations of ad/hdual.h on (v, e1_k, e2_k, e12_k),
+ * in the same order, so it is bit for bit the scalar hyper-dual pass seeded as lane k
+ * is; where the scalar type branches on a part (hdual_zmul_'s zero guard), each lane
+ * takes its own branch.  Constant (hdualv_is_const) means every part but the value is
+ * zero in every lane: only then may model code treat the number as a double for all
+ * lanes at once; a lane that is zero while another is not gets products the scalar pass
+ * skipped, products with exact zeros that add zeros. */
 #ifndef SPINTOL_AD_HDUALV_H
 #define SPINTOL_AD_HDUALV_H
 
 #include <math.h>
 
-/* lanes per pass: 4 fills two SSE2 registers per part and fits two complex roots (their
- * real and imaginary parts) of the full problem */
+/* lanes per pass: 4 fills two SSE2 registers per part, and holds two complex roots of the
+ * full problem (their real and imaginary parts) or two modes for two variables */
 #define AD_HDUALV_W 4
 
 /* aligned(16): without AVX a 32-byte aligned vector changes the calling convention of
@@ -28,25 +27,23 @@ typedef long long hdualv_mask
     __attribute__((vector_size(AD_HDUALV_W * sizeof(double)), aligned(16)));
 
 typedef struct {
-    double v, e2;
-    hdualv_lanes e1, e12;
+    double v;
+    hdualv_lanes e1, e2, e12;
 } ad_hdualv;
 
-/* (value, e1 lanes, e2, e12 lanes); a macro, as HDUALV_ZMUL_, so that no function takes
- * a bare vector */
+/* (value, e1, e2, e12 lanes); a macro, as HDUALV_ZMUL_, so that no function takes a bare
+ * vector */
 #define hdualv_make_(V_, E1_, E2_, E12_) \
     ((ad_hdualv){.v = (V_), .e2 = (E2_), .e1 = (E1_), .e12 = (E12_)})
 static inline ad_hdualv hdualv_const(double c)
 {
-    return hdualv_make_(c, (hdualv_lanes){0}, 0.0, (hdualv_lanes){0});
+    return hdualv_make_(c, (hdualv_lanes){0}, (hdualv_lanes){0}, (hdualv_lanes){0});
 }
 static inline double hdualv_value(ad_hdualv a) { return a.v; }
 static inline int hdualv_is_const(ad_hdualv a)
 {
-    if (a.e2 != 0.0)
-        return 0;
     for (int k = 0; k < AD_HDUALV_W; k++)
-        if (a.e1[k] != 0.0 || a.e12[k] != 0.0)
+        if (a.e1[k] != 0.0 || a.e2[k] != 0.0 || a.e12[k] != 0.0)
             return 0;
     return 1;
 }
@@ -55,13 +52,12 @@ static inline int hdualv_is_const(ad_hdualv a)
  * turn an unperturbed lane into NaN).  A macro: a function returning the bare vector
  * would change the ABI without AVX (-Wpsabi). */
 #define HDUALV_ZMUL_(f, t) ((hdualv_lanes)((hdualv_mask)((f) * (t)) & ((t) != 0.0)))
-static inline double hdualv_zmul1_(double f, double t) { return t == 0.0 ? 0.0 : f * t; }
 
 /* hdual_chain: f(x) = f(v) + f'(v)(x1 e1 + x2 e2 + x12 e1e2) + f''(v) x1 x2 e1e2 */
 static inline ad_hdualv hdualv_chain(ad_hdualv x, double f, double f1, double f2)
 {
     hdualv_lanes e1e2 = x.e1 * x.e2;
-    return hdualv_make_(f, HDUALV_ZMUL_(f1, x.e1), hdualv_zmul1_(f1, x.e2),
+    return hdualv_make_(f, HDUALV_ZMUL_(f1, x.e1), HDUALV_ZMUL_(f1, x.e2),
                         HDUALV_ZMUL_(f1, x.e12) + HDUALV_ZMUL_(f2, e1e2));
 }
 

@@ -412,9 +412,9 @@ END_TEST
 /* ------------------------------------------ 4. the lanes' hyper-dual pass ---- */
 
 /* Lane k of spti_lanes_pass is, bit for bit, the scalar hyper-dual pass seeded as lane k
- * (ε₁ along q, q̇, q̈; ε₂ along q and a parameter): every lane of a full and of a partial
- * pass, on a spatial model with a damper, a free shaft and a chain, for a parameter of
- * the geometry. */
+ * (ε₁ along q, q̇, q̈; ε₂ along q and a parameter, both of the lane's own): every lane of
+ * a full and of a partial pass, on a spatial model with a damper, a free shaft and a
+ * chain, with the lanes on different parameters of the geometry. */
 START_TEST(lanes_are_scalar_passes)
 {
     fx_model3d_options damped = {.damping = 0.3}, free_shaft = {.shaft_free = 1};
@@ -423,13 +423,13 @@ START_TEST(lanes_are_scalar_passes)
         spt_model *m = models[c];
         spt_data *d = fx_data_at(m, FX_MODEL3D_OMEGA);
         ck_assert_int_eq(spti_data_prepare(d), SPT_OK);
-        int n = d->n, p = m->nparam - 1;
+        int n = d->n, lane_param[AD_HDUALV_W];
         for (int i = 0; i < n; i++)
-            d->q[i] = 0.1 + 0.05 * i;
-        double e2[64], out[64];
+            d->q[i] = 0.1 + 0.05 * i; /* no equilibrium, no symmetry */
+        for (int k = 0; k < AD_HDUALV_W; k++)
+            lane_param[k] = m->nparam - 1 - k % 2; /* two parameters, alternating */
+        double out[64];
         ck_assert_int_le(n, 64);
-        for (int i = 0; i < n; i++)
-            e2[i] = sin(1.0 + i);
         for (int lanes = AD_HDUALV_W; lanes >= AD_HDUALV_W - 1; lanes--) {
             for (int k = 0; k < lanes; k++)
                 for (int i = 0; i < n; i++) {
@@ -437,16 +437,17 @@ START_TEST(lanes_are_scalar_passes)
                     d->lane_q[at] = cos(0.3 * i + k);
                     d->lane_v[at] = sin(0.7 * i - k);
                     d->lane_a[at] = cos(1.1 * i * k);
+                    d->lane_e2[at] = sin(1.0 + i + 0.5 * k);
                 }
-            spti_data_seed_hdualv(d, p);
-            spti_lanes_pass(d, lanes, 1, 1, e2);
-            spti_data_seed_hdual(d, p);
+            spti_data_seed_hdualv(d, lane_param);
+            spti_lanes_pass(d, lanes, 1, 1);
             for (int k = 0; k < lanes; k++) {
+                spti_data_seed_hdual(d, lane_param[k]);
                 spti_mech_load_hdual(m, &d->ph_seed, d->q, d->pres_value, &d->sh);
                 for (int i = 0; i < n; i++) {
                     int at = m->bodies[m->free_body[i]].coord;
                     d->sh.q[at].e1 = d->lane_q[i + (size_t)n * k];
-                    d->sh.q[at].e2 = e2[i];
+                    d->sh.q[at].e2 = d->lane_e2[i + (size_t)n * k];
                     d->sh.qd[at].e1 = d->lane_v[i + (size_t)n * k];
                     d->sh.qdd[at].e1 = d->lane_a[i + (size_t)n * k];
                 }

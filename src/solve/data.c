@@ -38,7 +38,7 @@ double spt_workspace_bytes(const spt_model *m)
                       sizeof(frame_hdual) + sizeof(frame_hdualv) + sizeof(composite_real) +
                       sizeof(composite_dual) + sizeof(composite_hdual) + sizeof(composite_hdualv);
     double per_coord = 4 * (sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual) +
-                            sizeof(ad_hdualv) + AD_HDUALV_W * sizeof(double));
+                            sizeof(ad_hdualv) + 2 * AD_HDUALV_W * sizeof(double));
     /* the value, the seeds, the sensitivities' last dq* / db and dλ / db along it */
     double per_param = (1 + 2 * n) * sizeof(double) + sizeof(unsigned long) + sizeof(ad_dual) +
                        sizeof(ad_hdual) + sizeof(ad_hdualv);
@@ -82,7 +82,7 @@ spt_data *spt_data_create(const spt_model *m)
     d->param_d = malloc((size_t)m->nparam * sizeof *d->param_d);
     d->param_h = malloc((size_t)m->nparam * sizeof *d->param_h);
     d->param_hv = malloc((size_t)m->nparam * sizeof *d->param_hv);
-    d->lane_q = calloc(4 * (size_t)AD_HDUALV_W * (size_t)n + 1, sizeof *d->lane_q);
+    d->lane_q = calloc(5 * (size_t)AD_HDUALV_W * (size_t)n + 1, sizeof *d->lane_q);
     d->q = calloc(2 * (size_t)n, sizeof *d->q);
     d->F = calloc((size_t)n, sizeof *d->F);
     d->K = calloc(nn, sizeof *d->K);
@@ -100,7 +100,8 @@ spt_data *spt_data_create(const spt_model *m)
     d->q_lin = d->q + n;
     d->lane_v = d->lane_q + AD_HDUALV_W * (size_t)n;
     d->lane_a = d->lane_v + AD_HDUALV_W * (size_t)n;
-    d->lane_out = d->lane_a + AD_HDUALV_W * (size_t)n;
+    d->lane_e2 = d->lane_a + AD_HDUALV_W * (size_t)n;
+    d->lane_out = d->lane_e2 + AD_HDUALV_W * (size_t)n;
     memcpy(d->param, m->param_nominal, (size_t)m->nparam * sizeof *d->param);
     spt_reset_q(d);
     spti_kkt_setup(d); /* the degrees of freedom, with closed loops */

@@ -30,7 +30,9 @@ typedef struct {
 
 /* The sensitivities (sensitivity.c). */
 typedef struct {
-    double *dKphi, *dMphi;   /* n x n: (dK̂/db) φ_j and (dM̂/db) φ_j, a column per mode */
+    double *dKphi, *dMphi;   /* n x n: (dK̂/db) φ_j and (dM̂/db) φ_j, a column per mode
+                                (dKphi: n x nd per variable of a group, n x n + W n) */
+    double *shifts;          /* W n: the dq* / db of a group of variables */
     double *cluster;         /* n x n: a cluster's derivative matrix (DESIGN Sec. 5) */
     double *work;            /* lwork: dsyev of a cluster */
     int lwork;
@@ -158,7 +160,7 @@ struct spt_data {
     state_hdual sh;
     state_hdualv shv;
     /* the lanes' passes (spti_lanes_pass): AD_HDUALV_W n-vectors each, lane k at k n */
-    double *lane_q, *lane_v, *lane_a, *lane_out;
+    double *lane_q, *lane_v, *lane_a, *lane_e2, *lane_out;
 
     /* results of the last linearization, n x n column-major */
     double *F, *K, *M, *C;
@@ -218,15 +220,16 @@ int spti_data_prepare(spt_data *d);
  * 1) into d->pd_seed, or as a hyper-dual along ε2 into d->ph_seed. */
 void spti_data_seed_dual(spt_data *d, int p);
 void spti_data_seed_hdual(spt_data *d, int p);
-/* The same into d->phv_seed, for spti_lanes_pass. */
-void spti_data_seed_hdualv(spt_data *d, int p);
+/* The same into d->phv_seed for spti_lanes_pass, lane k along ε₂ on parameter
+ * lane_param[k] (< 0: none), k < AD_HDUALV_W. */
+void spti_data_seed_hdualv(spt_data *d, const int *lane_param);
 
 /* Up to AD_HDUALV_W hyper-dual passes of a tree at d->q in one (ad/hdualv.h): lane k < lanes
  * has ε₁ along d->lane_q, lane_v, lane_a + k n in (q_R, q̇_R, q̈_R) (v, a: whether those
- * are seeded at all), every lane ε₂ along e2 in q_R (NULL: zero) and the parameter seeded
- * by spti_data_seed_hdualv; τ_R's ε₁ε₂ parts into d->lane_out + k n.  Lane k is bit for
- * bit the scalar hyper-dual pass with the same seeds. */
-void spti_lanes_pass(spt_data *d, int lanes, int v, int a, const double *e2);
+ * are seeded at all), ε₂ along d->lane_e2 + k n in q_R and on the parameter
+ * spti_data_seed_hdualv gave lane k; τ_R's ε₁ε₂ parts into d->lane_out + k n.  Lane k is
+ * bit for bit the scalar hyper-dual pass with the same seeds. */
+void spti_lanes_pass(spt_data *d, int lanes, int v, int a);
 /* A pass of four lanes costs two scalar hyper-dual passes and its seeding twice a scalar
  * seeding (callgrind, the double pendulum: 26.6 k and 12 k against 13.2 k and 5.7 k
  * instructions): the lanes pay from three passes on. */

@@ -87,16 +87,19 @@ void spti_data_seed_hdual(spt_data *d, int p)
     d->param_h[p] = hdual_const(d->param[p]);
 }
 
-void spti_data_seed_hdualv(spt_data *d, int p)
+void spti_data_seed_hdualv(spt_data *d, const int *lane_param)
 {
-    ad_hdualv *x = &d->param_hv[p];
-    x->e2 = 1.0;
+    for (int k = 0; k < AD_HDUALV_W; k++)
+        if (lane_param[k] >= 0)
+            d->param_hv[lane_param[k]].e2[k] = 1.0;
     spti_tape_hdualv(d->m, d->m->nnodes, d->param_hv, d->phv_seed.tape);
     spti_mech_geometry_hdualv(d->m, &d->phv_seed);
-    x->e2 = 0.0;
+    for (int k = 0; k < AD_HDUALV_W; k++)
+        if (lane_param[k] >= 0)
+            d->param_hv[lane_param[k]].e2[k] = 0.0;
 }
 
-void spti_lanes_pass(spt_data *d, int lanes, int v, int a, const double *e2)
+void spti_lanes_pass(spt_data *d, int lanes, int v, int a)
 {
     const spt_model *m = d->m;
     int n = d->n;
@@ -104,10 +107,10 @@ void spti_lanes_pass(spt_data *d, int lanes, int v, int a, const double *e2)
     spti_mech_load_hdualv(m, &d->phv_seed, d->q, d->pres_value, s);
     for (int i = 0; i < n; i++) {
         int c = coord_of_free(m, i);
-        s->q[c].e2 = e2 ? e2[i] : 0;
         for (int k = 0; k < lanes; k++) {
             size_t at = i + (size_t)n * k;
             s->q[c].e1[k] = d->lane_q[at];
+            s->q[c].e2[k] = d->lane_e2[at];
             s->qd[c].e1[k] = v ? d->lane_v[at] : 0;
             s->qdd[c].e1[k] = a ? d->lane_a[at] : 0;
         }

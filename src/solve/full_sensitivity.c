@@ -240,11 +240,12 @@ static void derivatives_times_x(spt_data *d, const double *dq)
                     v[i] = part ? cimag(b) : creal(b);
                     a[i] = part ? cimag(c) : creal(c);
                 }
+                memcpy(&d->lane_e2[(size_t)n * lanes], dq, (size_t)n * sizeof *dq);
                 root[lanes] = j;
                 imag[lanes++] = part;
                 if (lanes < AD_HDUALV_W && !(j == last && part == parts - 1))
                     continue;
-                spti_lanes_pass(d, lanes, 1, 1, dq);
+                spti_lanes_pass(d, lanes, 1, 1);
                 for (int k = 0; k < lanes; k++) {
                     double complex *dQx = &w->dQx[(size_t)n * root[k]];
                     const double *out = &d->lane_out[(size_t)n * k];
@@ -276,7 +277,10 @@ static int root_derivatives(spt_data *d, int p, const double *dq)
     spti_full_ws *w = &d->full;
     int lanes = in_lanes(d);
     if (lanes) {
-        spti_data_seed_hdualv(d, p);
+        int lane_param[AD_HDUALV_W];
+        for (int k = 0; k < AD_HDUALV_W; k++)
+            lane_param[k] = p;
+        spti_data_seed_hdualv(d, lane_param);
         derivatives_times_x(d, dq);
     }
     for (int j0 = 0, r; j0 < nm; j0 += r) {

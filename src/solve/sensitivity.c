@@ -19,12 +19,13 @@
 
 int spti_sens_ws_alloc(spti_sens_ws *w, int n, int nparam)
 {
-    size_t nn = (size_t)n * (size_t)n, np = (size_t)nparam;
-    w->dKphi = calloc(3 * nn + 6 * (size_t)n + 1, sizeof *w->dKphi);
+    size_t nn = (size_t)n * (size_t)n, np = (size_t)nparam, wn = AD_HDUALV_W * (size_t)n;
+    /* dKphi: the columns of up to AD_HDUALV_W variables when the modes are fewer */
+    w->dKphi = calloc(3 * nn + 2 * wn + 6 * (size_t)n + 1, sizeof *w->dKphi);
     if (!w->dKphi)
         return -1;
-    w->dMphi = w->dKphi + nn, w->cluster = w->dKphi + 2 * nn;
-    double *v = w->dKphi + 3 * nn;
+    w->dMphi = w->dKphi + nn + wn, w->cluster = w->dMphi + nn, w->shifts = w->cluster + nn;
+    double *v = w->shifts + wn;
     double **vecs[] = {&w->dF, &w->shift, &w->dlam, &w->unit_j, &w->unit_k, &w->column};
     for (size_t k = 0; k < sizeof vecs / sizeof *vecs; k++, v += n)
         *vecs[k] = v;
@@ -228,49 +229,60 @@ static void cluster_means(const spt_data *d, double *lam)
     }
 }
 
-/* dλ/db for all modes and one parameter p, given dq* / db. */
-static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlambda)
+/* A tree's columns (dK̂/db - λ dM̂/db) φ_j for the g variables params[0..g), whose
+ * dq* / db are at shifts + n i, into dKphi + n nd i: q̈ = -λ φ ε₁ folds dM̂/db into the
+ * pass (λ the mean of the mode's cluster, lam).  AD_HDUALV_W (variable, mode) pairs go in
+ * one pass of spti_lanes_pass (lane k: variable k mod g, the same bits as a scalar
+ * pass), from SPTI_LANES_FROM pairs on; below, scalar passes. */
+static void tree_columns(spt_data *d, int g, const int *params, const double *shifts,
+                         const double *lam, double *dKphi)
 {
-    /* with closed loops φ_j are the mode shapes x_j in the tree coordinates, and the KKT
-     * residual and the moving null space enter (DESIGN Sec. 9, kkt_sens.c) */
     int n = d->n, nd = d->nd;
-    double *dKphi = d->sens.dKphi, *dMphi = d->sens.dMphi, *lam = d->sens.column;
-    cluster_means(d, lam);
-    if (d->kkt.m) {
-        spti_data_seed_hdual(d, p);
-        spti_data_seed_dual(d, p);
-        for (int j = 0; j < nd; j++) {
-            spti_kkt_mode_pass(d, j, dq, &dKphi[(size_t)n * j]);
-            mass_pass(d, &d->pd_seed, dq, &d->phi[(size_t)n * j], &dMphi[(size_t)n * j]);
-        }
-    } else if (nd < SPTI_LANES_FROM) {
-        /* a tree: q̈ = -λ φ ε₁ makes the column (dK̂/db - λ dM̂/db) φ_j, λ the mean of the
-         * mode's cluster */
+    size_t block = (size_t)n * nd;
+    if (g * nd < SPTI_LANES_FROM) {
         double *acc = d->sens.unit_j;
-        spti_data_seed_hdual(d, p);
-        for (int j = 0; j < nd; j++) {
-            const double *phi = &d->phi[(size_t)n * j];
-            for (int i = 0; i < n; i++)
-                acc[i] = -lam[j] * phi[i];
-            hdual_pass(d, &d->ph_seed, phi, dq, acc, &dKphi[(size_t)n * j], NULL);
-        }
-    } else {
-        /* the same, AD_HDUALV_W modes per pass (the same bits) */
-        spti_data_seed_hdualv(d, p);
-        for (int j0 = 0; j0 < nd; j0 += AD_HDUALV_W) {
-            int lanes = nd - j0 < AD_HDUALV_W ? nd - j0 : AD_HDUALV_W;
-            for (int k = 0; k < lanes; k++) {
-                const double *phi = &d->phi[(size_t)n * (j0 + k)];
-                double *e1 = &d->lane_q[(size_t)n * k], *a1 = &d->lane_a[(size_t)n * k];
-                for (int i = 0; i < n; i++) {
-                    e1[i] = phi[i];
-                    a1[i] = -lam[j0 + k] * phi[i];
-                }
+        for (int i = 0; i < g; i++) {
+            spti_data_seed_hdual(d, params[i]);
+            for (int j = 0; j < nd; j++) {
+                const double *phi = &d->phi[(size_t)n * j];
+                for (int r = 0; r < n; r++)
+                    acc[r] = -lam[j] * phi[r];
+                hdual_pass(d, &d->ph_seed, phi, &shifts[(size_t)n * i], acc,
+                           &dKphi[block * i + (size_t)n * j], NULL);
             }
-            spti_lanes_pass(d, lanes, 0, 1, dq);
-            memcpy(&dKphi[(size_t)n * j0], d->lane_out, (size_t)n * lanes * sizeof *dKphi);
         }
+        return;
     }
+    int lane_param[AD_HDUALV_W], per_pass = AD_HDUALV_W / g; /* modes per pass */
+    for (int k = 0; k < AD_HDUALV_W; k++)
+        lane_param[k] = k < per_pass * g ? params[k % g] : -1;
+    spti_data_seed_hdualv(d, lane_param);
+    for (int j0 = 0; j0 < nd; j0 += per_pass) {
+        int modes = nd - j0 < per_pass ? nd - j0 : per_pass, lanes = modes * g;
+        for (int k = 0; k < lanes; k++) {
+            int j = j0 + k / g;
+            const double *phi = &d->phi[(size_t)n * j];
+            double *e1 = &d->lane_q[(size_t)n * k], *a1 = &d->lane_a[(size_t)n * k];
+            for (int r = 0; r < n; r++) {
+                e1[r] = phi[r];
+                a1[r] = -lam[j] * phi[r];
+            }
+            memcpy(&d->lane_e2[(size_t)n * k], &shifts[(size_t)n * (k % g)],
+                   (size_t)n * sizeof *shifts);
+        }
+        spti_lanes_pass(d, lanes, 0, 1);
+        for (int k = 0; k < lanes; k++)
+            memcpy(&dKphi[block * (k % g) + (size_t)n * (j0 + k / g)],
+                   &d->lane_out[(size_t)n * k], (size_t)n * sizeof *dKphi);
+    }
+}
+
+/* dλ_j/db of every mode at variable p from its columns dKphi (and, with closed loops,
+ * dMphi and the KKT terms; lam as tree_columns'). */
+static int derivatives_from_columns(spt_data *d, int p, const double *dKphi,
+                                    const double *dMphi, const double *lam, double *dlambda)
+{
+    int n = d->n, nd = d->nd;
     /* Clusters of (numerically) repeated eigenvalues: the derivatives are the
      * eigenvalues of Φᵀ(dK̂/db - λ dM̂/db)Φ over the cluster (DESIGN Sec. 5). */
     for (int j0 = 0; j0 < nd;) {
@@ -326,6 +338,30 @@ static int eigen_derivatives(spt_data *d, int p, const double *dq, double *dlamb
     return SPT_OK;
 }
 
+/* Closed loops: the columns by the KKT passes (φ_j are the mode shapes in the tree
+ * coordinates; the KKT residual and the moving null space enter, DESIGN Sec. 9,
+ * kkt_sens.c). */
+static void loop_columns(spt_data *d, int p, const double *dq, double *dKphi, double *dMphi)
+{
+    int n = d->n;
+    spti_data_seed_hdual(d, p);
+    spti_data_seed_dual(d, p);
+    for (int j = 0; j < d->nd; j++) {
+        spti_kkt_mode_pass(d, j, dq, &dKphi[(size_t)n * j]);
+        mass_pass(d, &d->pd_seed, dq, &d->phi[(size_t)n * j], &dMphi[(size_t)n * j]);
+    }
+}
+
+/* The variables of one group of spt_sensitivity, whose passes share lanes: with fewer
+ * modes than lanes, up to AD_HDUALV_W / nd variables (each mode's pass for each). */
+static int group_size(const spt_data *d, int left, int modes)
+{
+    if (!modes || d->kkt.m || d->nd >= AD_HDUALV_W)
+        return 1;
+    int g = AD_HDUALV_W / (d->nd > 0 ? d->nd : 1);
+    return g < left ? g : left;
+}
+
 int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double *dlambda,
                     double *domega)
 {
@@ -335,44 +371,61 @@ int spt_sensitivity(spt_data *d, int nvar, const int *params, double *dq, double
     if (status)
         return status;
     int n = d->n, nd = d->nd;
-    double *dF = d->sens.dF, *v = d->sens.shift, *dl = d->sens.dlam;
+    double *dF = d->sens.dF, *dl = d->sens.dlam, *lam = d->sens.column;
     memset(d->sens.splits, 0, (size_t)n);
     d->sens.splits_known = 0;
-    for (int i = 0; i < nvar; i++) {
-        int p = params[i];
-        if ((status = check_param(d, p)))
-            return status;
-        d->sens.past_at[p] = 0; /* its record is rewritten below */
-        if (d->kkt.m) { /* closed loops: the KKT system (kkt_sens.c) */
-            if ((status = spti_kkt_shift(d, p, v)))
+    /* dq* / db alone (the tangent of a branch continuation) needs no mode passes */
+    int modes = dlambda || domega;
+    if (modes)
+        cluster_means(d, lam);
+    for (int i0 = 0, g; i0 < nvar; i0 += g) {
+        g = group_size(d, nvar - i0, modes);
+        for (int i = i0; i < i0 + g; i++) {
+            int p = params[i];
+            double *v = &d->sens.shifts[(size_t)n * (i - i0)];
+            if ((status = check_param(d, p)))
                 return status;
-        } else {
-            partial_F(d, p, dF);
-            if ((status = equilibrium_shift(d, dF, v)))
-                return status;
+            d->sens.past_at[p] = 0; /* its record is rewritten below */
+            if (d->kkt.m) { /* closed loops: the KKT system (kkt_sens.c) */
+                if ((status = spti_kkt_shift(d, p, v)))
+                    return status;
+            } else {
+                partial_F(d, p, dF);
+                if ((status = equilibrium_shift(d, dF, v)))
+                    return status;
+            }
         }
-        /* dq* / db alone (the tangent of a branch continuation) needs no mode passes */
-        int modes = dlambda || domega;
-        if (!modes)
-            memset(dl, 0, (size_t)n * sizeof *dl);
-        else if ((status = eigen_derivatives(d, p, v, dl)))
-            return status;
-        for (int j = 0; j < n; j++) {
-            if (!isfinite(v[j]) || (j < nd && !isfinite(dl[j])))
-                return spti_data_fail(d, SPT_EDOMAIN, "a sensitivity is not finite");
-            if (dq)
-                dq[j + (size_t)n * i] = v[j];
-        }
-        if (modes && !d->kkt.m) { /* the record of p at this linearization */
-            memcpy(&d->sens.past_dq[(size_t)n * p], v, (size_t)n * sizeof *v);
-            d->sens.past_at[p] = d->linearization;
-        }
-        for (int j = 0; j < nd; j++) {
-            if (dlambda)
-                dlambda[j + (size_t)nd * i] = dl[j];
-            if (domega)
-                /* ω = ±√|λ| (negative when unstable): dω/db = dλ/db / (2|ω|) */
-                domega[j + (size_t)nd * i] = dl[j] / (2 * fabs(d->omega[j]));
+        if (modes && !d->kkt.m)
+            tree_columns(d, g, &params[i0], d->sens.shifts, lam, d->sens.dKphi);
+        for (int i = i0; i < i0 + g; i++) {
+            int p = params[i];
+            const double *v = &d->sens.shifts[(size_t)n * (i - i0)];
+            const double *dKphi = &d->sens.dKphi[(size_t)n * nd * (i - i0)];
+            if (!modes) {
+                memset(dl, 0, (size_t)n * sizeof *dl);
+            } else {
+                if (d->kkt.m)
+                    loop_columns(d, p, v, d->sens.dKphi, d->sens.dMphi);
+                if ((status = derivatives_from_columns(d, p, dKphi, d->sens.dMphi, lam, dl)))
+                    return status;
+            }
+            for (int j = 0; j < n; j++) {
+                if (!isfinite(v[j]) || (j < nd && !isfinite(dl[j])))
+                    return spti_data_fail(d, SPT_EDOMAIN, "a sensitivity is not finite");
+                if (dq)
+                    dq[j + (size_t)n * i] = v[j];
+            }
+            if (modes && !d->kkt.m) { /* the record of p at this linearization */
+                memcpy(&d->sens.past_dq[(size_t)n * p], v, (size_t)n * sizeof *v);
+                d->sens.past_at[p] = d->linearization;
+            }
+            for (int j = 0; j < nd; j++) {
+                if (dlambda)
+                    dlambda[j + (size_t)nd * i] = dl[j];
+                if (domega)
+                    /* ω = ±√|λ| (negative when unstable): dω/db = dλ/db / (2|ω|) */
+                    domega[j + (size_t)nd * i] = dl[j] / (2 * fabs(d->omega[j]));
+            }
         }
     }
     d->sens.splits_known = 1;
@@ -466,7 +519,7 @@ double spti_sens_simple_derivative(spt_data *d, int p, int j, const double *dq, 
         memcmp(&w->past_dq[(size_t)n * p], dq, (size_t)n * sizeof *dq) == 0 &&
         !isnan(w->past_dlam[j + (size_t)n * p]))
         return w->past_dlam[j + (size_t)n * p];
-    /* the pass of eigen_derivatives for a mode alone, bit for bit */
+    /* the pass of tree_columns for a mode alone, bit for bit */
     if (!*seeded)
         spti_data_seed_hdual(d, p);
     *seeded = 1;
