@@ -30,6 +30,11 @@
  *                                         src/stats/montecarlo.c does, the modes
  *   bench_spintol mc-library SAMPLES      the same through spt_monte_carlo (what the
  *                                         command runs; --toggle-collect=bench_mc_library)
+ *   bench_spintol skew N                  the skew-symmetric eigensolver (src/base/skew.c,
+ *                                         what the full problem runs without dampers) on a
+ *                                         random N x N skew matrix, for callgrind
+ *                                         (--toggle-collect=bench_skew_eigen); prints N and
+ *                                         the sum of the σ
  *   bench_spintol paper MODEL P SAMPLES   the paper's sweep (0-6 rad/s, 601 speeds,
  *                                         P ±3 %): first order vs Monte Carlo on 1 and
  *                                         2 threads vs quadrature, times and errors
@@ -43,6 +48,7 @@
 #include <time.h>
 
 #include "spintol.h"
+#include "src/base/skew.h"
 #include "src/solve/data.h"
 #include "tests/fixtures.h"
 
@@ -438,6 +444,42 @@ static int once(int N)
     return 0;
 }
 
+/* What callgrind counts in `skew`. */
+__attribute__((noinline)) int bench_skew_eigen(int N, double *A, double *sigma, double *Z,
+                                               double *UV, double *scratch)
+{
+    return spti_skew_eigen(N, A, sigma, Z, UV, scratch);
+}
+
+/* `skew`: a random skew matrix (entries uniform in (-1/2, 1/2), a fixed sequence). */
+static int skew(int N)
+{
+    if (N < 2 || N % 2) {
+        fprintf(stderr, "bench: skew N needs an even N >= 2\n");
+        return 1;
+    }
+    size_t NN = (size_t)N * N;
+    double *A = malloc(NN * sizeof *A), *Z = malloc(NN * sizeof *Z);
+    double *UV = malloc(NN / 2 * sizeof *UV), *sigma = malloc((size_t)N / 2 * sizeof *sigma);
+    double *scratch = malloc((size_t)spti_skew_scratch(N) * sizeof *scratch);
+    unsigned long long x = 88172645463325252ull; /* xorshift64 */
+    for (int j = 0; j < N; j++) {
+        A[j + (size_t)N * j] = 0;
+        for (int i = j + 1; i < N; i++) {
+            x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+            double a = (double)(x >> 11) / 9007199254740992.0 - 0.5;
+            A[i + (size_t)N * j] = a, A[j + (size_t)N * i] = -a;
+        }
+    }
+    int info = bench_skew_eigen(N, A, sigma, Z, UV, scratch);
+    double sum = 0;
+    for (int k = 0; k < N / 2; k++)
+        sum += sigma[k];
+    printf("%d %d %.17g\n", N, info, sum);
+    free(A), free(Z), free(UV), free(sigma), free(scratch);
+    return info != 0;
+}
+
 /* A model file of the project, or NULL with the loader's message on stderr. */
 static spt_model *load_example(const char *path)
 {
@@ -564,6 +606,8 @@ int main(int argc, char **argv)
     }
     if (argc >= 3 && strcmp(argv[1], "once") == 0)
         return once(atoi(argv[2]));
+    if (argc >= 3 && strcmp(argv[1], "skew") == 0)
+        return skew(atoi(argv[2]));
     if (argc >= 3 && strcmp(argv[1], "mc-sample") == 0)
         return mc_sample(atol(argv[2]));
     if (argc >= 3 && strcmp(argv[1], "point") == 0) {
@@ -598,7 +642,8 @@ int main(int argc, char **argv)
         return 0;
     }
     fprintf(stderr, "usage: bench_spintol residual real|dual|hdual N COUNT | point N | "
-                    "full N [damped] | scale N [W] | once N | mc-sample SAMPLES | mc-library SAMPLES | "
+                    "full N [damped] | scale N [W] | once N | skew N | mc-sample SAMPLES | "
+                    "mc-library SAMPLES | "
                     "paper MODEL P SAMPLES\n");
     return 1;
 }
