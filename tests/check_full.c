@@ -1129,15 +1129,18 @@ END_TEST
 /* ------------------------------------------- the skew-symmetric solver ---- */
 
 /* spti_skew_eigen on random skew matrices (and rank-deficient ones, with zero roots)
- * against LAPACK's dgeev: the roots ±iσ, A z = iσ z, and Z orthogonal. */
+ * against LAPACK's dgeev: the roots ±iσ, A z = iσ z, and Z orthogonal.  The sizes take
+ * every path of skew.c: blocks of reflectors of 1 and 2 (N < 48: n / 2 of them) and of
+ * 12, whole (N = 50: 48 reflectors) and with a last block of 2 (N = 76) and 6 (N = 140),
+ * and every remainder of the reduction's four columns at a time. */
 START_TEST(skew_eigen_vs_dgeev)
 {
-    enum { NMAX = 40 };
+    enum { NMAX = 140 };
     static double A[NMAX * NMAX], W[NMAX * NMAX], Z[NMAX * NMAX], UV[NMAX * NMAX / 2];
     static double scratch[NMAX * NMAX], sigma[NMAX / 2], wr[NMAX], wi[NMAX], opt[1];
     static double work[64 * NMAX];
     unsigned long seed = 12345;
-    const int sizes[] = {2, 4, 6, 10, 24, 40};
+    const int sizes[] = {2, 4, 6, 10, 24, 40, 50, 76, 140};
     for (size_t t = 0; t < 2 * sizeof sizes / sizeof *sizes; t++) {
         int N = sizes[t / 2], deficient = t % 2;
         ck_assert_int_le(spti_skew_scratch(N), NMAX * NMAX);
