@@ -1130,7 +1130,7 @@ END_TEST
 
 /* spti_skew_eigen on random skew matrices (and rank-deficient ones, with zero roots)
  * against LAPACK's dgeev: the roots ±iσ, A z = iσ z, and Z orthogonal.  The sizes take
- * every path of skew.c: blocks of reflectors of 1 and 2 (N < 48: n / 2 of them) and of
+ * every path of skew.c: the vectors' reflectors one at a time (N < 48) and in blocks of
  * 12, whole (N = 50: 48 reflectors) and with a last block of 2 (N = 76) and 6 (N = 140),
  * and every remainder of the reduction's four columns at a time. */
 START_TEST(skew_eigen_vs_dgeev)

@@ -41,7 +41,7 @@ enum { BLOCK = 12 };
 long spti_skew_scratch(int N)
 {
     /* tau (N), d and e (n = N/2 each), dbdsdc's work (3n² + 4n) and iwork (8n ints);
-     * steps 1 and 3 borrow the work area (3N, and nb² + N nb for nb <= n / 2) */
+     * steps 1 and 3 borrow the work area (3N, and BLOCK² + N BLOCK from N = 4 BLOCK) */
     long n = N / 2;
     return N + 2 * n + 3 * n * n + 4 * n + 4 * n + 1;
 }
@@ -110,9 +110,9 @@ static void update_and_multiply(int m, double *restrict B, int ld, const double 
     int j = 0;
     for (; j + 4 <= m; j += 4)
         four_columns(m, j, B, ld, a, b, w, y);
+    /* the last (at most 3) columns, short: plain loops */
     for (; j < m; j++) {
         double *col = B + (size_t)ld * j, bj = b[j], aj = a[j], wj = w[j], s = 0;
-#pragma omp simd reduction(+ : s)
         for (int i = j + 1; i < m; i++) {
             double x = col[i] + a[i] * bj - b[i] * aj;
             col[i] = x;
@@ -280,13 +280,36 @@ static void block_reflector(int m, int kb, const double *V, const double *tau, d
     subtract(m, kb, V, T, kb, Y, m);
 }
 
-/* Step 3: Z = Q Z for Q = H_0 ... H_{N-3}, block by block from the last one, each
- * applied as Z -= (V T)(Vᵀ Z) on the rows it acts on.  VY: 2 N nb doubles for V and
- * V T; TW: nb² + N nb for T and Vᵀ Z. */
-static void apply_q(int N, const double *A, const double *tau, double *Z, int nb, double *VY,
-                    double *TW)
+/* Step 3 for small N: Z = Q Z for Q = H_0 ... H_{N-3}, one reflector at a time (the
+ * last first), in plain loops: at these lengths a vectorized loop's set-up costs more
+ * than it saves. */
+static void apply_reflectors(int N, const double *A, const double *tau, double *Z)
 {
-    int nref = N - 2;
+    for (int k = N - 3; k >= 0; k--) {
+        if (tau[k] == 0)
+            continue;
+        const double *v = &A[(k + 1) + (size_t)N * k];
+        int m = N - k - 1;
+        for (int c = 0; c < N; c++) {
+            double *restrict z = &Z[(k + 1) + (size_t)N * c];
+            double s = z[0];
+            for (int i = 1; i < m; i++)
+                s += v[i] * z[i];
+            s *= tau[k];
+            z[0] -= s;
+            for (int i = 1; i < m; i++)
+                z[i] -= s * v[i];
+        }
+    }
+}
+
+/* Step 3: Z = Q Z for Q = H_0 ... H_{N-3}, block by block (nb = BLOCK reflectors) from
+ * the last one, each applied as Z -= (V T)(Vᵀ Z) on the rows it acts on.  VY: 2 N nb
+ * doubles for V and V T; TW: nb² + N nb for T and Vᵀ Z. */
+static void apply_blocks(int N, const double *A, const double *tau, double *Z, double *VY,
+                         double *TW)
+{
+    int nref = N - 2, nb = BLOCK;
     double *V = VY, *Y = V + (size_t)N * nb, *T = TW, *W = T + nb * nb;
     for (int k0 = (nref - 1) / nb * nb; k0 >= 0; k0 -= nb) {
         int kb = nref - k0 < nb ? nref - k0 : nb, m = N - k0 - 1;
@@ -318,30 +341,26 @@ int spti_skew_eigen(int N, double *A, double *sigma, double *Z, double *UV, doub
         if (i > 0)
             e[i - 1] = A[(2 * i) + (size_t)N * (2 * i - 1)];
     }
-    /* C's transpose, upper bidiagonal with the same d and e: its SVD V Σ Uᵀ gives C's
-     * U and V with their roles swapped, and spares dbdsdc turning a lower bidiagonal
-     * into an upper one by rotations it then applies to both */
-    int info = LAPACKE_dbdsdc_work(LAPACK_COL_MAJOR, 'U', 'I', n, d, e, U, n, VT, n, NULL, NULL,
+    int info = LAPACKE_dbdsdc_work(LAPACK_COL_MAJOR, 'L', 'I', n, d, e, U, n, VT, n, NULL, NULL,
                                    work, iwork);
     if (info != 0)
         return info;
-    /* the shuffled vectors, scaled to unit length (|u| = |v| = 1): C's u_k is row k of
-     * VT, its v_k column k of U */
-    memset(Z, 0, (size_t)N * N * sizeof *Z);
+    /* the shuffled vectors, scaled to unit length (|u| = |v| = 1) */
     double h = sqrt(0.5);
     for (int k = 0; k < n; k++) {
         sigma[k] = d[k];
         double *re = &Z[(size_t)N * (2 * k)], *im = re + N;
         for (int i = 0; i < n; i++) {
-            re[2 * i] = h * VT[k + (size_t)n * i];
-            im[2 * i + 1] = h * U[i + (size_t)n * k];
+            re[2 * i] = h * U[i + (size_t)n * k], re[2 * i + 1] = 0;
+            im[2 * i] = 0, im[2 * i + 1] = h * VT[k + (size_t)n * i];
         }
     }
     /* U and VT are spent: step 3's blocks of reflectors live in UV (N²/2 doubles,
-     * 2 N nb for nb <= n / 2), their T and products in the work area */
-    if (N > 2) {
-        int nb = n / 2 < BLOCK ? (n / 2 > 0 ? n / 2 : 1) : BLOCK;
-        apply_q(N, A, tau, Z, nb, UV, work);
-    }
+     * 2 N BLOCK of them from N = 4 BLOCK), their T and products in the work area; below
+     * that the blocks' overhead outweighs what they save */
+    if (N >= 4 * BLOCK)
+        apply_blocks(N, A, tau, Z, UV, work);
+    else
+        apply_reflectors(N, A, tau, Z);
     return 0;
 }
