@@ -25,7 +25,8 @@
  *  - step 1 reads and writes each entry of the trailing block once a step: the update
  *    by the previous reflector and the product A v for the next one in one pass;
  *  - step 3 applies the reflectors in blocks of BLOCK as I - V T Vᵀ (LAPACK's compact
- *    WY form, dlarft), two columns of the vectors at a time.
+ *    WY form, dlarft), each product taking twelve of them at once (from N = 4 BLOCK;
+ *    below, one at a time).
  * The dot products of both are `omp simd` reductions: two partial sums (the vector's
  * lanes) instead of one, which is what lets them vectorize and moves their round-off. */
 #include <lapacke.h>
@@ -34,8 +35,9 @@
 
 #include "src/base/skew.h"
 
-/* Reflectors per block of step 3: large enough that V and (V T) are read once for 16
- * of them, small enough that T and the block's products stay in registers and L1. */
+/* Reflectors per block of step 3: Vᵀ z's twelve partial sums take twelve of SSE2's
+ * sixteen registers and leave the operands four; larger blocks only add to T and V T,
+ * quadratic in them (24 measured 3 % more instructions at N = 256). */
 enum { BLOCK = 12 };
 
 long spti_skew_scratch(int N)
@@ -149,8 +151,10 @@ static void tridiagonalize(int N, double *A, double *tau, double *work)
     }
     /* the last reflector's update of the last 2 x 2 block, its one entry below the
      * diagonal */
-    if (N >= 4)
-        A[(N - 1) + (size_t)N * (N - 2)] += A[(N - 1) + (size_t)N * (N - 3)] * p[N - 2] - p[N - 1];
+    if (N >= 4) {
+        const double *v = &A[(size_t)N * (N - 3)];
+        A[(N - 1) + (size_t)N * (N - 2)] += v[N - 1] * p[N - 2] - p[N - 1];
+    }
 }
 
 /* W = Vᵀ Z for the block's V (m x kb, leading dimension m) and Z (m x N, leading
@@ -205,7 +209,7 @@ static void subtract_one(int m, int kb, const double *Y, const double *w, double
 }
 
 /* Z -= Y W (Y m x kb, W kb x N as project's, Z m x N), two columns of Z and twelve of
- * Y at a time (an odd last column of Z is paired with itself, its result kept once). */
+ * Y at a time (an odd last column of Z alone). */
 static void subtract(int m, int kb, const double *Y, const double *W, int N, double *Z,
                      int ldz)
 {
@@ -272,8 +276,8 @@ static void block_reflector(int m, int kb, const double *V, const double *tau, d
         for (int q = l + 1; q < kb; q++)
             t[q] = 0;
     }
-    /* Y = V T as 0 - V (-T), by subtract below (T's zeros under the diagonal and V's
-     * above it included: that costs less than its loop overhead saves) */
+    /* Y = V T as 0 - V (-T) by subtract, T's zeros under the diagonal and V's above it
+     * included: multiplying them costs less than the short loops that would skip them */
     for (int i = 0; i < kb * kb; i++)
         T[i] = -T[i];
     memset(Y, 0, (size_t)m * kb * sizeof *Y);
