@@ -20,9 +20,12 @@
 static const char *mpirun(void)
 {
     const char *p = getenv("MPIRUN");
+    /* odls_base_sigkill_timeout: mpirun follows its SIGTERM with SIGKILL after 1 s, and on
+     * a loaded machine a rank can take longer to run its handler (the temporary file of
+     * -o then stays: 3 of 4 interrupted runs here with two other builds running) */
     return p && *p ? p
                    : "mpirun --oversubscribe --allow-run-as-root --mca "
-                     "btl_vader_single_copy_mechanism none";
+                     "btl_vader_single_copy_mechanism none --mca odls_base_sigkill_timeout 10";
 }
 
 /* build/spintol-mpi: $SPINTOL_MPI, or beside $SPINTOL. */
