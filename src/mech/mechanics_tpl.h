@@ -25,6 +25,8 @@
 #define MECH_CAT_(a, b) a##_##b
 #define MECH_CAT(a, b) MECH_CAT_(a, b)
 #define FN(name) MECH_CAT(name, SUFFIX)
+/* NUM is double, which carries no derivative part (the mixed forms below) */
+#define MECH_PLAIN (sizeof(NUM) == sizeof(double))
 
 /* Per-body constants that depend only on the parameters (not on q). */
 typedef struct {
@@ -50,6 +52,7 @@ typedef struct {
     NUM a[3];   /* origin acceleration (minus gravity when gravity is on) */
     NUM f[3];   /* force transmitted by the inboard joint */
     NUM n[3];   /* moment transmitted by the inboard joint, about o */
+    int R_const; /* 1: no entry of R carries a derivative part (its products are mixed) */
 } FN(frame);
 
 /* Parameter-dependent values of one evaluation. */
@@ -172,6 +175,20 @@ static NUM FN(dot)(const NUM *a, const NUM *b)
     return ad_add(ad_add(ad_mul(a[0], b[0]), ad_mul(a[1], b[1])), ad_mul(a[2], b[2]));
 }
 
+/* a·b, mixed when a_const or b_const (that vector carries no derivative part). */
+static NUM FN(dot_k)(int a_const, int b_const, const NUM *a, const NUM *b)
+{
+    if (MECH_PLAIN)
+        return FN(dot)(a, b);
+    if (b_const)
+        return ad_add(ad_add(ad_mul_real(a[0], ad_value(b[0])), ad_mul_real(a[1], ad_value(b[1]))),
+                      ad_mul_real(a[2], ad_value(b[2])));
+    if (a_const)
+        return ad_add(ad_add(ad_mul_real(b[0], ad_value(a[0])), ad_mul_real(b[1], ad_value(a[1]))),
+                      ad_mul_real(b[2], ad_value(a[2])));
+    return FN(dot)(a, b);
+}
+
 /* c = A b (A column-major 3x3). */
 static void FN(matvec)(const NUM *A, const NUM *b, NUM *c)
 {
@@ -199,29 +216,91 @@ static inline NUM FN(mulp)(const FN(params) *p, NUM x, NUM c)
     return p->constant ? ad_mul_real(x, ad_value(c)) : ad_mul(x, c);
 }
 
-/* c = A b for parameter values b (mixed when p->constant). */
-static void FN(matvec_pb)(const FN(params) *p, const NUM *A, const NUM *b, NUM *c)
+/* The mixed forms below take an operand that carries no derivative part (a constant
+ * parameter, the spin of a steady state, a joint whose coordinate is not seeded): its
+ * products are then ad_mul_real, the same numbers as ad_mul (up to the sign of a zero
+ * derivative part) for a fraction of the work.  A double carries no derivative part at
+ * all (MECH_PLAIN): its mixed forms would be the same products, so it keeps the plain
+ * ones and no flag is tested. */
+
+/* v carries no derivative part. */
+static int FN(const3)(const NUM *v)
 {
-    if (!p->constant) {
-        FN(matvec)(A, b, c);
-        return;
-    }
+    return ad_is_const(v[0]) && ad_is_const(v[1]) && ad_is_const(v[2]);
+}
+
+/* c = a x b for an a without derivative part. */
+static void FN(cross_ca)(const NUM *a, const NUM *b, NUM *c)
+{
+    double a0 = ad_value(a[0]), a1 = ad_value(a[1]), a2 = ad_value(a[2]);
+    NUM x = ad_sub(ad_mul_real(b[2], a1), ad_mul_real(b[1], a2));
+    NUM y = ad_sub(ad_mul_real(b[0], a2), ad_mul_real(b[2], a0));
+    NUM z = ad_sub(ad_mul_real(b[1], a0), ad_mul_real(b[0], a1));
+    c[0] = x;
+    c[1] = y;
+    c[2] = z;
+}
+
+/* c = a x b, mixed when a_const (a carries no derivative part). */
+static void FN(cross_k)(int a_const, const NUM *a, const NUM *b, NUM *c)
+{
+    if (a_const && !MECH_PLAIN)
+        FN(cross_ca)(a, b, c);
+    else
+        FN(cross)(a, b, c);
+}
+
+/* c = A b for a b without derivative part. */
+static void FN(matvec_cb)(const NUM *A, const NUM *b, NUM *c)
+{
     double b0 = ad_value(b[0]), b1 = ad_value(b[1]), b2 = ad_value(b[2]);
     for (int i = 0; i < 3; i++)
         c[i] = ad_add(ad_add(ad_mul_real(A[i], b0), ad_mul_real(A[i + 3], b1)),
                       ad_mul_real(A[i + 6], b2));
 }
 
-/* c = A b for a matrix A of parameter values (mixed when p->constant). */
-static void FN(matvec_pa)(const FN(params) *p, const NUM *A, const NUM *b, NUM *c)
+/* c = A b for an A without derivative part. */
+static void FN(matvec_ca)(const NUM *A, const NUM *b, NUM *c)
 {
-    if (!p->constant) {
-        FN(matvec)(A, b, c);
-        return;
-    }
     for (int i = 0; i < 3; i++)
         c[i] = ad_add(ad_add(ad_mul_real(b[0], ad_value(A[i])), ad_mul_real(b[1], ad_value(A[i + 3]))),
                       ad_mul_real(b[2], ad_value(A[i + 6])));
+}
+
+/* c = A b, mixed when b_const (b carries no derivative part). */
+static void FN(matvec_kb)(int b_const, const NUM *A, const NUM *b, NUM *c)
+{
+    if (b_const && !MECH_PLAIN)
+        FN(matvec_cb)(A, b, c);
+    else
+        FN(matvec)(A, b, c);
+}
+
+/* c = A b, mixed when a_const (no entry of A carries a derivative part). */
+static void FN(matvec_ka)(int a_const, const NUM *A, const NUM *b, NUM *c)
+{
+    if (a_const && !MECH_PLAIN)
+        FN(matvec_ca)(A, b, c);
+    else
+        FN(matvec)(A, b, c);
+}
+
+/* c = A b for parameter values b (mixed when p->constant). */
+static void FN(matvec_pb)(const FN(params) *p, const NUM *A, const NUM *b, NUM *c)
+{
+    if (p->constant)
+        FN(matvec_cb)(A, b, c);
+    else
+        FN(matvec)(A, b, c);
+}
+
+/* c = A b for a matrix A of parameter values (mixed when p->constant). */
+static void FN(matvec_pa)(const FN(params) *p, const NUM *A, const NUM *b, NUM *c)
+{
+    if (p->constant)
+        FN(matvec_ca)(A, b, c);
+    else
+        FN(matvec)(A, b, c);
 }
 
 /* C = A B for a matrix B of parameter values. */
@@ -229,6 +308,16 @@ static void FN(matmul_pb)(const FN(params) *p, const NUM *A, const NUM *B, NUM *
 {
     for (int j = 0; j < 3; j++)
         FN(matvec_pb)(p, A, &B[3 * j], &C[3 * j]);
+}
+
+/* C = A B, mixed when a_const or b_const (that matrix carries no derivative part). */
+static void FN(matmul_k)(int a_const, int b_const, const NUM *A, const NUM *B, NUM *C)
+{
+    for (int j = 0; j < 3; j++)
+        if (b_const)
+            FN(matvec_kb)(1, A, &B[3 * j], &C[3 * j]);
+        else
+            FN(matvec_ka)(a_const, A, &B[3 * j], &C[3 * j]);
 }
 
 /* v is exactly zero, derivative parts included (a body at rest, a joint that neither
@@ -443,6 +532,7 @@ static void FN(forward)(const spt_model *m, const FN(params) *p, const NUM *q, c
     FN(frame) *g0 = &fr[0];
     for (int k = 0; k < 9; k++)
         g0->R[k] = NUM_CONST(k % 4 == 0 ? 1 : 0);
+    if (!MECH_PLAIN) g0->R_const = 1;
     for (int k = 0; k < 3; k++) {
         g0->o[k] = g0->w[k] = g0->dw[k] = g0->v[k] = NUM_CONST(0);
         g0->a[k] = a0[k];
@@ -452,12 +542,14 @@ static void FN(forward)(const spt_model *m, const FN(params) *p, const NUM *q, c
         const FN(geom) *g = &p->geom[b];
         const FN(frame) *pf = &fr[bi->joint.parent];
         FN(frame) *f = &fr[b];
-        NUM Rj[9], rho[3], wxr[3];
-        if (g->placed)
-            FN(matmul_pb)(p, pf->R, g->place, Rj);
-        else
-            for (int k = 0; k < 9; k++)
-                Rj[k] = pf->R[k];
+        /* the joint frame's orientation: the parent's, placed (not copied when the joint
+         * is not placed) */
+        NUM placed[9], rho[3], wxr[3];
+        const NUM *Rj = pf->R;
+        if (g->placed) {
+            FN(matmul_pb)(p, pf->R, g->place, placed);
+            Rj = placed;
+        }
         FN(matvec_pb)(p, pf->R, g->at, rho);
         FN(matvec_pb)(p, Rj, g->axis, f->s);
         int c = bi->coord;
@@ -478,26 +570,32 @@ static void FN(forward)(const spt_model *m, const FN(params) *p, const NUM *q, c
          * its products, which are zeros */
         int wz = FN(zero3)(pf->w), dwz = FN(zero3)(pf->dw);
         int qdz = FN(zero1)(qdc), qddz = FN(zero1)(qddc);
+        int wc = FN(const3)(pf->w);
         NUM t1[3], t2[3];
         if (wz) {
             FN(zeros3)(wxr);
             FN(zeros3)(t2);
         } else {
-            FN(cross)(pf->w, rho, wxr);
-            FN(cross)(pf->w, wxr, t2);
+            FN(cross_k)(wc, pf->w, rho, wxr);
+            FN(cross_k)(wc, pf->w, wxr, t2);
         }
         if (dwz)
             FN(zeros3)(t1);
         else
-            FN(cross)(pf->dw, rho, t1);
+            FN(cross_k)(FN(const3)(pf->dw), pf->dw, rho, t1);
         for (int k = 0; k < 3; k++) {
             f->v[k] = ad_add(f->v[k], wxr[k]);
             f->a[k] = ad_add(f->a[k], ad_add(t1[k], t2[k]));
         }
+        /* Rj is the parent's R, placed by constant parameters or not */
+        int rj_const = MECH_PLAIN || (pf->R_const && (!g->placed || p->constant));
         if (bi->joint.type == SPT_REVOLUTE) {
             NUM Rq[9];
             FN(joint_rotation)(p, g, ad_cos(qc), ad_sin(qc), Rq);
-            FN(matmul)(Rj, Rq, f->R);
+            /* a coordinate that is not seeded turns by a constant rotation */
+            int rq_const = MECH_PLAIN || (p->constant && ad_is_const(qc));
+            FN(matmul_k)(rj_const, rq_const, Rj, Rq, f->R);
+            if (!MECH_PLAIN) f->R_const = rj_const && rq_const;
             /* w = w_p + s q̇, dw = dw_p + s q̈ + w_p x s q̇ */
             if (!qdz)
                 FN(axpy3)(qdc, f->s, f->w);
@@ -505,16 +603,17 @@ static void FN(forward)(const spt_model *m, const FN(params) *p, const NUM *q, c
                 FN(axpy3)(qddc, f->s, f->dw);
             if (!qdz && !wz) {
                 NUM wxs[3];
-                FN(cross)(pf->w, f->s, wxs);
+                FN(cross_k)(wc, pf->w, f->s, wxs);
                 FN(axpy3)(qdc, wxs, f->dw);
             }
         } else {
             for (int k = 0; k < 9; k++)
                 f->R[k] = Rj[k];
+            if (!MECH_PLAIN) f->R_const = rj_const;
             if (bi->joint.type == SPT_PRISMATIC) {
                 /* v += s q̇, a += s q̈ + 2 w_p x s q̇ */
                 NUM wxs[3];
-                FN(cross)(pf->w, f->s, wxs);
+                FN(cross_k)(wc, pf->w, f->s, wxs);
                 FN(axpy3)(qdc, f->s, f->v);
                 FN(axpy3)(qddc, f->s, f->a);
                 FN(axpy3)(ad_mul_real(qdc, 2.0), wxs, f->a);
@@ -523,11 +622,11 @@ static void FN(forward)(const spt_model *m, const FN(params) *p, const NUM *q, c
     }
 }
 
-/* y = Rᵀ x. */
-static void FN(matvec_t)(const NUM *R, const NUM *x, NUM *y)
+/* y = Rᵀ x, mixed when r_const or x_const. */
+static void FN(matvec_t)(int r_const, int x_const, const NUM *R, const NUM *x, NUM *y)
 {
     for (int i = 0; i < 3; i++)
-        y[i] = FN(dot)(&R[3 * i], x);
+        y[i] = FN(dot_k)(r_const, x_const, &R[3 * i], x);
 }
 
 /* The body's inertia acts in its own frame, where it is constant: J_w x = R J_b Rᵀ x,
@@ -536,9 +635,9 @@ static void FN(inertia_times)(const FN(params) *p, const FN(geom) *g, const FN(f
                               const NUM *x, NUM *y)
 {
     NUM xb[3], yb[3];
-    FN(matvec_t)(f->R, x, xb);
+    FN(matvec_t)(f->R_const, FN(const3)(x), f->R, x, xb);
     FN(matvec_pa)(p, g->inertia, xb, yb);
-    FN(matvec)(f->R, yb, y);
+    FN(matvec_ka)(f->R_const, f->R, yb, y);
 }
 
 void FN(spti_mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q, const NUM *qd,
@@ -562,19 +661,20 @@ void FN(spti_mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q
             FN(zeros3)(wxwxh);
             FN(zeros3)(wxJw);
         } else {
-            FN(cross)(f->w, h, wxh);
-            FN(cross)(f->w, wxh, wxwxh);
+            int wc = FN(const3)(f->w);
+            FN(cross_k)(wc, f->w, h, wxh);
+            FN(cross_k)(wc, f->w, wxh, wxwxh);
             FN(inertia_times)(p, g, f, f->w, Jw);
-            FN(cross)(f->w, Jw, wxJw);
+            FN(cross_k)(wc, f->w, Jw, wxJw);
         }
         if (FN(zero3)(f->dw)) {
             FN(zeros3)(dwxh);
             FN(zeros3)(f->n);
         } else {
-            FN(cross)(f->dw, h, dwxh);
+            FN(cross_k)(FN(const3)(f->dw), f->dw, h, dwxh);
             FN(inertia_times)(p, g, f, f->dw, f->n);
         }
-        FN(cross)(h, f->a, hxa);
+        FN(cross_k)(FN(const3)(h), h, f->a, hxa);
         for (int k = 0; k < 3; k++) {
             f->f[k] = ad_add(FN(pmul)(p, g->mass, f->a[k]), ad_add(dwxh[k], wxwxh[k]));
             f->n[k] = ad_add(f->n[k], ad_add(wxJw[k], hxa[k]));
@@ -747,5 +847,6 @@ void FN(spti_mech_mass_matrix)(const spt_model *m, const FN(params) *p, const NU
 #include "src/mech/constraints_tpl.h"
 
 #undef FN
+#undef MECH_PLAIN
 #undef MECH_CAT
 #undef MECH_CAT_
