@@ -1,25 +1,43 @@
 /* Forward-mode dual numbers: value plus one tangent (first derivative along
- * one seeded direction). Plain value structs, passed and returned by value. */
+ * one seeded direction). Plain value types, passed and returned by value. */
 #ifndef SPINTOL_AD_DUAL_H
 #define SPINTOL_AD_DUAL_H
 
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 
-typedef struct {
-    double v; /* value */
-    double d; /* tangent */
+/* The two parts side by side in one 16-byte vector (p; GCC's and clang's vector
+ * extension, an SSE2 register on x86-64, whose baseline it is): a sum, a difference or a
+ * product by a double is one two-lane operation, each lane the same IEEE operation as the
+ * scalar one (the same bits).  The named parts (v, d) are the same storage. */
+typedef double ad_v2 __attribute__((vector_size(16)));
+
+typedef union {
+    struct {
+        double v; /* value */
+        double d; /* tangent */
+    };
+    ad_v2 p; /* (v, d) */
 } ad_dual;
 
-static inline ad_dual dual_seed(double v, double d)
+static inline ad_dual dual_v2_(ad_v2 p)
 {
-    ad_dual r = {v, d};
+    ad_dual r;
+    r.p = p;
     return r;
 }
+static inline ad_dual dual_seed(double v, double d) { return dual_v2_((ad_v2){v, d}); }
 static inline ad_dual dual_const(double c) { return dual_seed(c, 0.0); }
 static inline double dual_value(ad_dual a) { return a.v; }
 static inline double dual_tangent(ad_dual a) { return a.d; }
 /* No derivative part: a product with it may take the mixed form dual_mul_real. */
-static inline int dual_is_const(ad_dual a) { return a.d == 0.0; }
+static inline int dual_is_const(ad_dual a)
+{
+    uint64_t d; /* the tangent's bits, the sign bit shifted out */
+    memcpy(&d, &a.d, sizeof d);
+    return (d << 1) == 0;
+}
 
 /* f(x) = f(v) + f'(v) d eps. A zero tangent contributes zero even where f'
  * is infinite (e.g. sqrt at 0): an unperturbed input must not yield NaN. */
@@ -28,12 +46,15 @@ static inline ad_dual dual_chain(ad_dual x, double f, double f1)
     return dual_seed(f, x.d == 0.0 ? 0.0 : f1 * x.d);
 }
 
-static inline ad_dual dual_add(ad_dual a, ad_dual b) { return dual_seed(a.v + b.v, a.d + b.d); }
-static inline ad_dual dual_sub(ad_dual a, ad_dual b) { return dual_seed(a.v - b.v, a.d - b.d); }
-static inline ad_dual dual_neg(ad_dual a) { return dual_seed(-a.v, -a.d); }
+static inline ad_dual dual_add(ad_dual a, ad_dual b) { return dual_v2_(a.p + b.p); }
+static inline ad_dual dual_sub(ad_dual a, ad_dual b) { return dual_v2_(a.p - b.p); }
+static inline ad_dual dual_neg(ad_dual a) { return dual_v2_(-a.p); }
+/* (a.v b.v, a.d b.v + a.v b.d): a b.v in both lanes, then a.v b.d added to the tangent
+ * lane alone (-0 added to the value: x + -0 is x, the sign of a zero included). */
 static inline ad_dual dual_mul(ad_dual a, ad_dual b)
 {
-    return dual_seed(a.v * b.v, a.d * b.v + a.v * b.d);
+    ad_v2 x = a.p, y = b.p;
+    return dual_v2_(x * y[0] + (ad_v2){-0.0, x[0] * y[1]});
 }
 static inline ad_dual dual_div(ad_dual a, ad_dual b)
 {
@@ -43,8 +64,8 @@ static inline ad_dual dual_div(ad_dual a, ad_dual b)
 
 static inline ad_dual dual_add_real(ad_dual a, double c) { return dual_seed(a.v + c, a.d); }
 static inline ad_dual dual_sub_real(ad_dual a, double c) { return dual_seed(a.v - c, a.d); }
-static inline ad_dual dual_mul_real(ad_dual a, double c) { return dual_seed(a.v * c, a.d * c); }
-static inline ad_dual dual_div_real(ad_dual a, double c) { return dual_seed(a.v / c, a.d / c); }
+static inline ad_dual dual_mul_real(ad_dual a, double c) { return dual_v2_(a.p * c); }
+static inline ad_dual dual_div_real(ad_dual a, double c) { return dual_v2_(a.p / c); }
 static inline ad_dual dual_real_sub(double c, ad_dual a) { return dual_seed(c - a.v, -a.d); }
 static inline ad_dual dual_real_div(double c, ad_dual a)
 {

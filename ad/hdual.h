@@ -5,20 +5,45 @@
 #define SPINTOL_AD_HDUAL_H
 
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 
-typedef struct {
-    double v, e1, e2, e12;
+#include "dual.h"
+
+/* The four parts as two pairs (v, e1) and (e2, e12) (ad_v2 of dual.h): sums,
+ * differences and products by a double are two two-lane operations, each lane the same
+ * IEEE operation as the scalar one (the same bits). */
+typedef union {
+    struct {
+        double v, e1, e2, e12;
+    };
+    ad_v2 p[2]; /* (v, e1), (e2, e12) */
 } ad_hdual;
 
+static inline ad_hdual hdual_v2_(ad_v2 lo, ad_v2 hi)
+{
+    ad_hdual r;
+    r.p[0] = lo;
+    r.p[1] = hi;
+    return r;
+}
 static inline ad_hdual hdual_seed(double v, double e1, double e2, double e12)
 {
-    ad_hdual r = {v, e1, e2, e12};
-    return r;
+    return hdual_v2_((ad_v2){v, e1}, (ad_v2){e2, e12});
 }
 static inline ad_hdual hdual_const(double c) { return hdual_seed(c, 0.0, 0.0, 0.0); }
 static inline double hdual_value(ad_hdual a) { return a.v; }
 /* No derivative part: a product with it may take the mixed form hdual_mul_real. */
-static inline int hdual_is_const(ad_hdual a) { return a.e1 == 0.0 && a.e2 == 0.0 && a.e12 == 0.0; }
+static inline int hdual_is_const(ad_hdual a)
+{
+    /* the three parts' bits ORed, the sign bits shifted out: one test for three (a NaN
+     * part is not zero) */
+    uint64_t e1, e2, e12;
+    memcpy(&e1, &a.e1, sizeof e1);
+    memcpy(&e2, &a.e2, sizeof e2);
+    memcpy(&e12, &a.e12, sizeof e12);
+    return ((e1 | e2 | e12) << 1) == 0;
+}
 
 /* f * t, but 0 when the tangent t is 0, so an infinite f' or f'' (sqrt at 0,
  * acos at 1) does not turn an unperturbed part into NaN. */
@@ -35,13 +60,16 @@ static inline ad_hdual hdual_chain(ad_hdual x, double f, double f1, double f2)
 
 static inline ad_hdual hdual_add(ad_hdual a, ad_hdual b)
 {
-    return hdual_seed(a.v + b.v, a.e1 + b.e1, a.e2 + b.e2, a.e12 + b.e12);
+    return hdual_v2_(a.p[0] + b.p[0], a.p[1] + b.p[1]);
 }
 static inline ad_hdual hdual_sub(ad_hdual a, ad_hdual b)
 {
-    return hdual_seed(a.v - b.v, a.e1 - b.e1, a.e2 - b.e2, a.e12 - b.e12);
+    return hdual_v2_(a.p[0] - b.p[0], a.p[1] - b.p[1]);
 }
-static inline ad_hdual hdual_neg(ad_hdual a) { return hdual_seed(-a.v, -a.e1, -a.e2, -a.e12); }
+static inline ad_hdual hdual_neg(ad_hdual a) { return hdual_v2_(-a.p[0], -a.p[1]); }
+/* The full product stays on the scalar parts: as pairs, with the e12 sum kept in this
+ * order, it took more shuffles than it saved (bench residual hdual 20: 58.7 k against
+ * 56.6 k instructions per evaluation). */
 static inline ad_hdual hdual_mul(ad_hdual a, ad_hdual b)
 {
     return hdual_seed(a.v * b.v, a.v * b.e1 + a.e1 * b.v, a.v * b.e2 + a.e2 * b.v,
@@ -71,11 +99,11 @@ static inline ad_hdual hdual_sub_real(ad_hdual a, double c)
 }
 static inline ad_hdual hdual_mul_real(ad_hdual a, double c)
 {
-    return hdual_seed(a.v * c, a.e1 * c, a.e2 * c, a.e12 * c);
+    return hdual_v2_(a.p[0] * c, a.p[1] * c);
 }
 static inline ad_hdual hdual_div_real(ad_hdual a, double c)
 {
-    return hdual_seed(a.v / c, a.e1 / c, a.e2 / c, a.e12 / c);
+    return hdual_v2_(a.p[0] / c, a.p[1] / c);
 }
 static inline ad_hdual hdual_real_sub(double c, ad_hdual a)
 {

@@ -397,6 +397,43 @@ START_TEST(test_is_const)
 }
 END_TEST
 
+/* The two-lane operations (ad_v2) give the scalar formulas' bits, lane by lane, and keep
+ * the sign of a zero value (the lane with nothing to add gets -0, not +0). */
+START_TEST(test_lanes_exact)
+{
+    double a = 0.731, ad = -1.37, b = 2.385, bd = 0.3;
+    ad_dual p = dual_mul(dual_seed(a, ad), dual_seed(b, bd));
+    ck_assert(p.v == a * b && p.d == ad * b + a * bd);
+    ad_dual z = dual_mul(dual_seed(-1.0, 0.5), dual_seed(0.0, 2.0));
+    ck_assert(z.v == 0.0 && signbit(z.v) && z.d == -2.0);
+    ad_dual s = dual_sub(dual_seed(a, ad), dual_seed(b, bd));
+    ck_assert(s.v == a - b && s.d == ad - bd);
+    ad_dual m = dual_mul_real(dual_seed(a, ad), b);
+    ck_assert(m.v == a * b && m.d == ad * b);
+    ad_dual q = dual_div_real(dual_seed(a, ad), b);
+    ck_assert(q.v == a / b && q.d == ad / b);
+    ad_hdual x = hdual_seed(a, ad, 0.25, -3.5), y = hdual_seed(b, bd, -0.6, 1.75);
+    ad_hdual h = hdual_add(x, y);
+    ck_assert(h.v == a + b && h.e1 == ad + bd && h.e2 == 0.25 + -0.6 && h.e12 == -3.5 + 1.75);
+    h = hdual_mul_real(x, b);
+    ck_assert(h.v == a * b && h.e1 == ad * b && h.e2 == 0.25 * b && h.e12 == -3.5 * b);
+    h = hdual_div_real(hdual_neg(x), b);
+    ck_assert(h.v == -a / b && h.e1 == -ad / b && h.e2 == -0.25 / b && h.e12 == 3.5 / b);
+}
+END_TEST
+
+/* A part that is -0 is still no derivative part; a NaN or a subnormal one is one. */
+START_TEST(test_is_const_bits)
+{
+    ck_assert(ad_is_const(dual_seed(1.5, -0.0)));
+    ck_assert(!ad_is_const(dual_seed(1.5, NAN)) && !ad_is_const(dual_seed(1.5, 5e-324)));
+    ck_assert(ad_is_const(hdual_seed(1.5, -0.0, 0.0, -0.0)));
+    ck_assert(!ad_is_const(hdual_seed(1.5, 0.0, NAN, 0.0)));
+    ck_assert(!ad_is_const(hdual_seed(1.5, -0.0, 0.0, 5e-324)));
+    ck_assert(!ad_is_const(hdual_seed(1.5, -5e-324, 0.0, 0.0)));
+}
+END_TEST
+
 Suite *ad_suite(void);
 
 Suite *ad_suite(void)
@@ -411,6 +448,8 @@ Suite *ad_suite(void)
     tcase_add_test(tc, test_composite);
     tcase_add_test(tc, test_generic_values);
     tcase_add_test(tc, test_is_const);
+    tcase_add_test(tc, test_is_const_bits);
+    tcase_add_test(tc, test_lanes_exact);
     suite_add_tcase(s, tc);
 
     tc = tcase_create("singular");
