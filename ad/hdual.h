@@ -54,6 +54,8 @@ static inline double hdual_zmul_(double f, double t) { return t == 0.0 ? 0.0 : f
  * f2 = f''(v). */
 static inline ad_hdual hdual_chain(ad_hdual x, double f, double f1, double f2)
 {
+    if (hdual_is_const(x)) /* every part below 0: the same numbers, one test */
+        return hdual_const(f);
     return hdual_seed(f, hdual_zmul_(f1, x.e1), hdual_zmul_(f1, x.e2),
                       hdual_zmul_(f1, x.e12) + hdual_zmul_(f2, x.e1 * x.e2));
 }

@@ -149,6 +149,60 @@ START_TEST(partials_in_parameters_vs_fd)
 }
 END_TEST
 
+/* A model whose joint axis, joint-frame turn and position each depend on their own
+ * parameter (tilt, turn, off): seeding one of them leaves the others' geometry
+ * constant, which the mechanics' mixed products take as such. */
+static const char MODEL_AXIS_PARAMS[] =
+    "parameters: {m: 1.237, L: 0.731, tilt: 0.213, turn: 0.37, off: 0.087, k: 7.913}\n"
+    "bodies:\n" FX_YAML_SHAFT
+    "  - name: arm\n"
+    "    joint: {name: a, parent: shaft, at: [off, 0, 0], axis: [tilt, 1, 0.2], stiffness: k}\n"
+    "    rod: {mass: m, length: L, direction: [0.1, 0, -1]}\n"
+    "  - name: tip\n"
+    "    joint: {name: b, parent: arm, at: [0, 0.05, -L], rotation: {axis: [1, 0.3, 0], angle: turn},\n"
+    "            axis: [0, 1, 0], stiffness: k}\n"
+    "    rod: {mass: m, length: L, direction: [0, 0.2, -1]}\n";
+
+/* ∂F/∂b (dual passes, b seeded) and ∂K̂/∂b (hyper-dual passes) for parameters in a joint
+ * axis, a joint-frame rotation and a joint position, against central differences. */
+START_TEST(partials_in_axis_and_frame_vs_fd)
+{
+    static const char *const names[] = {"tilt", "turn", "off", "L"};
+    spt_model *m = fx_load_text(MODEL_AXIS_PARAMS);
+    spt_data *d = fx_data_at(m, 2.385);
+    ck_assert_int_eq(spt_nfree(m), 2);
+    const double q[2] = {0.291, -0.387};
+    for (int t = 0; t < 4; t++) {
+        int p = param(m, names[t]);
+        double b = spt_get_param(d, p), h = step_of(b, TU_FD_STEP);
+        double dF[2], dK[4], Fp[2], Fm[2], Kp[4], Km[4], dFfd[2], dKfd[4];
+        memcpy(spt_q(d), q, sizeof q);
+        ck_assert_int_eq(spt_partial_F(d, p, dF), SPT_OK);
+        ck_assert_int_eq(spt_partial_K(d, p, dK), SPT_OK);
+        ck_assert_int_eq(spt_set_param(d, p, b + h), SPT_OK);
+        ck_assert_int_eq(spt_residual(d, q, Fp), SPT_OK);
+        fx_stiffness_at(d, q, Kp);
+        ck_assert_int_eq(spt_set_param(d, p, b - h), SPT_OK);
+        ck_assert_int_eq(spt_residual(d, q, Fm), SPT_OK);
+        fx_stiffness_at(d, q, Km);
+        ck_assert_int_eq(spt_set_param(d, p, b), SPT_OK);
+        for (int i = 0; i < 2; i++)
+            dFfd[i] = (Fp[i] - Fm[i]) / (2 * h);
+        for (int i = 0; i < 4; i++)
+            dKfd[i] = (Kp[i] - Km[i]) / (2 * h);
+        char what[64];
+        snprintf(what, sizeof what, "dF/d%s", names[t]);
+        ck_assert_array_rel(what, dF, dFfd, 2, TU_FD_TOL);
+        snprintf(what, sizeof what, "dK/d%s", names[t]);
+        ck_assert_array_rel(what, dK, dKfd, 4, TU_FD_TOL);
+        ck_assert_double_gt(tu_max_abs(dF, 2), 1e-3);
+        ck_assert_double_gt(tu_max_abs(dK, 4), 1e-3);
+    }
+    spt_data_free(d);
+    spt_model_free(m);
+}
+END_TEST
+
 /* -------------------------------------- 3. totals at an equilibrium ---- */
 
 /* dq* / db, dK̂/db, dM̂/db (spt_total_K/M with dq given and computed), dλ/db and dω/db
@@ -793,6 +847,7 @@ Suite *sensitivity_suite(void)
     tcase_add_test(tc, partial_M_q_vs_fd);
     tcase_add_test(tc, partial_K_q_vs_fd);
     tcase_add_test(tc, partials_in_parameters_vs_fd);
+    tcase_add_test(tc, partials_in_axis_and_frame_vs_fd);
     suite_add_tcase(s, tc);
 
     tc = tcase_create("totals");

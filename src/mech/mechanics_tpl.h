@@ -39,6 +39,9 @@ typedef struct {
     NUM moment[3]; /* first moment of mass about the body origin, body frame */
     NUM inertia[9];/* inertia about the body origin, body frame */
     NUM stiffness, rest, damping, force, speed;
+    /* 1: that value carries no derivative part (a pass that seeds one parameter leaves
+     * most of them constant): its products are mixed, as for constant parameters */
+    int at_const, place_const, axis_const, moment_const, inertia_const;
 } FN(geom);
 
 /* Per-body kinematic and force state of one evaluation, world frame. */
@@ -203,6 +206,10 @@ static void FN(matmul)(const NUM *A, const NUM *B, NUM *C)
         FN(matvec)(A, &B[3 * j], &C[3 * j]);
 }
 
+/* A parameter value, or every one (p->constant), carries no derivative part: its
+ * products are mixed.  A double always takes the p->constant test alone. */
+#define MECH_PARAM_CONST(p, c_const) ((p)->constant || (!MECH_PLAIN && (c_const)))
+
 /* c x for a parameter value c (mixed when p->constant). */
 static inline NUM FN(pmul)(const FN(params) *p, NUM c, NUM x)
 {
@@ -210,10 +217,10 @@ static inline NUM FN(pmul)(const FN(params) *p, NUM c, NUM x)
 }
 
 /* x c, the same with the operands in this order (the hyper-dual product's terms are
- * summed in operand order). */
-static inline NUM FN(mulp)(const FN(params) *p, NUM x, NUM c)
+ * summed in operand order), mixed when c_const. */
+static inline NUM FN(mulk)(int c_const, NUM x, NUM c)
 {
-    return p->constant ? ad_mul_real(x, ad_value(c)) : ad_mul(x, c);
+    return c_const ? ad_mul_real(x, ad_value(c)) : ad_mul(x, c);
 }
 
 /* The mixed forms below take an operand that carries no derivative part (a constant
@@ -285,29 +292,29 @@ static void FN(matvec_ka)(int a_const, const NUM *A, const NUM *b, NUM *c)
         FN(matvec)(A, b, c);
 }
 
-/* c = A b for parameter values b (mixed when p->constant). */
-static void FN(matvec_pb)(const FN(params) *p, const NUM *A, const NUM *b, NUM *c)
+/* c = A b for parameter values b (mixed when b_const, their geometry flag). */
+static void FN(matvec_pb)(const FN(params) *p, int b_const, const NUM *A, const NUM *b, NUM *c)
 {
-    if (p->constant)
+    if (MECH_PARAM_CONST(p, b_const))
         FN(matvec_cb)(A, b, c);
     else
         FN(matvec)(A, b, c);
 }
 
-/* c = A b for a matrix A of parameter values (mixed when p->constant). */
-static void FN(matvec_pa)(const FN(params) *p, const NUM *A, const NUM *b, NUM *c)
+/* c = A b for a matrix A of parameter values (mixed when a_const, its geometry flag). */
+static void FN(matvec_pa)(const FN(params) *p, int a_const, const NUM *A, const NUM *b, NUM *c)
 {
-    if (p->constant)
+    if (MECH_PARAM_CONST(p, a_const))
         FN(matvec_ca)(A, b, c);
     else
         FN(matvec)(A, b, c);
 }
 
 /* C = A B for a matrix B of parameter values. */
-static void FN(matmul_pb)(const FN(params) *p, const NUM *A, const NUM *B, NUM *C)
+static void FN(matmul_pb)(const FN(params) *p, int b_const, const NUM *A, const NUM *B, NUM *C)
 {
     for (int j = 0; j < 3; j++)
-        FN(matvec_pb)(p, A, &B[3 * j], &C[3 * j]);
+        FN(matvec_pb)(p, b_const, A, &B[3 * j], &C[3 * j]);
 }
 
 /* C = A B, mixed when a_const or b_const (that matrix carries no derivative part). */
@@ -388,17 +395,31 @@ static void FN(rotation)(const NUM *u, NUM c, NUM s, NUM *R)
 }
 
 /* The joint's rotation by q about its axis, as rotation() with the parameter part
- * u uᵀ formed once in the geometry (g->uu) and mixed products when p->constant. */
+ * u uᵀ formed once in the geometry (g->uu) and mixed products when the axis is constant. */
 static void FN(joint_rotation)(const FN(params) *p, const FN(geom) *g, NUM c, NUM s, NUM *R)
 {
+    int uc = MECH_PARAM_CONST(p, g->axis_const); /* uu is constant with the axis */
     NUM one_c = ad_real_sub(1.0, c);
     for (int k = 0; k < 9; k++)
-        R[k] = FN(mulp)(p, one_c, g->uu[k]);
+        R[k] = FN(mulk)(uc, one_c, g->uu[k]);
     for (int i = 0; i < 3; i++)
         R[i + 3 * i] = ad_add(R[i + 3 * i], c);
     const NUM *u = g->axis;
-    NUM su[3] = {FN(mulp)(p, s, u[0]), FN(mulp)(p, s, u[1]), FN(mulp)(p, s, u[2])};
+    NUM su[3] = {FN(mulk)(uc, s, u[0]), FN(mulk)(uc, s, u[1]), FN(mulk)(uc, s, u[2])};
     FN(add_skew)(su, R);
+}
+
+/* Which of a body's geometry values carry no derivative part (FN(geom)'s flags). */
+static void FN(geom_flags)(FN(geom) *g)
+{
+    g->at_const = FN(const3)(g->at);
+    g->axis_const = FN(const3)(g->axis);
+    g->moment_const = FN(const3)(g->moment);
+    g->place_const = g->inertia_const = 1;
+    for (int k = 0; k < 3; k++) {
+        g->place_const = g->place_const && FN(const3)(&g->place[3 * k]);
+        g->inertia_const = g->inertia_const && FN(const3)(&g->inertia[3 * k]);
+    }
 }
 
 /* Add a mass element's mass, first moment and inertia about the body origin:
@@ -447,6 +468,7 @@ void FN(spti_mech_params_from_real)(const spt_model *m, const params_real *r, FN
         g->damping = NUM_CONST(a->damping);
         g->force = NUM_CONST(a->force);
         g->speed = NUM_CONST(a->speed);
+        g->at_const = g->place_const = g->axis_const = g->moment_const = g->inertia_const = 1;
     }
     p->constant = 1;
 }
@@ -519,6 +541,8 @@ void FN(spti_mech_geometry)(const spt_model *m, FN(params) *p)
             FN(add_mass)(g, mass, v, Jc);
         }
     }
+    for (int b = 1; b <= m->nbody; b++)
+        FN(geom_flags)(&p->geom[b]);
     p->constant = 1;
     for (int k = 0; k < m->nnodes && p->constant; k++)
         p->constant = ad_is_const(t[k]);
@@ -547,11 +571,11 @@ static void FN(forward)(const spt_model *m, const FN(params) *p, const NUM *q, c
         NUM placed[9], rho[3], wxr[3];
         const NUM *Rj = pf->R;
         if (g->placed) {
-            FN(matmul_pb)(p, pf->R, g->place, placed);
+            FN(matmul_pb)(p, g->place_const, pf->R, g->place, placed);
             Rj = placed;
         }
-        FN(matvec_pb)(p, pf->R, g->at, rho);
-        FN(matvec_pb)(p, Rj, g->axis, f->s);
+        FN(matvec_pb)(p, g->at_const, pf->R, g->at, rho);
+        FN(matvec_pb)(p, g->axis_const, Rj, g->axis, f->s);
         int c = bi->coord;
         NUM qc = c >= 0 ? q[c] : NUM_CONST(0);
         NUM qdc = c >= 0 && qd ? qd[c] : NUM_CONST(0);
@@ -588,12 +612,12 @@ static void FN(forward)(const spt_model *m, const FN(params) *p, const NUM *q, c
             f->a[k] = ad_add(f->a[k], ad_add(t1[k], t2[k]));
         }
         /* Rj is the parent's R, placed by constant parameters or not */
-        int rj_const = MECH_PLAIN || (pf->R_const && (!g->placed || p->constant));
+        int rj_const = MECH_PLAIN || (pf->R_const && (!g->placed || g->place_const));
         if (bi->joint.type == SPT_REVOLUTE) {
             NUM Rq[9];
             FN(joint_rotation)(p, g, ad_cos(qc), ad_sin(qc), Rq);
             /* a coordinate that is not seeded turns by a constant rotation */
-            int rq_const = MECH_PLAIN || (p->constant && ad_is_const(qc));
+            int rq_const = MECH_PLAIN || (g->axis_const && ad_is_const(qc));
             FN(matmul_k)(rj_const, rq_const, Rj, Rq, f->R);
             if (!MECH_PLAIN) f->R_const = rj_const && rq_const;
             /* w = w_p + s q̇, dw = dw_p + s q̈ + w_p x s q̇ */
@@ -636,7 +660,7 @@ static void FN(inertia_times)(const FN(params) *p, const FN(geom) *g, const FN(f
 {
     NUM xb[3], yb[3];
     FN(matvec_t)(f->R_const, FN(const3)(x), f->R, x, xb);
-    FN(matvec_pa)(p, g->inertia, xb, yb);
+    FN(matvec_pa)(p, g->inertia_const, g->inertia, xb, yb);
     FN(matvec_ka)(f->R_const, f->R, yb, y);
 }
 
@@ -654,7 +678,7 @@ void FN(spti_mech_inverse)(const spt_model *m, const FN(params) *p, const NUM *q
         FN(frame) *f = &fr[b];
         const FN(geom) *g = &p->geom[b];
         NUM h[3], dwxh[3], wxh[3], wxwxh[3], Jw[3], wxJw[3], hxa[3];
-        FN(matvec_pb)(p, f->R, g->moment, h);
+        FN(matvec_pb)(p, g->moment_const, f->R, g->moment, h);
         /* the terms of a body that does not turn (w = 0) or turns steadily (dw = 0, every
          * body of a steady state) are zeros: skipped */
         if (FN(zero3)(f->w)) {
@@ -847,6 +871,7 @@ void FN(spti_mech_mass_matrix)(const spt_model *m, const FN(params) *p, const NU
 #include "src/mech/constraints_tpl.h"
 
 #undef FN
+#undef MECH_PARAM_CONST
 #undef MECH_PLAIN
 #undef MECH_CAT
 #undef MECH_CAT_
