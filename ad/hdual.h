@@ -69,13 +69,25 @@ static inline ad_hdual hdual_sub(ad_hdual a, ad_hdual b)
     return hdual_v2_(a.p[0] - b.p[0], a.p[1] - b.p[1]);
 }
 static inline ad_hdual hdual_neg(ad_hdual a) { return hdual_v2_(-a.p[0], -a.p[1]); }
-/* The full product stays on the scalar parts: as pairs, with the e12 sum kept in this
- * order, it took more shuffles than it saved (bench residual hdual 20: 58.7 k against
- * 56.6 k instructions per evaluation). */
+/* v = a.v b.v, e1 = a.v b.e1 + a.e1 b.v, e2 = a.v b.e2 + a.e2 b.v and
+ * e12 = ((a.v b.e12 + a.e1 b.e2) + a.e2 b.e1) + a.e12 b.v, each sum in this order, as
+ * pairs: a lane with nothing to add gets -0 (x + -0 is x, the sign of a zero included). */
 static inline ad_hdual hdual_mul(ad_hdual a, ad_hdual b)
 {
-    return hdual_seed(a.v * b.v, a.v * b.e1 + a.e1 * b.v, a.v * b.e2 + a.e2 * b.v,
-                      a.v * b.e12 + a.e1 * b.e2 + a.e2 * b.e1 + a.e12 * b.v);
+    ad_v2 a0 = a.p[0], a1 = a.p[1], b0 = b.p[0], b1 = b.p[1];
+    ad_v2 sa = {a0[0], a0[0]}, sb = {b0[0], b0[0]};
+    ad_v2 lo = a0 * sb; /* (av bv, ae1 bv) */
+    ad_v2 u = sa * b0;  /* (av bv, av be1) */
+    u[0] = -0.0;
+    lo = lo + u;
+    ad_v2 hi = sa * b1;                                      /* (av be2, av be12) */
+    ad_v2 x = (ad_v2){a1[0], a0[1]} * (ad_v2){b0[0], b1[0]}; /* (ae2 bv, ae1 be2) */
+    hi = hi + x;
+    ad_v2 y = a1 * (ad_v2){b0[1], b0[0]}; /* (ae2 be1, ae12 bv) */
+    hi = hi + (ad_v2){-0.0, y[0]};
+    y[0] = -0.0;
+    hi = hi + y;
+    return hdual_v2_(lo, hi);
 }
 static inline ad_hdual hdual_recip_(ad_hdual a)
 {

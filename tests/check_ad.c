@@ -419,6 +419,13 @@ START_TEST(test_lanes_exact)
     ck_assert(h.v == a * b && h.e1 == ad * b && h.e2 == 0.25 * b && h.e12 == -3.5 * b);
     h = hdual_div_real(hdual_neg(x), b);
     ck_assert(h.v == -a / b && h.e1 == -ad / b && h.e2 == -0.25 / b && h.e12 == 3.5 / b);
+    h = hdual_mul(x, y);
+    ck_assert(h.v == a * b && h.e1 == a * bd + ad * b && h.e2 == a * -0.6 + 0.25 * b);
+    ck_assert(h.e12 == a * 1.75 + ad * -0.6 + 0.25 * bd + -3.5 * b);
+    /* -0 value and e2 (both of e2's products -0) stay -0 */
+    h = hdual_mul(hdual_seed(-1.0, 0.5, -0.0, 2.0), hdual_seed(0.0, 3.0, 0.0, 0.25));
+    ck_assert(h.v == 0.0 && signbit(h.v) && h.e2 == 0.0 && signbit(h.e2));
+    ck_assert(h.e1 == -3.0 && h.e12 == -0.25 + 0.5 * 0.0 + -0.0 * 3.0 + 2.0 * 0.0);
 }
 END_TEST
 
