@@ -50,11 +50,15 @@ static inline ad_dual dual_add(ad_dual a, ad_dual b) { return dual_v2_(a.p + b.p
 static inline ad_dual dual_sub(ad_dual a, ad_dual b) { return dual_v2_(a.p - b.p); }
 static inline ad_dual dual_neg(ad_dual a) { return dual_v2_(-a.p); }
 /* (a.v b.v, a.d b.v + a.v b.d): a b.v in both lanes, then a.v b.d added to the tangent
- * lane alone (-0 added to the value: x + -0 is x, the sign of a zero included). */
+ * lane alone (-0 added to the value: x + -0 is x, the sign of a zero included).  The
+ * products and the sum are separate statements, which no compiler may contract into a
+ * fused multiply-add. */
 static inline ad_dual dual_mul(ad_dual a, ad_dual b)
 {
     ad_v2 x = a.p, y = b.p;
-    return dual_v2_(x * y[0] + (ad_v2){-0.0, x[0] * y[1]});
+    ad_v2 t = x * y[0];
+    ad_v2 u = {-0.0, x[0] * y[1]};
+    return dual_v2_(t + u);
 }
 static inline ad_dual dual_div(ad_dual a, ad_dual b)
 {

@@ -397,13 +397,17 @@ START_TEST(test_is_const)
 }
 END_TEST
 
+/* x y as a call, so that no compiler contracts the expected sums below into a fused
+ * multiply-add (clang's -ffp-contract=on does within an expression, at compile time too) */
+static double times(double x, double y) { return x * y; }
+
 /* The two-lane operations (ad_v2) give the scalar formulas' bits, lane by lane, and keep
  * the sign of a zero value (the lane with nothing to add gets -0, not +0). */
 START_TEST(test_lanes_exact)
 {
     double a = 0.731, ad = -1.37, b = 2.385, bd = 0.3;
     ad_dual p = dual_mul(dual_seed(a, ad), dual_seed(b, bd));
-    ck_assert(p.v == a * b && p.d == ad * b + a * bd);
+    ck_assert(p.v == a * b && p.d == times(ad, b) + times(a, bd));
     ad_dual z = dual_mul(dual_seed(-1.0, 0.5), dual_seed(0.0, 2.0));
     ck_assert(z.v == 0.0 && signbit(z.v) && z.d == -2.0);
     ad_dual s = dual_sub(dual_seed(a, ad), dual_seed(b, bd));
@@ -420,12 +424,13 @@ START_TEST(test_lanes_exact)
     h = hdual_div_real(hdual_neg(x), b);
     ck_assert(h.v == -a / b && h.e1 == -ad / b && h.e2 == -0.25 / b && h.e12 == 3.5 / b);
     h = hdual_mul(x, y);
-    ck_assert(h.v == a * b && h.e1 == a * bd + ad * b && h.e2 == a * -0.6 + 0.25 * b);
-    ck_assert(h.e12 == a * 1.75 + ad * -0.6 + 0.25 * bd + -3.5 * b);
+    ck_assert(h.v == a * b && h.e1 == times(a, bd) + times(ad, b));
+    ck_assert(h.e2 == times(a, -0.6) + times(0.25, b));
+    ck_assert(h.e12 == times(a, 1.75) + times(ad, -0.6) + times(0.25, bd) + times(-3.5, b));
     /* -0 value and e2 (both of e2's products -0) stay -0 */
     h = hdual_mul(hdual_seed(-1.0, 0.5, -0.0, 2.0), hdual_seed(0.0, 3.0, 0.0, 0.25));
     ck_assert(h.v == 0.0 && signbit(h.v) && h.e2 == 0.0 && signbit(h.e2));
-    ck_assert(h.e1 == -3.0 && h.e12 == -0.25 + 0.5 * 0.0 + -0.0 * 3.0 + 2.0 * 0.0);
+    ck_assert(h.e1 == -3.0 && h.e12 == -0.25);
 }
 END_TEST
 
