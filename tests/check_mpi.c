@@ -210,9 +210,11 @@ static int entries(const char *dir)
 }
 
 /* A long sweep into dir/sweep.csv on 2 ranks, rank 1 killed with SIGKILL after `after`
- * seconds (rank_dies), or mpirun sent SIGINT once the temporary file is there. */
+ * seconds (rank_dies), or mpirun sent SIGINT once the temporary file is there.  Long:
+ * mpirun may take seconds to pass an interrupt on (it did here, loaded), and a sweep that
+ * ends first commits its file (3000 samples a speed took 4 s on two ranks). */
 static const char long_sweep[] =
-    "sweep examples/double_pendulum.yaml --omega 0:6:0.01 --mc 3000";
+    "sweep examples/double_pendulum.yaml --omega 0:6:0.01 --mc 30000";
 
 START_TEST(test_mpi_rank_dies)
 {
