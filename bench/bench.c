@@ -30,6 +30,10 @@
  *                                         src/stats/montecarlo.c does, the modes
  *   bench_spintol mc-library SAMPLES      the same through spt_monte_carlo (what the
  *                                         command runs; --toggle-collect=bench_mc_library)
+ *   bench_spintol matrices N COUNT        COUNT formations of K̂ and of Ĉ at the
+ *                                         equilibrium of the chain of N (N = 0: the
+ *                                         double pendulum) at 3 rad/s, for callgrind
+ *                                         (--toggle-collect=bench_stiffness, bench_gyro)
  *   bench_spintol paper MODEL P SAMPLES   the paper's sweep (0-6 rad/s, 601 speeds,
  *                                         P ±3 %): first order vs Monte Carlo on 1 and
  *                                         2 threads vs quadrature, times and errors
@@ -94,6 +98,19 @@ __attribute__((noinline)) void bench_residual_hdual(spt_data *d, long count)
         spti_mech_inverse_hdual(d->m, &d->ph_seed, d->sh.q, d->sh.qd, d->sh.qdd, 0, d->sh.fr,
                            d->sh.tau);
     }
+}
+
+/* The formations of K̂ and Ĉ callgrind counts in `matrices`. */
+__attribute__((noinline)) void bench_stiffness(spt_data *d, long count)
+{
+    for (long i = 0; i < count; i++)
+        spti_eval_stiffness(d, d->q, d->F, d->K);
+}
+
+__attribute__((noinline)) void bench_gyro(spt_data *d, long count)
+{
+    for (long i = 0; i < count; i++)
+        spti_eval_gyro(d, d->q, d->C);
 }
 
 /* One warm point and its sensitivities, what callgrind counts in `once`. */
@@ -562,6 +579,19 @@ int main(int argc, char **argv)
         spt_model_free(m);
         return 0;
     }
+    if (argc >= 4 && strcmp(argv[1], "matrices") == 0) {
+        int N = atoi(argv[2]);
+        spt_model *m = chain(N);
+        spt_data *d = spt_data_create(m);
+        spt_set_omega(d, 3.0);
+        check(spt_equilibrium(d, NULL), d);
+        long count = atol(argv[3]);
+        bench_stiffness(d, count);
+        bench_gyro(d, count);
+        spt_data_free(d);
+        spt_model_free(m);
+        return 0;
+    }
     if (argc >= 3 && strcmp(argv[1], "once") == 0)
         return once(atoi(argv[2]));
     if (argc >= 3 && strcmp(argv[1], "mc-sample") == 0)
@@ -598,7 +628,7 @@ int main(int argc, char **argv)
         return 0;
     }
     fprintf(stderr, "usage: bench_spintol residual real|dual|hdual N COUNT | point N | "
-                    "full N [damped] | scale N [W] | once N | mc-sample SAMPLES | mc-library SAMPLES | "
+                    "full N [damped] | scale N [W] | once N | matrices N COUNT | mc-sample SAMPLES | mc-library SAMPLES | "
                     "paper MODEL P SAMPLES\n");
     return 1;
 }
