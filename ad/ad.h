@@ -2,13 +2,15 @@
  *
  * Why _Generic: model code (kinematics, residuals, ...) is written once with
  * the ad_* macros and compiles unchanged for double (plain evaluation),
- * ad_dual (first derivatives) and ad_hdual (exact second derivatives), so
- * there is one source of truth for every model expression.
+ * ad_dual (first derivatives), ad_hdual (exact second derivatives) and the
+ * vector duals ad_dual2, ad_dual4 (first derivatives along 2 or 4 directions
+ * in one pass), so there is one source of truth for every model expression.
  *
  * Use: each macro dispatches on the static type of its first number argument
  * (the second for ad_real_sub / ad_real_div), which must be exactly double,
- * ad_dual or ad_hdual (not float or int). Plain-double operands go through
- * the *_real variants, e.g. ad_mul_real(x, 2.0), ad_real_sub(1.0, x).
+ * ad_dual, ad_hdual, ad_dual2 or ad_dual4 (not float or int). Plain-double
+ * operands go through the *_real variants, e.g. ad_mul_real(x, 2.0),
+ * ad_real_sub(1.0, x).
  *
  * Constants: _Generic cannot dispatch on a type name, so a generic template
  * defines its own pair of macros for the number type it instantiates, e.g.
@@ -22,8 +24,11 @@
 #include "real.h"
 #include "dual.h"
 #include "hdual.h"
+#include "dualv.h"
 
-#define AD_DISPATCH_(x, op) _Generic((x), double: real_##op, ad_dual: dual_##op, ad_hdual: hdual_##op)
+#define AD_DISPATCH_(x, op)                                                                 \
+    _Generic((x), double: real_##op, ad_dual: dual_##op, ad_hdual: hdual_##op,              \
+             ad_dual2: dual2_##op, ad_dual4: dual4_##op)
 
 #define ad_add(a, b) AD_DISPATCH_(a, add)(a, b)
 #define ad_sub(a, b) AD_DISPATCH_(a, sub)(a, b)

@@ -1,9 +1,9 @@
 /* Instantiate a number-type-generic template once per AD type.
  *
  * The includer defines AD_TEMPLATE as the template's path (a string) and includes this
- * file; the template is then read three times with
- *   NUM        the number type: double, ad_dual or ad_hdual
- *   SUFFIX     its name suffix: real, dual or hdual
+ * file; the template is then read once per number type with
+ *   NUM        the number type: double, ad_dual, ad_hdual, ad_dual2 or ad_dual4
+ *   SUFFIX     its name suffix: real, dual, hdual, dual2 or dual4
  *   NUM_CONST  the constructor of a constant NUM from a double
  * This is the one list of the number types: a template never keeps a copy per type.
  * No include guard: each template includes it once for its declarations and once more
@@ -33,6 +33,23 @@
 #define NUM ad_hdual
 #define SUFFIX hdual
 #define NUM_CONST hdual_const
+#include AD_TEMPLATE
+#undef NUM
+#undef SUFFIX
+#undef NUM_CONST
+
+/* several tangents per pass (ad/dualv.h): the columns of K̂ and Ĉ, 2 or 4 at a time */
+#define NUM ad_dual2
+#define SUFFIX dual2
+#define NUM_CONST dual2_const
+#include AD_TEMPLATE
+#undef NUM
+#undef SUFFIX
+#undef NUM_CONST
+
+#define NUM ad_dual4
+#define SUFFIX dual4
+#define NUM_CONST dual4_const
 #include AD_TEMPLATE
 #undef NUM
 #undef SUFFIX

@@ -1,11 +1,13 @@
 /* Tests for ad/: every dual / hyper-dual operation against analytic first and
  * second derivatives, a composite mixed partial against finite differences,
- * and the _Generic front end on all three number types. */
+ * the _Generic front end on all the number types, and the vector duals' lanes
+ * against the scalar dual, operation by operation. */
 #include <check.h>
 #include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "ad/ad.h"
 
@@ -258,6 +260,8 @@ END_TEST
 DEFINE_COMPOSITE(double, comp_r)
 DEFINE_COMPOSITE(ad_dual, comp_d)
 DEFINE_COMPOSITE(ad_hdual, comp_h)
+DEFINE_COMPOSITE(ad_dual2, comp_v2)
+DEFINE_COMPOSITE(ad_dual4, comp_v4)
 
 static double comp_plain(double x, double y)
 {
@@ -397,6 +401,152 @@ START_TEST(test_is_const)
 }
 END_TEST
 
+/* ---- vector duals: each lane is the scalar dual ---------------------------- */
+
+/* Tangent lanes that are seeded, zero and negative zero, in two patterns so that a binary
+ * operation meets every pair (seeded with zero, zero with seeded, both, neither). */
+static const double lanes_a[4] = {1.0, 0.0, -0.37, -0.0};
+static const double lanes_b[4] = {0.0, 2.5, 0.73, -0.0};
+
+static ad_dual2 make2(double v, const double *t)
+{
+    ad_dual2 r = dual2_const(v);
+    for (int l = 0; l < 2; l++)
+        r.d[l] = t[l];
+    return r;
+}
+
+static ad_dual4 make4(double v, const double *t)
+{
+    ad_dual4 r = dual4_const(v);
+    for (int l = 0; l < 4; l++)
+        r.d[l] = t[l];
+    return r;
+}
+
+/* The same bits, or both NaN (a NaN's sign and payload are the compiler's: constant
+ * folding and the FPU make different ones of the same 0/0). */
+static int same_bits(double x, double y)
+{
+    return memcmp(&x, &y, sizeof x) == 0 || (isnan(x) && isnan(y));
+}
+
+/* OP(prefix, x, y) applied to the scalar dual of each lane and to the whole ad_dual2 and
+ * ad_dual4 (x = a + lanes_a, y = b + lanes_b); value and every lane bit for bit. */
+#define CHECK_LANES(what, OP, a, b)                                                        \
+    do {                                                                                   \
+        ad_dual2 r2 = OP(dual2, make2((a), lanes_a), make2((b), lanes_b));                  \
+        ad_dual4 r4 = OP(dual4, make4((a), lanes_a), make4((b), lanes_b));                  \
+        for (int l = 0; l < 4; l++) {                                                      \
+            ad_dual r = OP(dual, dual_seed((a), lanes_a[l]), dual_seed((b), lanes_b[l]));   \
+            ck_assert_msg(same_bits(r.v, r4.v) && same_bits(r.d, r4.d[l]),                 \
+                          "%s(%g, %g) lane %d of 4: %.17g %.17g, scalar %.17g %.17g", what, \
+                          (double)(a), (double)(b), l, r4.v, r4.d[l], r.v, r.d);           \
+            if (l < 2)                                                                     \
+                ck_assert_msg(same_bits(r.v, r2.v) && same_bits(r.d, r2.d[l]),             \
+                              "%s(%g, %g) lane %d of 2: %.17g %.17g, scalar %.17g %.17g",  \
+                              what, (double)(a), (double)(b), l, r2.v, r2.d[l], r.v, r.d); \
+        }                                                                                  \
+    } while (0)
+
+#define OP_ADD(P, x, y) P##_add(x, y)
+#define OP_SUB(P, x, y) P##_sub(x, y)
+#define OP_MUL(P, x, y) P##_mul(x, y)
+#define OP_DIV(P, x, y) P##_div(x, y)
+#define OP_POW(P, x, y) P##_pow(x, y)
+#define OP_POW_CONST(P, x, y) P##_pow(x, P##_const(P##_value(y)))
+#define OP_ATAN2(P, x, y) P##_atan2(x, y)
+#define OP_NEG(P, x, y) ((void)(y), P##_neg(x))
+#define OP_ABS(P, x, y) ((void)(y), P##_abs(x))
+#define OP_SIN(P, x, y) ((void)(y), P##_sin(x))
+#define OP_COS(P, x, y) ((void)(y), P##_cos(x))
+#define OP_TAN(P, x, y) ((void)(y), P##_tan(x))
+#define OP_SQRT(P, x, y) ((void)(y), P##_sqrt(x))
+#define OP_EXP(P, x, y) ((void)(y), P##_exp(x))
+#define OP_LOG(P, x, y) ((void)(y), P##_log(x))
+#define OP_ACOS(P, x, y) ((void)(y), P##_acos(x))
+#define OP_ASIN(P, x, y) ((void)(y), P##_asin(x))
+#define OP_ATAN(P, x, y) ((void)(y), P##_atan(x))
+#define OP_ADD_R(P, x, y) ((void)(y), P##_add_real(x, CR))
+#define OP_SUB_R(P, x, y) ((void)(y), P##_sub_real(x, CR))
+#define OP_MUL_R(P, x, y) ((void)(y), P##_mul_real(x, CR))
+#define OP_DIV_R(P, x, y) ((void)(y), P##_div_real(x, CR))
+#define OP_R_SUB(P, x, y) ((void)(y), P##_real_sub(CR, x))
+#define OP_R_DIV(P, x, y) ((void)(y), P##_real_div(CR, x))
+#define OP_POW_R(P, x, y) ((void)(y), P##_pow_real(x, P##_value(y)))
+#define OP_CONST(P, x, y) ((void)(x), (void)(y), P##_const(-2.385))
+
+START_TEST(test_vector_lanes)
+{
+    const double xs[] = {0.731, -1.37, 0.0, 2.385};
+    for (int i = 0; i < 4; i++) {
+        double x = xs[i], y = -0.613 + 0.5 * i;
+        CHECK_LANES("add", OP_ADD, x, y);
+        CHECK_LANES("sub", OP_SUB, x, y);
+        CHECK_LANES("mul", OP_MUL, x, y);
+        CHECK_LANES("div", OP_DIV, x, y);
+        CHECK_LANES("atan2", OP_ATAN2, x, y);
+        CHECK_LANES("neg", OP_NEG, x, y);
+        CHECK_LANES("abs", OP_ABS, x, y);
+        CHECK_LANES("sin", OP_SIN, x, y);
+        CHECK_LANES("cos", OP_COS, x, y);
+        CHECK_LANES("tan", OP_TAN, x, y);
+        CHECK_LANES("exp", OP_EXP, x, y);
+        CHECK_LANES("atan", OP_ATAN, x, y);
+        CHECK_LANES("add_real", OP_ADD_R, x, y);
+        CHECK_LANES("sub_real", OP_SUB_R, x, y);
+        CHECK_LANES("mul_real", OP_MUL_R, x, y);
+        CHECK_LANES("div_real", OP_DIV_R, x, y);
+        CHECK_LANES("real_sub", OP_R_SUB, x, y);
+        CHECK_LANES("real_div", OP_R_DIV, x, y);
+        CHECK_LANES("const", OP_CONST, x, y);
+        /* the domains: x in [0, inf) and in (-1, 1) */
+        CHECK_LANES("sqrt", OP_SQRT, fabs(x), y);
+        CHECK_LANES("log", OP_LOG, fabs(x) + 0.1, y);
+        CHECK_LANES("acos", OP_ACOS, x / 2.5, y);
+        CHECK_LANES("asin", OP_ASIN, x / 2.5, y);
+    }
+    /* pow: a seeded exponent, a constant one (the direct rule, a negative base with an
+     * integer exponent), the special exponents 0 and 1 in both forms, a zero base */
+    const double bases[] = {0.731, 2.385, -1.37, 0.0};
+    const double exps[] = {2.5, -1.3, 3.0, 0.0, 1.0, 2.0};
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 6; j++) {
+            double a = bases[i], b = exps[j];
+            if (a > 0)
+                CHECK_LANES("pow", OP_POW, a, b);
+            CHECK_LANES("pow (constant exponent)", OP_POW_CONST, a, b);
+            CHECK_LANES("pow_real", OP_POW_R, a, b);
+        }
+    /* the generic macros dispatch to the vector types: the composite, lane by lane */
+    ad_dual4 c4 = comp_v4(make4(0.731, lanes_a), make4(-1.37, lanes_b));
+    ad_dual2 c2 = comp_v2(make2(0.731, lanes_a), make2(-1.37, lanes_b));
+    for (int l = 0; l < 4; l++) {
+        ad_dual c = comp_d(dual_seed(0.731, lanes_a[l]), dual_seed(-1.37, lanes_b[l]));
+        ck_assert(same_bits(c.v, c4.v) && same_bits(c.d, c4.d[l]));
+        if (l < 2)
+            ck_assert(same_bits(c.v, c2.v) && same_bits(c.d, c2.d[l]));
+    }
+}
+END_TEST
+
+/* Constant means no lane seeded: a number seeded in any one lane is not. */
+START_TEST(test_vector_is_const)
+{
+    ck_assert(dual2_is_const(dual2_const(2.385)) && dual4_is_const(dual4_const(-0.731)));
+    const double negzero[4] = {-0.0, -0.0, -0.0, -0.0};
+    ck_assert(dual4_is_const(make4(0.0, negzero)) && dual2_is_const(make2(0.0, negzero)));
+    for (int l = 0; l < 4; l++) {
+        double t[4] = {0, 0, 0, 0};
+        t[l] = 1e-300;
+        ck_assert(!dual4_is_const(make4(2.385, t)));
+        if (l < 2)
+            ck_assert(!dual2_is_const(make2(2.385, t)));
+    }
+}
+END_TEST
+
+
 Suite *ad_suite(void);
 
 Suite *ad_suite(void)
@@ -411,6 +561,11 @@ Suite *ad_suite(void)
     tcase_add_test(tc, test_composite);
     tcase_add_test(tc, test_generic_values);
     tcase_add_test(tc, test_is_const);
+    suite_add_tcase(s, tc);
+
+    tc = tcase_create("vector");
+    tcase_add_test(tc, test_vector_lanes);
+    tcase_add_test(tc, test_vector_is_const);
     suite_add_tcase(s, tc);
 
     tc = tcase_create("singular");

@@ -4,6 +4,7 @@
  * matrix), the eigenproblem K̂ φ = λ M̂ φ and its conventions, and the errors of these
  * calls.  The non-planar 3-D mechanism is tests/fixtures.c's. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "spintol.h"
@@ -409,6 +410,107 @@ START_TEST(constant_duals_from_real)
 }
 END_TEST
 
+
+/* ------------------------------------- 5. K̂ and Ĉ in vector-dual passes ---- */
+
+/* Column k of ∂F/∂q (rate 0) or ∂F/∂q̇ (rate 1) at q from a scalar dual pass seeded
+ * along coordinate k alone, as K̂ and Ĉ were formed before the vector duals; F (if not
+ * NULL) gets the pass's value part. */
+static void scalar_column(spt_data *d, const double *q, int rate, int k, double *col, double *F)
+{
+    const spt_model *m = d->m;
+    spti_mech_load_dual(m, &d->pd, q, d->pres_value, &d->sd);
+    int c = m->bodies[m->free_body[k]].coord;
+    (rate ? d->sd.qd : d->sd.q)[c].d = 1.0;
+    spti_mech_inverse_dual(m, &d->pd, d->sd.q, d->sd.qd, d->sd.qdd, 0, d->sd.fr, d->sd.tau);
+    for (int i = 0; i < d->n; i++) {
+        ad_dual t = d->sd.tau[m->bodies[m->free_body[i]].coord];
+        col[i] = t.d;
+        if (F)
+            F[i] = t.v;
+    }
+}
+
+/* K̂, Ĉ and F from the passes of 1, 2 and 4 tangents (spti_eval_stiffness,
+ * spti_eval_gyro) are, byte for byte, the scalar dual's column passes: every lane is its
+ * column's scalar pass, the shortcuts for constant parameters and exact zeros included.
+ * n = 1 .. 8 and 13 (every split into fours, a pair and a single), planar pendulums
+ * (Ĉ = 0), the 3-D tree with dampers, its free shaft, the spinning and the fixed gimbal
+ * (gyroscopic), the rotor blade with dampers and the Porter governor (closed loops), at
+ * rest and spinning, at an equilibrium, at q = 0 (exact zeros everywhere) and at a
+ * configuration away from every symmetry. */
+START_TEST(vector_duals_are_scalar_columns)
+{
+    fx_model3d_options damped = {0, 0.37}, free_shaft = {1, 0.37};
+    spt_model *models[] = {
+        fx_pendulum(2.385, 0.731),       fx_paper_pendulum(2),
+        fx_paper_pendulum(3),            fx_chain(4),
+        fx_chain(5),                     fx_chain(6),
+        fx_chain(7),                     fx_chain(8),
+        fx_chain(13),                    fx_model3d(&damped),
+        fx_model3d(&free_shaft),         fx_load_text(FX_YAML_DISK_SPINNING),
+        fx_load_text(FX_YAML_DISK_FIXED), fx_load_file("examples/rotor_blade_damped.yaml"),
+        fx_porter(1, 4, 0.3),
+    };
+    int nmodels = (int)(sizeof models / sizeof *models);
+    const double omegas[] = {0.0, 2.385};
+    for (int k = 0; k < nmodels; k++) {
+        const spt_model *m = models[k];
+        int n = spt_nfree(m);
+        size_t nn = (size_t)n * n;
+        double *K = malloc(nn * sizeof *K), *C = malloc(nn * sizeof *C);
+        double *Kref = malloc(nn * sizeof *Kref), *Cref = malloc(nn * sizeof *Cref);
+        double *F = malloc((size_t)n * sizeof *F), *Fref = malloc((size_t)n * sizeof *Fref);
+        double *q = malloc(3 * (size_t)n * sizeof *q);
+        ck_assert_ptr_nonnull(q);
+        for (int s = 0; s < 2; s++) {
+            spt_data *d = fx_data_at(m, omegas[s]);
+            ck_assert_int_eq(spti_data_prepare(d), SPT_OK);
+            /* the joints' initial values (an equilibrium of the trees at rest, and where
+             * the loops close), q = 0, and a configuration off every symmetry */
+            for (int i = 0; i < n; i++) {
+                q[i] = spt_q(d)[i];
+                q[n + i] = 0.0;
+                q[2 * n + i] = (i % 2 ? -0.0731 : 0.1387) * (1 + 0.29 * i);
+            }
+            for (int c = 0; c < 3; c++) {
+                const double *qc = q + (size_t)n * c;
+                spti_eval_stiffness(d, qc, F, K);
+                spti_eval_gyro(d, qc, C);
+                for (int j = 0; j < n; j++) {
+                    scalar_column(d, qc, 0, j, Kref + (size_t)n * j, j == 0 ? Fref : NULL);
+                    scalar_column(d, qc, 1, j, Cref + (size_t)n * j, NULL);
+                }
+                ck_assert_msg(memcmp(K, Kref, nn * sizeof *K) == 0,
+                              "model %d (n = %d), Omega %g, q %d: K differs", k, n, omegas[s], c);
+                ck_assert_msg(memcmp(C, Cref, nn * sizeof *C) == 0,
+                              "model %d (n = %d), Omega %g, q %d: C differs", k, n, omegas[s], c);
+                ck_assert_msg(memcmp(F, Fref, (size_t)n * sizeof *F) == 0,
+                              "model %d (n = %d), Omega %g, q %d: F differs", k, n, omegas[s], c);
+            }
+            /* and at the equilibrium, when the model has one at this speed */
+            if (spt_equilibrium(d, NULL) == SPT_OK) {
+                memcpy(q, spt_q(d), (size_t)n * sizeof *q);
+                spti_eval_stiffness(d, q, F, K);
+                spti_eval_gyro(d, q, C);
+                for (int j = 0; j < n; j++) {
+                    scalar_column(d, q, 0, j, Kref + (size_t)n * j, NULL);
+                    scalar_column(d, q, 1, j, Cref + (size_t)n * j, NULL);
+                }
+                ck_assert_msg(memcmp(K, Kref, nn * sizeof *K) == 0 &&
+                                  memcmp(C, Cref, nn * sizeof *C) == 0,
+                              "model %d (n = %d), Omega %g: K or C differs at the equilibrium",
+                              k, n, omegas[s]);
+            }
+            spt_data_free(d);
+        }
+        free(K), free(C), free(Kref), free(Cref), free(F), free(Fref), free(q);
+        spt_model_free(models[k]);
+    }
+}
+END_TEST
+
+
 Suite *linearize_suite(void)
 {
     Suite *s = suite_create("linearize");
@@ -418,6 +520,7 @@ Suite *linearize_suite(void)
     tcase_add_test(tc, mass_rod_pendulum_hand_value);
     tcase_add_test(tc, mass_crba_is_inverse_dynamics);
     tcase_add_test(tc, constant_duals_from_real);
+    tcase_add_test(tc, vector_duals_are_scalar_columns);
     suite_add_tcase(s, tc);
 
     tc = tcase_create("gyro");

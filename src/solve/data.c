@@ -32,11 +32,16 @@ double spt_workspace_bytes(const spt_model *m)
         return 0;
     /* in double: the estimate of an absurd model must not wrap around */
     double n = m->nfree, nc = m->ncoord, nb = m->nbody + 1.0;
-    double per_node = sizeof(double) + 2 * sizeof(ad_dual) + sizeof(ad_hdual);
+    /* the vector duals of K̂'s and Ĉ's passes (ad_dual2, ad_dual4): parameters and scratch */
+    double per_node = sizeof(double) + 2 * sizeof(ad_dual) + sizeof(ad_hdual) +
+                      sizeof(ad_dual2) + sizeof(ad_dual4);
     double per_body = sizeof(geom_real) + 2 * sizeof(geom_dual) + sizeof(geom_hdual) +
-                      sizeof(frame_real) + sizeof(frame_dual) + sizeof(frame_hdual) +
-                      sizeof(composite_real) + sizeof(composite_dual) + sizeof(composite_hdual);
-    double per_coord = 4 * (sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual));
+                      sizeof(geom_dual2) + sizeof(geom_dual4) + sizeof(frame_real) +
+                      sizeof(frame_dual) + sizeof(frame_hdual) + sizeof(frame_dual2) +
+                      sizeof(frame_dual4) + sizeof(composite_real) + sizeof(composite_dual) +
+                      sizeof(composite_hdual) + sizeof(composite_dual2) + sizeof(composite_dual4);
+    double per_coord = 4 * (sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual) +
+                            sizeof(ad_dual2) + sizeof(ad_dual4));
     double per_param = sizeof(double) + sizeof(ad_dual) + sizeof(ad_hdual);
     /* K, M, C, A, B, phi, small: n x n each; about 80 n-vectors with LAPACK's work; the
      * full problem's (2n)^2 companion matrices and complex modes */
@@ -63,11 +68,15 @@ spt_data *spt_data_create(const spt_model *m)
     spt_solve_default_options(&d->opts);
     int ok = spti_mech_params_alloc_real(m, &d->pr) == 0 &&
              spti_mech_params_alloc_dual(m, &d->pd) == 0 &&
+             spti_mech_params_alloc_dual2(m, &d->pd2) == 0 &&
+             spti_mech_params_alloc_dual4(m, &d->pd4) == 0 &&
              spti_mech_params_alloc_dual(m, &d->pd_seed) == 0 &&
              spti_mech_params_alloc_hdual(m, &d->ph_seed) == 0 &&
              spti_mech_state_alloc_real(m, &d->sr) == 0 &&
              spti_mech_state_alloc_dual(m, &d->sd) == 0 &&
              spti_mech_state_alloc_hdual(m, &d->sh) == 0 &&
+             spti_mech_state_alloc_dual2(m, &d->sd2) == 0 &&
+             spti_mech_state_alloc_dual4(m, &d->sd4) == 0 &&
              spti_newton_ws_alloc(&d->newton, n) == 0 && spti_modes_ws_alloc(&d->modes, n) == 0 &&
              spti_sens_ws_alloc(&d->sens, n) == 0 && spti_steady_ws_alloc(&d->steady, n) == 0 &&
              spti_full_ws_alloc(&d->full, n) == 0 &&
@@ -102,11 +111,15 @@ void spt_data_free(spt_data *d)
         return;
     spti_mech_params_free_real(&d->pr);
     spti_mech_params_free_dual(&d->pd);
+    spti_mech_params_free_dual2(&d->pd2);
+    spti_mech_params_free_dual4(&d->pd4);
     spti_mech_params_free_dual(&d->pd_seed);
     spti_mech_params_free_hdual(&d->ph_seed);
     spti_mech_state_free_real(&d->sr);
     spti_mech_state_free_dual(&d->sd);
     spti_mech_state_free_hdual(&d->sh);
+    spti_mech_state_free_dual2(&d->sd2);
+    spti_mech_state_free_dual4(&d->sd4);
     spti_newton_ws_free(&d->newton);
     spti_modes_ws_free(&d->modes);
     spti_sens_ws_free(&d->sens);

@@ -132,6 +132,8 @@ struct spt_data {
      * with a parameter seeded (scratch of the sensitivities) */
     params_real pr;
     params_dual pd;
+    params_dual2 pd2;     /* the same for the passes of 2 and 4 columns of K̂ and Ĉ */
+    params_dual4 pd4;
     params_dual pd_seed;
     params_hdual ph_seed;
     ad_dual *param_d;     /* nparam, scratch for seeding */
@@ -141,6 +143,8 @@ struct spt_data {
     state_real sr;
     state_dual sd;
     state_hdual sh;
+    state_dual2 sd2;
+    state_dual4 sd4;
 
     /* results of the last linearization, n x n column-major */
     double *F, *K, *M, *C;
@@ -202,13 +206,13 @@ void spti_data_seed_hdual(spt_data *d, int p);
 void spti_eval_residual(spt_data *d, const double *q, double *F);
 /* Effective potential V - T at q (the merit of the line search). */
 double spti_eval_potential(spt_data *d, const double *q);
-/* K̂ (n x n) and F at q; n dual passes. */
+/* K̂ (n x n) and F at q; ceil(n/4) passes of vector duals (src/solve/evaluate.c). */
 void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K);
 /* M̂ at q, by the composite-rigid-body algorithm (one sweep). */
 void spti_eval_mass(spt_data *d, const double *q, double *M);
 /* One column's worth: K̂ v, M̂ v or Ĉ v at q (what = 'K', 'M', 'C'), one pass. */
 void spti_eval_times(spt_data *d, char what, const double *q, const double *v, double *out);
-/* Ĉ = ∂F/∂q̇_R at q. */
+/* Ĉ = ∂F/∂q̇_R at q, as K̂. */
 void spti_eval_gyro(spt_data *d, const double *q, double *C);
 /* The steady-state test (DESIGN Sec. 2): SPT_ENOSTEADY, with what changes, by how
  * much and in which units, if F at q and near q changes by more than tol · scale when a

@@ -1,7 +1,7 @@
 /* The evaluation layer: parameter-dependent values, and the residual F, K̂ = ∂F/∂q_R
  * and Ĉ = ∂F/∂q̇_R from passes of the generic inverse dynamics (paper Eqs. 10, 14, 15;
- * DESIGN Sec. 2-3), one column of a matrix per pass; M̂ from the composite rigid
- * bodies. */
+ * DESIGN Sec. 2-3), up to four columns of a matrix per pass (vector duals); M̂ from the
+ * composite rigid bodies. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -65,8 +65,10 @@ int spti_data_prepare(spt_data *d)
         d->param_d[i] = dual_const(d->param[i]);
         d->param_h[i] = hdual_const(d->param[i]);
     }
-    /* the constant duals of K̂'s and Ĉ's passes: the double values, converted */
+    /* the constant duals of the passes along q: the double values, converted */
     spti_mech_params_from_real_dual(m, &d->pr, &d->pd);
+    spti_mech_params_from_real_dual2(m, &d->pr, &d->pd2);
+    spti_mech_params_from_real_dual4(m, &d->pr, &d->pd4);
     return SPT_OK;
 }
 
@@ -101,21 +103,67 @@ double spti_eval_potential(spt_data *d, const double *q)
     return spti_mech_potential_real(d->m, &d->pr, d->sr.q, d->sr.qd, d->sr.fr);
 }
 
-void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K)
+/* The passes for columns of K̂ and Ĉ, a width each (src/solve/columns_tpl.h). */
+#define COL_SUFFIX dual
+#define COL_LANE(x, l) (&(x).d)[l] /* l = 0 */
+#define COL_PARAMS pd
+#define COL_STATE sd
+#include "src/solve/columns_tpl.h"
+#undef COL_SUFFIX
+#undef COL_LANE
+#undef COL_PARAMS
+#undef COL_STATE
+
+#define COL_SUFFIX dual2
+#define COL_LANE(x, l) (x).d[l]
+#define COL_PARAMS pd2
+#define COL_STATE sd2
+#include "src/solve/columns_tpl.h"
+#undef COL_SUFFIX
+#undef COL_LANE
+#undef COL_PARAMS
+#undef COL_STATE
+
+#define COL_SUFFIX dual4
+#define COL_LANE(x, l) (x).d[l]
+#define COL_PARAMS pd4
+#define COL_STATE sd4
+#include "src/solve/columns_tpl.h"
+#undef COL_SUFFIX
+#undef COL_LANE
+#undef COL_PARAMS
+#undef COL_STATE
+
+/* All n columns of X = ∂F/∂q (rate 0) or ∂F/∂q̇ (rate 1) at q, four a pass and the last
+ * one, two or three in a pass of their own width: a pass of W tangents computes the
+ * primal once for W columns.  Per column (bench_spintol matrices, callgrind, K̂ of the
+ * chain of 128): 229 k in a scalar dual pass, 149 k in pairs, 127 k four at a time,
+ * 122 k sixteen at a time (a trial build): the lanes' own work dominates beyond four;
+ * of the double pendulum (n = 2): 5.4 k, 3.5 k in one pair, 5.9 k in a half-used four.
+ * Every lane is bit for bit its scalar pass. */
+static void jacobian(spt_data *d, const double *q, int rate, double *F, double *X)
 {
-    const spt_model *m = d->m;
     int n = d->n;
-    for (int k = 0; k < n; k++) {
-        spti_mech_load_dual(d->m, &d->pd, q, d->pres_value, &d->sd);
-        d->sd.q[coord_of_free(m, k)].d = 1.0;
-        spti_mech_inverse_dual(m, &d->pd, d->sd.q, d->sd.qd, d->sd.qdd, 0, d->sd.fr, d->sd.tau);
-        for (int i = 0; i < n; i++) {
-            ad_dual t = d->sd.tau[coord_of_free(m, i)];
-            K[i + n * k] = t.d;
-            if (k == 0 && F)
-                F[i] = t.v;
+    for (int k0 = 0; k0 < n;) {
+        int left = n - k0;
+        double *Fk = k0 == 0 ? F : NULL;
+        if (left >= 3) {
+            int w = left < 4 ? left : 4;
+            columns_dual4(d, q, rate, k0, w, Fk, X);
+            k0 += w;
+        } else if (left == 2) {
+            columns_dual2(d, q, rate, k0, 2, Fk, X);
+            k0 += 2;
+        } else {
+            columns_dual(d, q, rate, k0, 1, Fk, X);
+            k0 += 1;
         }
     }
+}
+
+void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K)
+{
+    jacobian(d, q, 0, F, K);
 }
 
 void spti_eval_mass(spt_data *d, const double *q, double *M)
@@ -157,15 +205,7 @@ void spti_eval_times(spt_data *d, char what, const double *q, const double *v, d
 
 void spti_eval_gyro(spt_data *d, const double *q, double *C)
 {
-    const spt_model *m = d->m;
-    int n = d->n;
-    for (int k = 0; k < n; k++) {
-        spti_mech_load_dual(d->m, &d->pd, q, d->pres_value, &d->sd);
-        d->sd.qd[coord_of_free(m, k)].d = 1.0;
-        spti_mech_inverse_dual(m, &d->pd, d->sd.q, d->sd.qd, d->sd.qdd, 0, d->sd.fr, d->sd.tau);
-        for (int i = 0; i < n; i++)
-            C[i + n * k] = d->sd.tau[coord_of_free(m, i)].d;
-    }
+    jacobian(d, q, 1, NULL, C);
 }
 
 double spti_force_scale(const spt_data *d)
