@@ -6,12 +6,14 @@
  *   DUALV_FN(x) the name of its operation x, e.g. dual4_##x
  * No include guard. */
 
-#if defined(__GNUC__)
 /* GCC's and clang's vector types keep a pass's lanes in SIMD registers; as a plain array
- * the same loops copy every number through the stack (bench_spintol matrices 128,
- * callgrind: 20.0 M instructions a K̂ against 16.3 M). */
-typedef double DUALV_FN(lanes_) __attribute__((vector_size(DUALV_W * sizeof(double)), aligned(16)));
-typedef long long DUALV_FN(mask_) __attribute__((vector_size(DUALV_W * sizeof(double)), aligned(16)));
+ * (other compilers, or -DAD_DUALV_PORTABLE) the same loops copy every number through the
+ * stack (bench_spintol matrices 128, callgrind: 20.0 M instructions a K̂ against 16.3 M). */
+#if defined(__GNUC__) && !defined(AD_DUALV_PORTABLE)
+#define DUALV_VECTOR_ __attribute__((vector_size(DUALV_W * sizeof(double)), aligned(16)))
+typedef double DUALV_FN(lanes_) DUALV_VECTOR_;
+typedef long long DUALV_FN(mask_) DUALV_VECTOR_; /* a lane's comparison, all bits */
+#undef DUALV_VECTOR_
 typedef struct {
     DUALV_FN(lanes_) d; /* tangents, one per seeded direction */
     double v;           /* value */
@@ -28,7 +30,7 @@ typedef struct {
  * loop over the lanes, which GCC vectorizes in register pairs better than it splits a
  * wide vector expression (matrices 128: 16.3 M against 17.7 M a K̂; the double
  * pendulum's pair 7.0 k against 7.3 k). */
-#if defined(__GNUC__) && DUALV_W == 2
+#if defined(__GNUC__) && !defined(AD_DUALV_PORTABLE) && DUALV_W == 2
 #define DUALV_WHOLE_ 1
 #define DUALV_L_(y) ((y).d)
 #define DUALV_MAP_(x, e) ((x).d = (e))

@@ -2,14 +2,16 @@
  * against their closed forms, a tree closed on itself redundantly against the tree, the
  * rank of planar loops written in 3-D, a singular configuration, the assembly, every
  * total derivative (dq* / db, dmu/db, dlambda/db) against central differences of the
- * re-solved loop model with loop-geometry parameters among the design variables, the
- * errors of the calls, and the command. */
+ * re-solved loop model with loop-geometry parameters among the design variables, Φ_q and
+ * H of the vector duals against the scalar dual's, the errors of the calls, and the
+ * command. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "spintol.h"
+#include "src/solve/kkt.h"
 #include "suites.h"
 #include "tests/csv.h"
 #include "tests/fixtures.h"
@@ -280,6 +282,52 @@ static const char ring_tied[] =
     "loops:\n"
     "  - {name: tie, type: ball, body: ring, at: [0, 0.1, 0.05], to: gimbal,\n"
     "     to_at: [0, 0.1, 0.05]}\n";
+
+/* Φ_q and H = ∂(F + Φ_qᵀμ)/∂q from the passes of 1, 2 and 4 tangents (spti_kkt_jacobian,
+ * spti_kkt_hessian) are, byte for byte, the scalar dual's passes along each coordinate
+ * (spti_kkt_phi_dual, spti_kkt_G_dual): the Porter governor (n = 5: four and one), the
+ * bifilar absorber and the tied gimbal (gyroscopic, damped), at the joints' initial
+ * values and at the equilibrium, with the equilibrium's multipliers and with others. */
+START_TEST(loop_matrices_vector_duals)
+{
+    char tied[2048];
+    snprintf(tied, sizeof tied, gimbal_loop, "0.3", "", ring_tied);
+    spt_model *models[] = {fx_load_file(PORTER), fx_load_file(BIFILAR), fx_load_text(tied)};
+    const double omegas[] = {20.0, 3.0, 35.0};
+    for (int k = 0; k < 3; k++) {
+        spt_data *d = spt_data_create(models[k]);
+        int n = d->n, mc = d->kkt.m;
+        size_t nn = (size_t)n * n, mn = (size_t)mc * n;
+        double *J = malloc(mn * sizeof *J), *Jref = malloc(mn * sizeof *Jref);
+        double *H = malloc(nn * sizeof *H), *Href = malloc(nn * sizeof *Href);
+        double *e = calloc((size_t)n, sizeof *e), *mu = malloc((size_t)mc * sizeof *mu);
+        ck_assert_ptr_nonnull(mu);
+        ck_assert_int_eq(spt_set_omega(d, omegas[k]), SPT_OK);
+        for (int at = 0; at < 2; at++) {
+            if (at == 1)
+                ck_assert_int_eq(spt_equilibrium(d, NULL), SPT_OK);
+            ck_assert_int_eq(spti_data_prepare(d), SPT_OK);
+            for (int i = 0; i < mc; i++)
+                mu[i] = at ? d->kkt.mu[i] : 0.731 - 0.387 * i;
+            spti_kkt_jacobian(d, d->q, NULL, J);
+            spti_kkt_hessian(d, d->q, mu, NULL, H);
+            for (int j = 0; j < n; j++) {
+                e[j] = 1;
+                spti_kkt_phi_dual(d, &d->pd, e, Jref + (size_t)mc * j);
+                spti_kkt_G_dual(d, &d->pd, e, mu, Href + (size_t)n * j);
+                e[j] = 0;
+            }
+            ck_assert_msg(memcmp(J, Jref, mn * sizeof *J) == 0, "model %d, %d: Phi_q differs", k,
+                          at);
+            ck_assert_msg(memcmp(H, Href, nn * sizeof *H) == 0, "model %d, %d: H differs", k,
+                          at);
+        }
+        free(J), free(Jref), free(H), free(Href), free(e), free(mu);
+        spt_data_free(d);
+        spt_model_free(models[k]);
+    }
+}
+END_TEST
 
 START_TEST(gyroscopic_loop_is_the_tree)
 {
@@ -1056,6 +1104,7 @@ Suite *loops_suite(void)
     tcase_add_test(cf, redundant_loops_are_the_tree);
     tcase_add_test(cf, gyroscopic_loop_is_the_tree);
     tcase_add_test(cf, gyroscopic_loop_tracks_as_the_tree);
+    tcase_add_test(cf, loop_matrices_vector_duals);
     suite_add_tcase(s, cf);
     TCase *fd = tcase_create("derivatives");
     tcase_set_timeout(fd, 60);

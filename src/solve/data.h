@@ -115,6 +115,8 @@ typedef struct {
     int lwork;
     ad_dual *phid, *mud;     /* m each: Φ and μ in a dual pass */
     ad_hdual *phih, *muh;    /* m each: in a hyper-dual pass */
+    ad_dual2 *phi2, *mu2;    /* m each: in the passes of two and four columns */
+    ad_dual4 *phi4, *mu4;
 } spti_kkt_ws;
 
 struct spt_data {
@@ -206,7 +208,11 @@ void spti_data_seed_hdual(spt_data *d, int p);
 void spti_eval_residual(spt_data *d, const double *q, double *F);
 /* Effective potential V - T at q (the merit of the line search). */
 double spti_eval_potential(spt_data *d, const double *q);
-/* K̂ (n x n) and F at q; ceil(n/4) passes of vector duals (src/solve/evaluate.c). */
+/* The columns the next pass of a matrix's columns takes when `left` remain: 4 at most,
+ * in an ad_dual4 pass (3 or 4 columns), an ad_dual2 (2) or a scalar dual (1); the
+ * measurements are in src/solve/evaluate.c. */
+int spti_column_width(int left);
+/* K̂ (n x n) and F at q; ceil(n/4) passes of vector duals (spti_column_width). */
 void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K);
 /* M̂ at q, by the composite-rigid-body algorithm (one sweep). */
 void spti_eval_mass(spt_data *d, const double *q, double *M);

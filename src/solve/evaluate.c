@@ -134,30 +134,29 @@ double spti_eval_potential(spt_data *d, const double *q)
 #undef COL_PARAMS
 #undef COL_STATE
 
-/* All n columns of X = ∂F/∂q (rate 0) or ∂F/∂q̇ (rate 1) at q, four a pass and the last
- * one, two or three in a pass of their own width: a pass of W tangents computes the
- * primal once for W columns.  Per column (bench_spintol matrices, callgrind, K̂ of the
- * chain of 128): 229 k in a scalar dual pass, 149 k in pairs, 127 k four at a time,
- * 122 k sixteen at a time (a trial build): the lanes' own work dominates beyond four;
- * of the double pendulum (n = 2): 5.4 k, 3.5 k in one pair, 5.9 k in a half-used four.
- * Every lane is bit for bit its scalar pass. */
+/* The columns of a matrix go four a pass (ad_dual4), the last one, two or three in a pass
+ * of a scalar dual, a pair (ad_dual2) or a four with a lane unused: a pass of W tangents
+ * computes the primal once for W columns.  Per column (bench_spintol matrices, callgrind,
+ * K̂ of the chain of 128): 229 k in a scalar dual pass, 149 k in pairs, 127 k four at a
+ * time, 122 k sixteen at a time (a trial build): beyond four the lanes' own work
+ * dominates; of the double pendulum (n = 2): 5.4 k, 3.5 k in one pair, 5.9 k in a
+ * half-used four.  Every lane is bit for bit its scalar pass. */
+int spti_column_width(int left)
+{
+    return left < 4 ? left : 4;
+}
+
 static void jacobian(spt_data *d, const double *q, int rate, double *F, double *X)
 {
-    int n = d->n;
-    for (int k0 = 0; k0 < n;) {
-        int left = n - k0;
-        double *Fk = k0 == 0 ? F : NULL;
-        if (left >= 3) {
-            int w = left < 4 ? left : 4;
-            columns_dual4(d, q, rate, k0, w, Fk, X);
-            k0 += w;
-        } else if (left == 2) {
-            columns_dual2(d, q, rate, k0, 2, Fk, X);
-            k0 += 2;
-        } else {
-            columns_dual(d, q, rate, k0, 1, Fk, X);
-            k0 += 1;
-        }
+    for (int k0 = 0, w; k0 < d->n; k0 += w) {
+        w = spti_column_width(d->n - k0);
+        double *F0 = k0 == 0 ? F : NULL;
+        if (w >= 3)
+            columns_dual4(d, q, rate, k0, w, F0, X);
+        else if (w == 2)
+            columns_dual2(d, q, rate, k0, w, F0, X);
+        else
+            columns_dual(d, q, rate, k0, w, F0, X);
     }
 }
 

@@ -67,9 +67,13 @@ int spti_kkt_ws_alloc(spti_kkt_ws *w, int n, int m)
     w->c2 = b;
     w->phid = calloc(2 * (size_t)m, sizeof *w->phid);
     w->phih = calloc(2 * (size_t)m, sizeof *w->phih);
+    w->phi2 = calloc(2 * (size_t)m, sizeof *w->phi2);
+    w->phi4 = calloc(2 * (size_t)m, sizeof *w->phi4);
     w->nuR = calloc(4 * mn, sizeof *w->nuR);
-    if (!w->phid || !w->phih || !w->nuR)
+    if (!w->phid || !w->phih || !w->phi2 || !w->phi4 || !w->nuR)
         return -1;
+    w->mu2 = w->phi2 + m;
+    w->mu4 = w->phi4 + m;
     w->nuL = w->nuR + mn, w->Wx = w->nuL + mn, w->Wy = w->Wx + mn;
     w->mud = w->phid + m;
     w->muh = w->phih + m;
@@ -88,6 +92,8 @@ void spti_kkt_ws_free(spti_kkt_ws *w)
     free(w->phi);
     free(w->phid);
     free(w->phih);
+    free(w->phi2);
+    free(w->phi4);
     free(w->nuR);
     free(w->work);
     memset(w, 0, sizeof *w);
@@ -125,15 +131,72 @@ void spti_kkt_phi_dual(spt_data *d, const params_dual *P, const double *tan, dou
     phi_dual_at(d, P, d->q, tan, out, NULL);
 }
 
+/* The passes of Φ_q's and H's columns, a width each (src/solve/kkt_columns_tpl.h). */
+#define COL_SUFFIX dual
+#define COL_NUM ad_dual
+#define COL_CONST dual_const
+#define COL_LANE(x, l) (&(x).d)[l] /* l = 0 */
+#define COL_PARAMS pd
+#define COL_STATE sd
+#define COL_PHI phid
+#define COL_MU mud
+#include "src/solve/kkt_columns_tpl.h"
+#undef COL_SUFFIX
+#undef COL_NUM
+#undef COL_CONST
+#undef COL_LANE
+#undef COL_PARAMS
+#undef COL_STATE
+#undef COL_PHI
+#undef COL_MU
+
+#define COL_SUFFIX dual2
+#define COL_NUM ad_dual2
+#define COL_CONST dual2_const
+#define COL_LANE(x, l) (x).d[l]
+#define COL_PARAMS pd2
+#define COL_STATE sd2
+#define COL_PHI phi2
+#define COL_MU mu2
+#include "src/solve/kkt_columns_tpl.h"
+#undef COL_SUFFIX
+#undef COL_NUM
+#undef COL_CONST
+#undef COL_LANE
+#undef COL_PARAMS
+#undef COL_STATE
+#undef COL_PHI
+#undef COL_MU
+
+#define COL_SUFFIX dual4
+#define COL_NUM ad_dual4
+#define COL_CONST dual4_const
+#define COL_LANE(x, l) (x).d[l]
+#define COL_PARAMS pd4
+#define COL_STATE sd4
+#define COL_PHI phi4
+#define COL_MU mu4
+#include "src/solve/kkt_columns_tpl.h"
+#undef COL_SUFFIX
+#undef COL_NUM
+#undef COL_CONST
+#undef COL_LANE
+#undef COL_PARAMS
+#undef COL_STATE
+#undef COL_PHI
+#undef COL_MU
+
 void spti_kkt_jacobian(spt_data *d, const double *q, double *phi, double *J)
 {
-    int n = d->n, mc = d->kkt.m;
-    double *e = d->kkt.v3;
-    memset(e, 0, (size_t)n * sizeof *e);
-    for (int k = 0; k < n; k++) {
-        e[k] = 1;
-        phi_dual_at(d, &d->pd, q, e, &J[(size_t)mc * k], k == 0 ? phi : NULL);
-        e[k] = 0;
+    for (int k0 = 0, w; k0 < d->n; k0 += w) {
+        w = spti_column_width(d->n - k0);
+        double *phi0 = k0 == 0 ? phi : NULL;
+        if (w >= 3)
+            phi_columns_dual4(d, q, k0, w, phi0, J);
+        else if (w == 2)
+            phi_columns_dual2(d, q, k0, w, phi0, J);
+        else
+            phi_columns_dual(d, q, k0, w, phi0, J);
     }
 }
 
@@ -217,13 +280,15 @@ void spti_kkt_G_hdual(spt_data *d, const params_hdual *P, const double *e1, cons
 
 void spti_kkt_hessian(spt_data *d, const double *q, const double *mu, double *G, double *H)
 {
-    int n = d->n;
-    double *e = d->kkt.v3;
-    memset(e, 0, (size_t)n * sizeof *e);
-    for (int k = 0; k < n; k++) {
-        e[k] = 1;
-        G_dual_at(d, &d->pd, q, e, mu, &H[(size_t)n * k], k == 0 ? G : NULL);
-        e[k] = 0;
+    for (int k0 = 0, w; k0 < d->n; k0 += w) {
+        w = spti_column_width(d->n - k0);
+        double *G0 = k0 == 0 ? G : NULL;
+        if (w >= 3)
+            G_columns_dual4(d, q, mu, k0, w, G0, H);
+        else if (w == 2)
+            G_columns_dual2(d, q, mu, k0, w, G0, H);
+        else
+            G_columns_dual(d, q, mu, k0, w, G0, H);
     }
 }
 

@@ -11,7 +11,7 @@
 
 /* Φ at the free coordinates q (m values), double. */
 void spti_kkt_phi(spt_data *d, const double *q, double *phi);
-/* Φ and Φ_q (m x n) at q: n dual passes of the kinematics. */
+/* Φ and Φ_q (m x n) at q: ⌈n/4⌉ vector-dual passes of the kinematics (spti_column_width). */
 void spti_kkt_jacobian(spt_data *d, const double *q, double *phi, double *J);
 /* The tangent of Φ at d->q along q + tan ε with parameters P (tan NULL: 0): out (m). */
 void spti_kkt_phi_dual(spt_data *d, const params_dual *P, const double *tan, double *out);
@@ -31,7 +31,7 @@ void spti_kkt_G_hdual(spt_data *d, const params_hdual *P, const double *e1, cons
  * ε₁ε₂ part (K̂' aq + Ĉ' av + M̂' aa of the tree, with the μ term) for the full problem. */
 void spti_kkt_Q_hdual(spt_data *d, const params_hdual *P, const double *aq, const double *av,
                       const double *aa, const double *vq, const double *dmu, double *out12);
-/* H = ∂G/∂q at q with μ fixed (n x n), and G (n, or NULL): n dual passes. */
+/* H = ∂G/∂q at q with μ fixed (n x n), and G (n, or NULL): ⌈n/4⌉ vector-dual passes. */
 void spti_kkt_hessian(spt_data *d, const double *q, const double *mu, double *G, double *H);
 
 /* The SVD of d->kkt.J: singular values, U, Vᵀ, and N (the last n - r rows of Vᵀ with r
