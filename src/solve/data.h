@@ -130,6 +130,8 @@ typedef struct {
     int lwork;
     ad_dual *phid, *mud;     /* m each: Φ and μ in a dual pass */
     ad_hdual *phih, *muh;    /* m each: in a hyper-dual pass */
+    ad_dual2 *phi2, *mu2;    /* m each: in the passes of two and four columns */
+    ad_dual4 *phi4, *mu4;
 } spti_kkt_ws;
 
 struct spt_data {
@@ -147,6 +149,8 @@ struct spt_data {
      * with a parameter seeded (scratch of the sensitivities) */
     params_real pr;
     params_dual pd;
+    params_dual2 pd2;     /* the same for the passes of 2 and 4 columns of K̂ and Ĉ */
+    params_dual4 pd4;
     params_dual pd_seed;
     params_hdual ph_seed;
     params_hdualv phv_seed; /* as ph_seed, for the lanes' passes */
@@ -158,6 +162,8 @@ struct spt_data {
     state_real sr;
     state_dual sd;
     state_hdual sh;
+    state_dual2 sd2;
+    state_dual4 sd4;
     state_hdualv shv;
     /* the lanes' passes (spti_lanes_pass): AD_HDUALV_W n-vectors each, lane k at k n */
     double *lane_q, *lane_v, *lane_a, *lane_e2, *lane_out;
@@ -239,13 +245,17 @@ void spti_lanes_pass(spt_data *d, int lanes, int v, int a);
 void spti_eval_residual(spt_data *d, const double *q, double *F);
 /* Effective potential V - T at q (the merit of the line search). */
 double spti_eval_potential(spt_data *d, const double *q);
-/* K̂ (n x n) and F at q; n dual passes. */
+/* The columns the next pass of a matrix's columns takes when `left` remain: 4 at most,
+ * in an ad_dual4 pass (3 or 4 columns), an ad_dual2 (2) or a scalar dual (1); the
+ * measurements are in src/solve/evaluate.c. */
+int spti_column_width(int left);
+/* K̂ (n x n) and F at q; ceil(n/4) passes of vector duals (spti_column_width). */
 void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K);
 /* M̂ at q, by the composite-rigid-body algorithm (one sweep). */
 void spti_eval_mass(spt_data *d, const double *q, double *M);
 /* One column's worth: K̂ v, M̂ v or Ĉ v at q (what = 'K', 'M', 'C'), one pass. */
 void spti_eval_times(spt_data *d, char what, const double *q, const double *v, double *out);
-/* Ĉ = ∂F/∂q̇_R at q. */
+/* Ĉ = ∂F/∂q̇_R at q, as K̂. */
 void spti_eval_gyro(spt_data *d, const double *q, double *C);
 /* The steady-state test (DESIGN Sec. 2): SPT_ENOSTEADY, with what changes, by how
  * much and in which units, if F at q and near q changes by more than tol · scale when a
