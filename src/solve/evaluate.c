@@ -66,10 +66,14 @@ int spti_data_prepare(spt_data *d)
         d->param_h[i] = hdual_const(d->param[i]);
         d->param_hv[i] = hdualv_const(d->param[i]);
     }
-    /* the constant duals of the passes along q: the double values, converted */
+    /* the constant duals of the passes along q: the double values, converted, for the
+     * widths n's columns take (spti_column_width: fours, then the rest in one pass) */
+    int n = d->n;
     spti_mech_params_from_real_dual(m, &d->pr, &d->pd);
-    spti_mech_params_from_real_dual2(m, &d->pr, &d->pd2);
-    spti_mech_params_from_real_dual4(m, &d->pr, &d->pd4);
+    if (n % 4 == 2)
+        spti_mech_params_from_real_dual2(m, &d->pr, &d->pd2);
+    if (n >= 3)
+        spti_mech_params_from_real_dual4(m, &d->pr, &d->pd4);
     return SPT_OK;
 }
 
@@ -180,6 +184,7 @@ double spti_eval_potential(spt_data *d, const double *q)
  * half-used four.  Every lane is bit for bit its scalar pass. */
 int spti_column_width(int left)
 {
+    /* spti_data_prepare converts the parameters for the widths this rule gives */
     return left < 4 ? left : 4;
 }
 
