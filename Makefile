@@ -8,10 +8,7 @@ BUILD   ?= build
 # results are the same bits (every example's Monte-Carlo CSV compared), about 10 % fewer
 # instructions (bench once 128, mc-sample).
 OPT     ?= -O3 -g
-# -Wno-psabi: GCC notes that a function taking ad/hdualv.h's 32-byte vectors (after its
-# own scalar replacement of a struct argument) would pass them differently when built
-# with AVX; such functions are internal to one build, never called across builds.
-WARN     = -Wall -Wextra -Wpedantic -Wvla -Werror -Wno-psabi
+WARN     = -Wall -Wextra -Wpedantic -Wvla -Werror
 CFLAGS  += -std=c11 $(OPT) $(WARN) -fPIC -fopenmp -Iinclude -I. -D_POSIX_C_SOURCE=200809L
 LIBS     = -llapacke -llapack -lblas -lyaml -lm -fopenmp
 # The commands (build/spintol, build/spintol-mpi) take LAPACKE, LAPACK, BLAS and libyaml

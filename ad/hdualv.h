@@ -15,24 +15,22 @@
 
 #include <math.h>
 
-/* lanes per pass: 4 fills two SSE2 registers per part, and holds two complex roots of the
- * full problem (their real and imaginary parts) or two modes for two variables */
-#define AD_HDUALV_W 4
+/* lanes per pass: 2, one SSE2 register per part (a complex root's real and imaginary
+ * parts, or two modes).  Four lanes took fewer instructions but twice the time: 32-byte
+ * vectors without AVX are pairs of registers moved through memory (the chain of 128's
+ * full sensitivities 2.9e-2 s against 1.1e-2 s for scalar passes and 7.7e-3 s for two
+ * lanes, bench_spintol scale 128 0.2). */
+#define AD_HDUALV_W 2
 
-/* aligned(16): without AVX a 32-byte aligned vector changes the calling convention of
- * the functions that take the struct (GCC's -Wpsabi) */
-typedef double hdualv_lanes
-    __attribute__((vector_size(AD_HDUALV_W * sizeof(double)), aligned(16)));
-typedef long long hdualv_mask
-    __attribute__((vector_size(AD_HDUALV_W * sizeof(double)), aligned(16)));
+typedef double hdualv_lanes __attribute__((vector_size(AD_HDUALV_W * sizeof(double))));
+typedef long long hdualv_mask __attribute__((vector_size(AD_HDUALV_W * sizeof(double))));
 
 typedef struct {
     double v;
     hdualv_lanes e1, e2, e12;
 } ad_hdualv;
 
-/* (value, e1, e2, e12 lanes); a macro, as HDUALV_ZMUL_, so that no function takes a bare
- * vector */
+/* (value, e1, e2, e12 lanes), as a compound literal (no copy through a function) */
 #define hdualv_make_(V_, E1_, E2_, E12_) \
     ((ad_hdualv){.v = (V_), .e2 = (E2_), .e1 = (E1_), .e12 = (E12_)})
 static inline ad_hdualv hdualv_const(double c)
@@ -49,8 +47,7 @@ static inline int hdualv_is_const(ad_hdualv a)
 }
 
 /* hdual_zmul_ per lane: f t, but 0 where t is 0 (an infinite f at sqrt(0) must not
- * turn an unperturbed lane into NaN).  A macro: a function returning the bare vector
- * would change the ABI without AVX (-Wpsabi). */
+ * turn an unperturbed lane into NaN) */
 #define HDUALV_ZMUL_(f, t) ((hdualv_lanes)((hdualv_mask)((f) * (t)) & ((t) != 0.0)))
 
 /* hdual_chain: f(x) = f(v) + f'(v)(x1 e1 + x2 e2 + x12 e1e2) + f''(v) x1 x2 e1e2 */

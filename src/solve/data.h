@@ -236,9 +236,10 @@ void spti_data_seed_hdualv(spt_data *d, const int *lane_param);
  * spti_data_seed_hdualv gave lane k; τ_R's ε₁ε₂ parts into d->lane_out + k n.  Lane k is
  * bit for bit the scalar hyper-dual pass with the same seeds. */
 void spti_lanes_pass(spt_data *d, int lanes, int v, int a);
-/* A pass of four lanes costs two scalar hyper-dual passes and its seeding twice a scalar
- * seeding (callgrind, the double pendulum: 26.6 k and 12 k against 13.2 k and 5.7 k
- * instructions): the lanes pay from three passes on. */
+/* The lanes' seeding costs about twice a scalar one, so a single pair of passes gains
+ * nothing: lanes from three passes on (with two lanes the damped double pendulum's full
+ * sensitivities take 4.05e-6 s so, 4.07e-6 s from two passes on; bench_spintol full 0
+ * damped). */
 #define SPTI_LANES_FROM 3
 
 /* F (n) at the free coordinates q, double. */
