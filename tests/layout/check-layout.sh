@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # make check-layout: the stages include only what lies below them (docs/architecture.md).
 #   ad/          nothing of src/
-#   src/base/    nothing of the other stages
+#   src/base/    nothing of the other stages; of OpenMP only `omp simd` (a loop's
+#                vectorization, as skew.c's reductions: no threads, no runtime)
 #   src/model/   base and ad only: no mechanics, solver, statistics, loader, OpenMP, YAML
 #   src/mech/    model, base, ad: no LAPACK, OpenMP, YAML, solver or statistics
 #   src/solve/   mech, model, base, ad: no statistics, loader, OpenMP, YAML
@@ -22,9 +23,11 @@ forbid() {
 }
 inc='^[[:space:]]*#[[:space:]]*include[[:space:]]*'
 omp="(${inc}<omp\.h>|#[[:space:]]*pragma[[:space:]]+omp)"
+# any OpenMP construct but `omp simd` (the word simd, then a clause or the line's end)
+threads="(${inc}<omp\.h>|#[[:space:]]*pragma[[:space:]]+omp[[:space:]]*($|[^s[:space:]]|s($|[^i])|si($|[^m])|sim($|[^d])|simd[^[:space:]]))"
 forbid ad        "${inc}\"src/"                                   "include src/"
 forbid src/base  "${inc}\"src/(model|mech|solve|stats|io|cli)/"  "include a stage above it"
-forbid src/base  "$omp"                                          "use OpenMP"
+forbid src/base  "$threads"                                      "use OpenMP but for omp simd"
 forbid src/model "${inc}\"src/(mech|solve|stats|io|cli)/"        "include a stage above it"
 forbid src/model "(${inc}<lapacke|${inc}<yaml\.h>)"              "call LAPACK or YAML directly (src/base/linalg.h)"
 forbid src/model "$omp"                                          "use OpenMP"
