@@ -83,10 +83,7 @@ MPI_OBJ = $(CLI_SRC:%.c=$(BUILD)/mpi/%.o)
 # mpirun for the tests: --oversubscribe (more ranks than cores), --allow-run-as-root (CI
 # containers run as root), and no single-copy (CMA) transfers in the shared-memory
 # transport, which need ptrace rights a container may not give.
-# odls_base_sigkill_timeout: on Ctrl-C mpirun sends the ranks SIGTERM and SIGKILL 1 s
-# later; a rank that spins on a loaded machine may need longer to remove -o's temporary
-MPIRUN ?= mpirun --oversubscribe --allow-run-as-root --mca btl_vader_single_copy_mechanism none \
-          --mca odls_base_sigkill_timeout 10
+MPIRUN ?= mpirun --oversubscribe --allow-run-as-root --mca btl_vader_single_copy_mechanism none
 mpi:
 	@command -v $(MPICC) >/dev/null 2>&1 || { echo "make mpi: no $(MPICC) (Debian: make deps, or apt-get install openmpi-bin libopenmpi-dev)"; exit 1; }
 	$(MAKE) $(BUILD)/spintol-mpi

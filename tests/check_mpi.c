@@ -20,12 +20,9 @@
 static const char *mpirun(void)
 {
     const char *p = getenv("MPIRUN");
-    /* odls_base_sigkill_timeout: mpirun follows its SIGTERM with SIGKILL after 1 s, and on
-     * a loaded machine a rank can take longer to run its handler (the temporary file of
-     * -o then stays: 3 of 4 interrupted runs here with two other builds running) */
     return p && *p ? p
                    : "mpirun --oversubscribe --allow-run-as-root --mca "
-                     "btl_vader_single_copy_mechanism none --mca odls_base_sigkill_timeout 10";
+                     "btl_vader_single_copy_mechanism none";
 }
 
 /* build/spintol-mpi: $SPINTOL_MPI, or beside $SPINTOL. */
@@ -248,8 +245,14 @@ START_TEST(test_mpi_interrupted)
     ck_assert_ptr_nonnull(f);
     fputs("an older sweep\n", f);
     fclose(f);
-    snprintf(cmd, sizeof cmd, "exec %s -np 2 %s %s -o %s >/dev/null 2>&1 </dev/null", mpirun(),
-             spintol_mpi(), long_sweep, path);
+    /* odls_base_sigkill_timeout: mpirun follows its SIGTERM with SIGKILL after 1 s, and on
+     * a loaded machine rank 0 can take longer to run its handler (the temporary file then
+     * stays: 3 of 4 interrupted runs here with two other builds running); only here, since
+     * every job that aborts waits that long */
+    snprintf(cmd, sizeof cmd,
+             "exec %s --mca odls_base_sigkill_timeout 10 -np 2 %s %s -o %s >/dev/null 2>&1 "
+             "</dev/null",
+             mpirun(), spintol_mpi(), long_sweep, path);
     pid_t pid = fork();
     ck_assert_int_ge(pid, 0);
     if (pid == 0) {
