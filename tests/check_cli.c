@@ -862,7 +862,9 @@ END_TEST
  * place; with stderr in a file, nothing; the CSV is the same either way. */
 START_TEST(test_sweep_progress)
 {
-    const char *args = "sweep examples/double_pendulum.yaml --omega 0:6:0.1 --mc 3000";
+    /* long enough that both runs pass the second: with 3000 samples the faster code took
+     * 1.2 s with stderr in a file and under a second on the terminal, which drew nothing */
+    const char *args = "sweep examples/double_pendulum.yaml --omega 0:6:0.1 --mc 10000";
     char *quiet, *err, cmd[1024];
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
