@@ -250,6 +250,12 @@ double spti_eval_potential(spt_data *d, const double *q);
  * in an ad_dual4 pass (3 or 4 columns), an ad_dual2 (2) or a scalar dual (1); the
  * measurements are in src/solve/evaluate.c. */
 int spti_column_width(int left);
+/* The pass of w columns (a width spti_column_width gives) in its number type:
+ * family_dual4 for 3 or 4 columns, family_dual2 for 2, family_dual for 1 — the one place
+ * a width picks its type. */
+#define SPTI_BY_WIDTH(w, family, ...)                                                      \
+    ((w) >= 3 ? family##_dual4(__VA_ARGS__)                                                \
+              : (w) == 2 ? family##_dual2(__VA_ARGS__) : family##_dual(__VA_ARGS__))
 /* K̂ (n x n) and F at q; ceil(n/4) passes of vector duals (spti_column_width). */
 void spti_eval_stiffness(spt_data *d, const double *q, double *F, double *K);
 /* M̂ at q, by the composite-rigid-body algorithm (one sweep). */

@@ -192,13 +192,7 @@ static void jacobian(spt_data *d, const double *q, int rate, double *F, double *
 {
     for (int k0 = 0, w; k0 < d->n; k0 += w) {
         w = spti_column_width(d->n - k0);
-        double *F0 = k0 == 0 ? F : NULL;
-        if (w >= 3)
-            columns_dual4(d, q, rate, k0, w, F0, X);
-        else if (w == 2)
-            columns_dual2(d, q, rate, k0, w, F0, X);
-        else
-            columns_dual(d, q, rate, k0, w, F0, X);
+        SPTI_BY_WIDTH(w, columns, d, q, rate, k0, w, k0 == 0 ? F : NULL, X);
     }
 }
 

@@ -190,13 +190,7 @@ void spti_kkt_jacobian(spt_data *d, const double *q, double *phi, double *J)
 {
     for (int k0 = 0, w; k0 < d->n; k0 += w) {
         w = spti_column_width(d->n - k0);
-        double *phi0 = k0 == 0 ? phi : NULL;
-        if (w >= 3)
-            phi_columns_dual4(d, q, k0, w, phi0, J);
-        else if (w == 2)
-            phi_columns_dual2(d, q, k0, w, phi0, J);
-        else
-            phi_columns_dual(d, q, k0, w, phi0, J);
+        SPTI_BY_WIDTH(w, phi_columns, d, q, k0, w, k0 == 0 ? phi : NULL, J);
     }
 }
 
@@ -282,13 +276,7 @@ void spti_kkt_hessian(spt_data *d, const double *q, const double *mu, double *G,
 {
     for (int k0 = 0, w; k0 < d->n; k0 += w) {
         w = spti_column_width(d->n - k0);
-        double *G0 = k0 == 0 ? G : NULL;
-        if (w >= 3)
-            G_columns_dual4(d, q, mu, k0, w, G0, H);
-        else if (w == 2)
-            G_columns_dual2(d, q, mu, k0, w, G0, H);
-        else
-            G_columns_dual(d, q, mu, k0, w, G0, H);
+        SPTI_BY_WIDTH(w, G_columns, d, q, mu, k0, w, k0 == 0 ? G : NULL, H);
     }
 }
 
