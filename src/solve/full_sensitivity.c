@@ -77,19 +77,26 @@ static int passes_of(const spt_data *d, int j)
 
 /* (s² M̂' + s Ĉ' + K̂') x for mode j along (dq, b = p seeded in d->ph_seed), into dQx
  * (with closed loops the tree's matrices with the μ term, before the reduction). */
+/* The ε₁ direction of mode j's pass `part` (0: the real, 1: the imaginary part of
+ * (x, s x, s² x)) into q, v, a (n each). */
+static void direction_of(const spt_data *d, int j, int part, double *q, double *v, double *a)
+{
+    double complex s = d->full.s[j];
+    const double complex *x = &d->full.X[(size_t)d->n * j];
+    for (int i = 0; i < d->n; i++) {
+        double complex b = s * x[i], c = s * s * x[i];
+        q[i] = part ? cimag(x[i]) : creal(x[i]);
+        v[i] = part ? cimag(b) : creal(b);
+        a[i] = part ? cimag(c) : creal(c);
+    }
+}
+
 static void derivative_times_x(spt_data *d, int j, const double *dq, double complex *dQx)
 {
     int n = d->n;
     spti_full_ws *w = &d->full;
-    double complex s = w->s[j];
-    const double complex *x = &w->X[(size_t)n * j];
     for (int part = 0, parts = passes_of(d, j); part < parts; part++) {
-        for (int i = 0; i < n; i++) {
-            double complex a = x[i], b = s * x[i], c = s * s * x[i];
-            w->dir_q[i] = part ? cimag(a) : creal(a);
-            w->dir_v[i] = part ? cimag(b) : creal(b);
-            w->dir_a[i] = part ? cimag(c) : creal(c);
-        }
+        direction_of(d, j, part, w->dir_q, w->dir_v, w->dir_a);
         if (d->kkt.m)
             spti_kkt_Q_hdual(d, &d->ph_seed, w->dir_q, w->dir_v, w->dir_a, dq, d->kkt.dmu,
                              w->out);
@@ -228,18 +235,10 @@ static void derivatives_times_x(spt_data *d, const double *dq)
         if (!takes_passes(d, j0, r))
             continue;
         for (int j = j0; j < j0 + r; j++) {
-            double complex s = w->s[j];
-            const double complex *x = &w->X[(size_t)n * j];
             int parts = passes_of(d, j);
             for (int part = 0; part < parts; part++) {
-                double *q = &d->lane_q[(size_t)n * lanes], *v = &d->lane_v[(size_t)n * lanes];
-                double *a = &d->lane_a[(size_t)n * lanes];
-                for (int i = 0; i < n; i++) {
-                    double complex b = s * x[i], c = s * s * x[i];
-                    q[i] = part ? cimag(x[i]) : creal(x[i]);
-                    v[i] = part ? cimag(b) : creal(b);
-                    a[i] = part ? cimag(c) : creal(c);
-                }
+                size_t at = (size_t)n * lanes;
+                direction_of(d, j, part, &d->lane_q[at], &d->lane_v[at], &d->lane_a[at]);
                 memcpy(&d->lane_e2[(size_t)n * lanes], dq, (size_t)n * sizeof *dq);
                 root[lanes] = j;
                 imag[lanes++] = part;
